@@ -1,0 +1,1 @@
+//! Flatland (D = 1) world: placeholder until the module lands.

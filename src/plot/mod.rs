@@ -1,0 +1,1 @@
+//! Plotting helpers: placeholder until the module lands.
