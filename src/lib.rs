@@ -11,7 +11,9 @@
 //! The library never prints; it returns values and typed errors.
 
 pub mod basis;
+pub mod hierarchy;
 pub mod quadrature;
 pub mod transform;
 pub mod flatland;
 pub mod plot;
+pub mod io;

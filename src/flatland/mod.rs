@@ -1,1 +1,32 @@
-//! Flatland (D = 1) world: placeholder until the module lands.
+//! Flatland (D = 1): radiosity in a plane (the paper's Fig. 5 environment,
+//! "Flatland [13] is radiosity in a plane").
+//!
+//! - [`scene`]: JSON scenes of directed segments, validated with positions.
+//! - [`kernel`]: the point kernel `G = cosθx cosθy / (2r)`, the exact
+//!   point-to-segment form factor and Hottel's crossed strings.
+//! - [`visibility`]: exact unoccluded test, then seeded stratified rays.
+//! - [`galerkin`]: the one element-pair integrator ([`pair_coefficients`])
+//!   used by the dense matrices and by top-down links at any level, and the
+//!   dense pair / whole-scene Galerkin matrices.
+//!
+//! Conventions are DESIGN's ("Conventions every part shares"): parameter
+//! s ∈ [0, 1] from `from` to `to`, parameter-orthonormal node functions,
+//! front normal = tangent rotated +90°.
+
+pub mod galerkin;
+pub mod geom;
+pub mod kernel;
+mod locate;
+pub mod node;
+mod pair_quadrature;
+pub mod scene;
+pub mod visibility;
+
+pub use galerkin::{
+    dense_bytes, dense_galerkin, full_galerkin, pair_coefficients, phi_means, DenseMatrix,
+    FullGalerkin, PairCoefficients,
+};
+pub use kernel::{exchange, form_factor, point_kernel, point_to_segment};
+pub use node::NodeRef;
+pub use scene::{Channel, Scene, SceneError, Segment};
+pub use visibility::{Visibility, VisibilityEstimate};

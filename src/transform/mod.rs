@@ -12,8 +12,10 @@
 //! analysed with S and synthesised with Dᵀ. Each pair is mutually inverse.
 
 pub mod nonstandard;
+pub mod operator;
 pub mod pyramid;
 
+pub use operator::BottomUpOperator;
 pub use nonstandard::{nonstandard_down, nonstandard_up, significant_count, threshold};
 pub use pyramid::{pull, push, pyramid_down, pyramid_up, xform_down, xform_up, Pyramid};
 

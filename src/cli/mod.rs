@@ -1,0 +1,130 @@
+//! Subcommands: one file each, with its argument struct and `run()`.
+
+mod basis;
+mod bench;
+mod figures;
+mod flatland;
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+use wavrad::basis::Basis;
+
+/// Bad input: reported in one line, exit code 2, nothing written.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct InputError(pub String);
+
+/// Shorthand for an input error.
+pub fn input_error(msg: impl Into<String>) -> anyhow::Error {
+    anyhow::Error::new(InputError(msg.into()))
+}
+
+/// wavrad: a research workbench for wavelet radiosity (Gortler, Schröder,
+/// Cohen, Hanrahan, SIGGRAPH 1993).
+#[derive(Debug, Parser)]
+#[command(
+    name = "wavrad",
+    version,
+    about,
+    after_help = "Examples:\n  \
+        wavrad figures --out notebooks_out\n  \
+        wavrad basis --basis f2 --out out/f2\n  \
+        wavrad flatland matrix --scene flatland_scenes/parallel.json --n 64 --basis m2 --out out/m2\n  \
+        wavrad flatland solve --scene flatland_scenes/room.json --basis m2 --eps 1e-4 --out out/room\n  \
+        wavrad bench transform --n 2048 --basis haar"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Shapes of φ and ψ (Figs 2–4) and the filter matrices as CSV.
+    Basis(basis::Args),
+    /// Flatland (2D radiosity on segments): kernel matrices, solves, comparisons.
+    #[command(subcommand)]
+    Flatland(flatland::Command),
+    /// Median seconds of a phase, no I/O, as CSV `name,...,seconds`.
+    #[command(subcommand)]
+    Bench(bench::Command),
+    /// Every figure of the paper, with CSVs and an index.html.
+    Figures(figures::Args),
+}
+
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Basis(a) => basis::run(a),
+        Command::Flatland(c) => flatland::run(c),
+        Command::Bench(c) => bench::run(c),
+        Command::Figures(a) => figures::run(a),
+    }
+}
+
+/// clap value parser for `--basis`.
+pub fn parse_basis(s: &str) -> Result<Basis, String> {
+    Basis::from_name(s).map_err(|e| e.to_string())
+}
+
+/// clap value parser for a finite, non-negative number (`--eps`).
+pub fn parse_nonneg(s: &str) -> Result<f64, String> {
+    let x: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if !x.is_finite() || x < 0.0 {
+        return Err(format!("{s} must be a finite number ≥ 0"));
+    }
+    Ok(x)
+}
+
+/// clap value parser for a finite, positive number (`--tol`).
+pub fn parse_positive(s: &str) -> Result<f64, String> {
+    let x: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if !x.is_finite() || x <= 0.0 {
+        return Err(format!("{s} must be a finite number > 0"));
+    }
+    Ok(x)
+}
+
+/// clap value parser for a power of two ≥ 1 (`--n`).
+pub fn parse_pow2(s: &str) -> Result<usize, String> {
+    let n: usize = s
+        .parse()
+        .map_err(|_| format!("`{s}` is not a positive integer"))?;
+    if n == 0 || !n.is_power_of_two() {
+        return Err(format!("{n} must be a power of two ≥ 1"));
+    }
+    Ok(n)
+}
+
+/// Creates the output directory (reported as an error naming it).
+pub fn ensure_dir(dir: &PathBuf) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| anyhow::anyhow!("cannot create output directory {}: {e}", dir.display()))
+}
+
+/// Bytes of memory this machine may give one dense matrix: half the physical
+/// memory, read from /proc/meminfo, or 8 GiB where that is unknown.
+pub fn memory_budget() -> u128 {
+    let total = std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("MemTotal:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<u128>().ok())
+        })
+        .map(|kb| kb * 1024);
+    total.map(|t| t / 2).unwrap_or(8 << 30)
+}
+
+/// "1.5 GiB"-style size.
+pub fn human_bytes(b: u128) -> String {
+    let units = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+    let mut x = b as f64;
+    let mut u = 0;
+    while x >= 1024.0 && u + 1 < units.len() {
+        x /= 1024.0;
+        u += 1;
+    }
+    format!("{x:.1} {}", units[u])
+}

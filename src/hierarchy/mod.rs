@@ -1,0 +1,97 @@
+//! The shared tree-wavelet core (§6.2, §7.2), generic over the domain
+//! dimension D ∈ {1, 2}: a binary tree over each segment's parameter interval
+//! or a quadtree over each quadrilateral's parameter square.
+//!
+//! * [`tree`]: node keys (surface, level, Morton index), the node arena built
+//!   from the link endpoints, and the per-child filter blocks.
+//! * [`oracle`]: `ask_oracle(p, q)`, the kernel-smoothness test of §7.3.
+//! * [`refine`]: top-down ProjectKernel with brightness refinement.
+//! * [`solve`]: one operator interface (`apply`, `apply_block`) and the
+//!   Jacobi and block Gauss–Seidel solvers that drive every projection.
+//! * [`solution`]: reconstruction of radiosity values from the basis functions.
+//!
+//! A world (flatland, quads) supplies geometry, kernel, visibility and
+//! materials through the [`World`] trait and nothing else.
+
+pub mod oracle;
+pub mod refine;
+pub mod solution;
+pub mod solve;
+pub mod tree;
+
+pub use refine::{project_kernel, HierarchicalSolve, Oracle, RefineParams, Split};
+pub use solution::Solution;
+pub use solve::{gauss_seidel, jacobi, DenseOperator, Operator, SolveParams, SolveReport};
+pub use tree::{NodeKey, Tree};
+
+use crate::basis::Basis;
+
+/// The visible fraction between two nodes and what it cost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Visibility {
+    /// Fraction of the estimator's rays that got through, in [0, 1].
+    pub fraction: f64,
+    /// Rays cast (0 when the pair was shown unoccluded exactly).
+    pub rays: u64,
+    /// True when no occluder can cut the pair: the fraction is exactly 1.
+    pub exact: bool,
+}
+
+/// Link coefficients of a node pair.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairCoefficients {
+    /// `k[a·n + b] = ∫∫ G φ_a^recv φ_b^src J_src` (ρ-free, times visibility),
+    /// with n = M^D.
+    pub k: Vec<f64>,
+    pub kernel_evaluations: u64,
+}
+
+/// What the shared core needs from a world (flatland or quads).
+///
+/// Parameter points are `[f64; 2]`; for D = 1 only the first entry is used.
+pub trait World: Sync {
+    /// The domain dimension D (1 for segments, 2 for quadrilaterals).
+    fn dim(&self) -> usize;
+    fn surface_count(&self) -> usize;
+    fn reflectance(&self, surface: usize) -> f64;
+    fn emission(&self, surface: usize) -> f64;
+    /// Physical measure (length or area) of a surface.
+    fn area(&self, surface: usize) -> f64;
+    /// False when G ≡ 0 between the two surfaces (back-facing, coplanar, same).
+    fn can_interact(&self, recv: usize, src: usize) -> bool;
+    /// `G(x(u), y(v)) · J_recv(u) · J_src(v)`, without visibility.
+    fn transport(&self, recv: usize, u: [f64; 2], src: usize, v: [f64; 2]) -> f64;
+    /// The shared visibility estimator between two nodes.
+    fn visibility(&self, recv: NodeKey, src: NodeKey) -> Visibility;
+    /// True when the pair touches or nearly touches (the kernel is singular
+    /// or nearly so there): M_M forces subdivision, quadrature adapts.
+    fn near_singular(&self, recv: NodeKey, src: NodeKey) -> bool;
+    /// Accurate ρ-free φφ coefficients of a pair, multiplied by `visibility`.
+    fn link_coefficients(
+        &self,
+        basis: &Basis,
+        recv: NodeKey,
+        src: NodeKey,
+        visibility: f64,
+    ) -> PairCoefficients;
+    /// Centre (world coordinates) and diameter of a node, for the geometric oracle.
+    fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64);
+}
+
+/// Work counters (DESIGN.md): counted everywhere, reported in stats.json.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Counters {
+    pub links: u64,
+    pub kernel_evaluations: u64,
+    pub visibility_rays: u64,
+    pub leaves: u64,
+    pub iterations: u64,
+    pub refine_passes: u64,
+    pub refine_seconds: f64,
+    pub solve_seconds: f64,
+}
+
+/// `M^D`: coefficients per node.
+pub fn coeffs_per_node(basis: &Basis, dim: usize) -> usize {
+    basis.m().pow(dim as u32)
+}

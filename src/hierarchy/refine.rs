@@ -1,0 +1,491 @@
+//! Top-down ProjectKernel with brightness refinement (§6.2, §7.2, §7.3).
+//!
+//! ```text
+//! ProjectKernel(p, q):
+//!   if ask_oracle(p, q) says smooth, or both are at level L: link(p, q)
+//!   else recurse on the children (both nodes, or the larger one)
+//! ```
+//!
+//! The pair (p, q) is linked iff `δ = ρ_p · max|B_q| · ∫∫|G − Ĝ| ≤ eps · Φ`
+//! (Φ = Σ E_i A_i), no partially visible transfer `ρ_p·max|B_q|·∫∫G` exceeds
+//! `eps · Φ`, and, for M_M, the pair is not near the kernel's singularity
+//! (there the oracle forces subdivision to level L). Pairs with ρ_p = 0 or
+//! G ≡ 0 get nothing. Refinement alternates with solving, as in Hanrahan et
+//! al.: B_q is the emission on the first pass and the solved radiosity later,
+//! until no link changes.
+//!
+//! Work runs in parallel per receiver surface; each surface keeps its own
+//! cache of oracle measures and link coefficients, so results do not depend
+//! on the thread count.
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::oracle::{ask_geometric, ask_oracle, OracleMeasure, OracleRule};
+use super::solution::{constant_coefficients, Solution};
+use super::solve::{solve, Operator, SolveParams};
+use super::tree::{ChildBlocks, NodeKey, Tree};
+use super::{coeffs_per_node, Counters, Visibility, World};
+use crate::basis::{Basis, Family};
+
+/// How ProjectKernel subdivides a pair that is not smooth enough.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Split {
+    /// All child pairs, as in the paper's pseudocode.
+    Both,
+    /// Only the larger node, as in HR.
+    Larger,
+}
+
+/// Which smoothness test decides.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Oracle {
+    /// Interpolation error of the kernel samples (§7.3).
+    Kernel,
+    /// Size over distance, as in the original HR.
+    Geometric,
+}
+
+/// Parameters of top-down refinement.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct RefineParams {
+    pub eps: f64,
+    pub max_level: u8,
+    pub split: Split,
+    pub oracle: Oracle,
+    /// Refine–solve passes at most (brightness refinement).
+    pub max_passes: usize,
+}
+
+impl Default for RefineParams {
+    fn default() -> Self {
+        RefineParams {
+            eps: 1e-4,
+            max_level: 8,
+            split: Split::Both,
+            oracle: Oracle::Kernel,
+            max_passes: 8,
+        }
+    }
+}
+
+/// A link: receiver, source and its n×n φφ coefficients (ρ_p included).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Link {
+    pub recv: NodeKey,
+    pub src: NodeKey,
+    pub k: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct PairInfo {
+    measure: OracleMeasure,
+    vis: Visibility,
+    near_singular: bool,
+}
+
+/// Per-receiver-surface caches, kept across refinement passes.
+#[derive(Debug, Default)]
+struct SurfaceCache {
+    info: HashMap<(NodeKey, NodeKey), PairInfo>,
+    coeffs: HashMap<(NodeKey, NodeKey), Vec<f64>>,
+    kernel_evaluations: u64,
+    rays: u64,
+}
+
+struct Ctx<'a, W: World + ?Sized> {
+    world: &'a W,
+    basis: &'a Basis,
+    rule: &'a OracleRule,
+    params: &'a RefineParams,
+    phi_total: f64,
+    previous: Option<&'a Solution>,
+}
+
+impl<W: World + ?Sized> Ctx<'_, W> {
+    fn brightness(&self, q: NodeKey) -> f64 {
+        match self.previous {
+            None => self.world.emission(q.surface as usize).abs(),
+            Some(sol) => sol.max_abs_over(q, &self.rule.samples),
+        }
+    }
+
+    fn area(&self, key: NodeKey) -> f64 {
+        let dim = self.world.dim();
+        let (_, w) = key.param_box(dim);
+        self.world.area(key.surface as usize) * w.powi(dim as i32)
+    }
+}
+
+/// ProjectKernel(p, q): appends the links of the pair to `out`.
+fn project_kernel_rec<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    p: NodeKey,
+    q: NodeKey,
+    out: &mut Vec<Link>,
+) {
+    let world = ctx.world;
+    let l = ctx.params.max_level;
+    let rho = world.reflectance(p.surface as usize);
+    let info = *cache.info.entry((p, q)).or_insert_with(|| {
+        let vis = world.visibility(p, q);
+        let measure = match ctx.params.oracle {
+            Oracle::Kernel => ask_oracle(world, ctx.rule, p, q),
+            Oracle::Geometric => ask_geometric(world, ctx.basis, p, q),
+        };
+        cache.kernel_evaluations += measure.kernel_evaluations;
+        cache.rays += vis.rays;
+        PairInfo {
+            measure,
+            vis,
+            near_singular: world.near_singular(p, q),
+        }
+    });
+    let finest = p.level >= l && q.level >= l;
+    let link_here = finest || {
+        let forced = ctx.basis.family() == Family::Multiwavelet
+            && ctx.basis.m() > 1
+            && info.near_singular;
+        let bq = ctx.brightness(q);
+        let budget = ctx.params.eps * ctx.phi_total;
+        let delta = rho * bq * info.measure.misfit * info.vis.fraction;
+        let partial = if info.vis.exact {
+            0.0
+        } else {
+            rho * bq * info.measure.transport.abs()
+        };
+        !forced && delta <= budget && partial <= budget
+    };
+    if link_here {
+        if info.vis.fraction > 0.0 {
+            let k = cache
+                .coeffs
+                .entry((p, q))
+                .or_insert_with(|| {
+                    let c = world.link_coefficients(ctx.basis, p, q, info.vis.fraction);
+                    cache.kernel_evaluations += c.kernel_evaluations;
+                    c.k
+                })
+                .iter()
+                .map(|x| x * rho)
+                .collect();
+            out.push(Link { recv: p, src: q, k });
+        }
+        return;
+    }
+    let dim = world.dim();
+    let split_p = p.level < l
+        && (q.level >= l || ctx.params.split == Split::Both || ctx.area(p) >= ctx.area(q));
+    let split_q = q.level < l && (p.level >= l || ctx.params.split == Split::Both || !split_p);
+    match (split_p, split_q) {
+        (true, true) => {
+            for c in p.children(dim) {
+                for d in q.children(dim) {
+                    project_kernel_rec(ctx, cache, c, d, out);
+                }
+            }
+        }
+        (true, false) => {
+            for c in p.children(dim) {
+                project_kernel_rec(ctx, cache, c, q, out);
+            }
+        }
+        (false, true) => {
+            for d in q.children(dim) {
+                project_kernel_rec(ctx, cache, p, d, out);
+            }
+        }
+        (false, false) => unreachable!("a pair below level L is always split"),
+    }
+}
+
+/// One refinement pass over every interacting surface pair, in parallel per
+/// receiver surface. Returns the links sorted by (receiver, source).
+fn refine_pass<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    caches: &mut [SurfaceCache],
+) -> Vec<Vec<Link>> {
+    let world = ctx.world;
+    caches
+        .par_iter_mut()
+        .enumerate()
+        .map(|(p, cache)| {
+            let mut links = Vec::new();
+            if world.reflectance(p) == 0.0 {
+                return links;
+            }
+            for q in 0..world.surface_count() {
+                if q != p && world.can_interact(p, q) {
+                    project_kernel_rec(ctx, cache, NodeKey::root(p), NodeKey::root(q), &mut links);
+                }
+            }
+            links.sort_by_key(|a| (a.recv, a.src));
+            links
+        })
+        .collect()
+}
+
+/// The link hierarchy as an operator: pull → gather → push (§6.1, §7.2).
+///
+/// The unknowns are the leaf coefficients of every surface, surface-major.
+pub struct HierarchicalOperator {
+    pub tree: Tree,
+    blocks: ChildBlocks,
+    n: usize,
+    /// Per receiver surface: (receiver id, source id, coefficients).
+    links: Vec<Vec<(u32, u32, Vec<f64>)>>,
+    /// Leaf ids of each surface, and their offset in the unknown vector.
+    pub leaves: Vec<Vec<u32>>,
+    offsets: Vec<usize>,
+    /// Every node id of each surface, parents before children.
+    order: Vec<Vec<u32>>,
+}
+
+impl HierarchicalOperator {
+    pub fn new(basis: &Basis, dim: usize, surfaces: usize, links: &[Vec<Link>]) -> Self {
+        let keys = links
+            .iter()
+            .flatten()
+            .flat_map(|l| [l.recv, l.src].into_iter());
+        let tree = Tree::from_keys(dim, surfaces, keys);
+        let order: Vec<Vec<u32>> = (0..surfaces).map(|s| tree.surface_nodes(s)).collect();
+        let leaves: Vec<Vec<u32>> = order
+            .iter()
+            .map(|o| {
+                o.iter()
+                    .copied()
+                    .filter(|&i| tree.nodes[i as usize].first_child.is_none())
+                    .collect()
+            })
+            .collect();
+        let n = coeffs_per_node(basis, dim);
+        let mut offsets = vec![0; surfaces + 1];
+        for s in 0..surfaces {
+            offsets[s + 1] = offsets[s] + leaves[s].len() * n;
+        }
+        let mut by_recv: Vec<Vec<(u32, u32, Vec<f64>)>> = vec![Vec::new(); surfaces];
+        for l in links.iter().flatten() {
+            let r = tree.id(l.recv).expect("link endpoints are in the tree");
+            let s = tree.id(l.src).expect("link endpoints are in the tree");
+            by_recv[l.recv.surface as usize].push((r, s, l.k.clone()));
+        }
+        HierarchicalOperator {
+            blocks: ChildBlocks::new(basis, dim),
+            tree,
+            n,
+            links: by_recv,
+            leaves,
+            offsets,
+            order,
+        }
+    }
+
+    pub fn link_count(&self) -> usize {
+        self.links.iter().map(Vec::len).sum()
+    }
+
+    /// Pull: B at every node from the leaf coefficients (analysis with D).
+    pub fn pull(&self, x: &[f64]) -> Vec<f64> {
+        let n = self.n;
+        let mut b = vec![0.0; self.tree.len() * n];
+        for s in 0..self.leaves.len() {
+            for (i, &leaf) in self.leaves[s].iter().enumerate() {
+                let off = self.offsets[s] + i * n;
+                b[leaf as usize * n..(leaf as usize + 1) * n].copy_from_slice(&x[off..off + n]);
+            }
+            for &id in self.order[s].iter().rev() {
+                if let Some(ch) = self.tree.children(id) {
+                    let mut acc = vec![0.0; n];
+                    for (slot, c) in ch.enumerate() {
+                        let child = &b[c as usize * n..(c as usize + 1) * n];
+                        self.blocks.pull_add(slot, child, &mut acc);
+                    }
+                    b[id as usize * n..(id as usize + 1) * n].copy_from_slice(&acc);
+                }
+            }
+        }
+        b
+    }
+
+    /// Gather over the links of receiver surface `s` into `g` (node-indexed).
+    fn gather(&self, s: usize, b: &[f64], g: &mut [f64]) {
+        let n = self.n;
+        for (r, src, k) in &self.links[s] {
+            let bs = &b[*src as usize * n..(*src as usize + 1) * n];
+            let gr = &mut g[*r as usize * n..(*r as usize + 1) * n];
+            for (a, ga) in gr.iter_mut().enumerate() {
+                *ga += k[a * n..(a + 1) * n].iter().zip(bs).map(|(x, y)| x * y).sum::<f64>();
+            }
+        }
+    }
+
+    /// Push within surface `s`: `g_c += P_cᵀ g_parent` from the root down.
+    fn push(&self, s: usize, g: &mut [f64]) {
+        let n = self.n;
+        for &id in &self.order[s] {
+            if let Some(ch) = self.tree.children(id) {
+                let parent = g[id as usize * n..(id as usize + 1) * n].to_vec();
+                for (slot, c) in ch.enumerate() {
+                    self.blocks
+                        .push_add(slot, &parent, &mut g[c as usize * n..(c as usize + 1) * n]);
+                }
+            }
+        }
+    }
+
+    /// The gathered-and-pushed inner products at every node of surface `s`.
+    pub fn gathered(&self, s: usize, b: &[f64]) -> Vec<f64> {
+        let mut g = vec![0.0; self.tree.len() * self.n];
+        self.gather(s, b, &mut g);
+        self.push(s, &mut g);
+        g
+    }
+
+    /// The emission coefficients at the leaves.
+    pub fn emission(&self, basis: &Basis, world: &dyn EmissionSource) -> Vec<f64> {
+        let n = self.n;
+        let dim = self.tree.dim;
+        let mut e = vec![0.0; self.len()];
+        for s in 0..self.leaves.len() {
+            for (i, &leaf) in self.leaves[s].iter().enumerate() {
+                let (_, w) = self.tree.nodes[leaf as usize].key.param_box(dim);
+                let off = self.offsets[s] + i * n;
+                constant_coefficients(basis, dim, w, world.emission_of(s), &mut e[off..off + n]);
+            }
+        }
+        e
+    }
+}
+
+/// Emission per surface (an object-safe slice of [`World`]).
+pub trait EmissionSource {
+    fn emission_of(&self, surface: usize) -> f64;
+}
+
+impl<W: World + ?Sized> EmissionSource for W {
+    fn emission_of(&self, surface: usize) -> f64 {
+        self.emission(surface)
+    }
+}
+
+impl Operator for HierarchicalOperator {
+    fn len(&self) -> usize {
+        *self.offsets.last().unwrap_or(&0)
+    }
+    fn blocks(&self) -> Vec<std::ops::Range<usize>> {
+        self.offsets.windows(2).map(|w| w[0]..w[1]).collect()
+    }
+    fn apply_block(&self, block: usize, x: &[f64], out: &mut [f64]) {
+        let b = self.pull(x);
+        let g = self.gathered(block, &b);
+        let n = self.n;
+        for (i, &leaf) in self.leaves[block].iter().enumerate() {
+            out[i * n..(i + 1) * n].copy_from_slice(&g[leaf as usize * n..(leaf as usize + 1) * n]);
+        }
+    }
+    fn apply(&self, x: &[f64], out: &mut [f64]) {
+        let b = self.pull(x);
+        let n = self.n;
+        let mut g = vec![0.0; self.tree.len() * n];
+        for s in 0..self.leaves.len() {
+            self.gather(s, &b, &mut g);
+            self.push(s, &mut g);
+        }
+        for s in 0..self.leaves.len() {
+            for (i, &leaf) in self.leaves[s].iter().enumerate() {
+                let off = self.offsets[s] + i * n;
+                out[off..off + n].copy_from_slice(&g[leaf as usize * n..(leaf as usize + 1) * n]);
+            }
+        }
+    }
+}
+
+/// The outcome of refine + solve.
+pub struct HierarchicalSolve {
+    pub solution: Solution,
+    pub links: Vec<Link>,
+    pub counters: Counters,
+    pub converged: bool,
+}
+
+/// Top-down projection with brightness refinement, then a final solve.
+pub fn project_kernel<W: World>(
+    world: &W,
+    basis: &Basis,
+    params: &RefineParams,
+    solve_params: &SolveParams,
+) -> HierarchicalSolve {
+    let dim = world.dim();
+    let surfaces = world.surface_count();
+    let rule = OracleRule::new(basis);
+    let phi_total: f64 = (0..surfaces)
+        .map(|s| world.emission(s) * world.area(s))
+        .sum();
+    let mut caches: Vec<SurfaceCache> = (0..surfaces).map(|_| SurfaceCache::default()).collect();
+    let mut counters = Counters::default();
+    let mut previous: Option<Solution> = None;
+    let mut previous_keys: Option<Vec<(NodeKey, NodeKey)>> = None;
+    let mut result = None;
+    for _pass in 0..params.max_passes.max(1) {
+        let t0 = Instant::now();
+        let ctx = Ctx {
+            world,
+            basis,
+            rule: &rule,
+            params,
+            phi_total,
+            previous: previous.as_ref(),
+        };
+        let links = refine_pass(&ctx, &mut caches);
+        let keys: Vec<(NodeKey, NodeKey)> = links.iter().flatten().map(|l| (l.recv, l.src)).collect();
+        let op = HierarchicalOperator::new(basis, dim, surfaces, &links);
+        counters.refine_seconds += t0.elapsed().as_secs_f64();
+        counters.refine_passes += 1;
+        let t1 = Instant::now();
+        let e = op.emission(basis, world);
+        let report = solve(&op, &e, solve_params);
+        counters.solve_seconds += t1.elapsed().as_secs_f64();
+        counters.iterations += report.iterations as u64;
+        let b_nodes = op.pull(&report.x);
+        let n = coeffs_per_node(basis, dim);
+        let mut g_nodes = vec![0.0; op.tree.len() * n];
+        for s in 0..surfaces {
+            let g = op.gathered(s, &b_nodes);
+            for &id in &op.order[s] {
+                let r = id as usize * n..(id as usize + 1) * n;
+                g_nodes[r.clone()].copy_from_slice(&g[r]);
+            }
+        }
+        let solution = Solution::new(
+            basis.clone(),
+            op.tree.clone(),
+            params.max_level,
+            (0..surfaces).map(|s| world.emission(s)).collect(),
+            b_nodes,
+            g_nodes,
+        );
+        let unchanged = previous_keys.as_ref() == Some(&keys);
+        counters.links = keys.len() as u64;
+        counters.leaves = op.leaves.iter().map(|l| l.len() as u64).sum();
+        result = Some((links.into_iter().flatten().collect::<Vec<_>>(), report.converged));
+        previous = Some(solution);
+        previous_keys = Some(keys);
+        if unchanged {
+            break;
+        }
+    }
+    counters.kernel_evaluations = caches.iter().map(|c| c.kernel_evaluations).sum();
+    counters.visibility_rays = caches.iter().map(|c| c.rays).sum();
+    let (links, converged) = result.expect("at least one pass");
+    HierarchicalSolve {
+        solution: previous.expect("at least one pass"),
+        links,
+        counters,
+        converged,
+    }
+}

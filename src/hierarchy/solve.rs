@@ -1,0 +1,169 @@
+//! One operator interface and the iterative solvers over it (§6.1).
+//!
+//! The projected equation is `x = e + A x`, with x the coefficients of B in
+//! the solver's representation. [`Operator::apply_block`] evaluates the rows
+//! of one receiver surface, so the same code runs Jacobi (all blocks from the
+//! old x) and block Gauss–Seidel (each block from the newest x) over the dense
+//! finest-level matrix, the bottom-up thresholded wavelet operator and the
+//! top-down link hierarchy alike.
+
+use std::ops::Range;
+
+use ndarray::Array2;
+
+/// A linear operator split into row blocks (one per receiver surface).
+pub trait Operator: Sync {
+    fn len(&self) -> usize;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Row ranges of the blocks, in order, covering `0..len()`.
+    fn blocks(&self) -> Vec<Range<usize>>;
+    /// `out = (A x)[block]`, `out.len() == block.len()`.
+    fn apply_block(&self, block: usize, x: &[f64], out: &mut [f64]);
+    /// `out = A x`.
+    fn apply(&self, x: &[f64], out: &mut [f64]) {
+        for (b, r) in self.blocks().into_iter().enumerate() {
+            self.apply_block(b, x, &mut out[r]);
+        }
+    }
+}
+
+/// A dense matrix as an operator (classical radiosity at the finest level).
+#[derive(Debug, Clone)]
+pub struct DenseOperator {
+    pub matrix: Array2<f64>,
+    pub blocks: Vec<Range<usize>>,
+}
+
+impl Operator for DenseOperator {
+    fn len(&self) -> usize {
+        self.matrix.nrows()
+    }
+    fn blocks(&self) -> Vec<Range<usize>> {
+        self.blocks.clone()
+    }
+    fn apply_block(&self, block: usize, x: &[f64], out: &mut [f64]) {
+        let r = self.blocks[block].clone();
+        for (o, i) in out.iter_mut().zip(r) {
+            let row = self.matrix.row(i);
+            *o = row.iter().zip(x).map(|(a, b)| a * b).sum();
+        }
+    }
+}
+
+/// Which sweep to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Sweep {
+    Jacobi,
+    GaussSeidel,
+}
+
+/// Stopping rule: relative L1 change of x under `tol`, at most `max_iterations`.
+#[derive(Debug, Clone, Copy)]
+pub struct SolveParams {
+    pub tol: f64,
+    pub max_iterations: usize,
+    pub sweep: Sweep,
+}
+
+impl Default for SolveParams {
+    fn default() -> Self {
+        SolveParams {
+            tol: 1e-6,
+            max_iterations: 10_000,
+            sweep: Sweep::GaussSeidel,
+        }
+    }
+}
+
+/// The solution and how it was reached.
+#[derive(Debug, Clone)]
+pub struct SolveReport {
+    pub x: Vec<f64>,
+    pub iterations: usize,
+    pub converged: bool,
+    pub last_change: f64,
+}
+
+fn rel_change(new: &[f64], old: &[f64]) -> f64 {
+    let d: f64 = new.iter().zip(old).map(|(a, b)| (a - b).abs()).sum();
+    let n: f64 = new.iter().map(|a| a.abs()).sum();
+    if n == 0.0 {
+        if d == 0.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        }
+    } else {
+        d / n
+    }
+}
+
+/// Jacobi iteration `x ← e + A x`, starting from `x = e`.
+pub fn jacobi(op: &dyn Operator, e: &[f64], params: &SolveParams) -> SolveReport {
+    let mut x = e.to_vec();
+    let mut ax = vec![0.0; e.len()];
+    let mut last = f64::INFINITY;
+    for it in 1..=params.max_iterations {
+        op.apply(&x, &mut ax);
+        let new: Vec<f64> = e.iter().zip(&ax).map(|(a, b)| a + b).collect();
+        last = rel_change(&new, &x);
+        x = new;
+        if last < params.tol {
+            return SolveReport {
+                x,
+                iterations: it,
+                converged: true,
+                last_change: last,
+            };
+        }
+    }
+    SolveReport {
+        x,
+        iterations: params.max_iterations,
+        converged: false,
+        last_change: last,
+    }
+}
+
+/// Block Gauss–Seidel: each receiver block is updated from the newest x.
+pub fn gauss_seidel(op: &dyn Operator, e: &[f64], params: &SolveParams) -> SolveReport {
+    let blocks = op.blocks();
+    let mut x = e.to_vec();
+    let mut last = f64::INFINITY;
+    for it in 1..=params.max_iterations {
+        let old = x.clone();
+        for (b, r) in blocks.iter().enumerate() {
+            let mut out = vec![0.0; r.len()];
+            op.apply_block(b, &x, &mut out);
+            for (i, o) in r.clone().zip(out) {
+                x[i] = e[i] + o;
+            }
+        }
+        last = rel_change(&x, &old);
+        if last < params.tol {
+            return SolveReport {
+                x,
+                iterations: it,
+                converged: true,
+                last_change: last,
+            };
+        }
+    }
+    SolveReport {
+        x,
+        iterations: params.max_iterations,
+        converged: false,
+        last_change: last,
+    }
+}
+
+/// Runs the sweep `params.sweep` asks for.
+pub fn solve(op: &dyn Operator, e: &[f64], params: &SolveParams) -> SolveReport {
+    match params.sweep {
+        Sweep::Jacobi => jacobi(op, e, params),
+        Sweep::GaussSeidel => gauss_seidel(op, e, params),
+    }
+}

@@ -1,0 +1,233 @@
+//! Whole-or-nothing output files and reproducible number formatting.
+//!
+//! Every output file of the workbench is written through [`write_atomic`]: the
+//! bytes go to a temporary file in the destination's directory, which is then
+//! renamed over the destination. A reader therefore sees either the old file,
+//! the complete new file, or no file, never a half-written one.
+//!
+//! CSV is assembled in memory ([`csv_bytes`]) and written the same way
+//! ([`write_csv_atomic`]). Floats are formatted with [`fmt_f64`], Rust's
+//! shortest round-trip representation, so the same numbers give the same
+//! bytes on every platform and parse back to the identical `f64`.
+
+use std::fs;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// A counter that keeps temporary names distinct between threads of one process.
+static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// The temporary sibling of `path`: `.<file name>.<pid>.<n>.tmp` in the same
+/// directory, so that the final rename never crosses a file system.
+fn temp_sibling(path: &Path) -> io::Result<PathBuf> {
+    let name = path.file_name().ok_or_else(|| {
+        io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("`{}` has no file name", path.display()),
+        )
+    })?;
+    let n = TMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+    let tmp_name = format!(
+        ".{}.{}.{}.tmp",
+        name.to_string_lossy(),
+        std::process::id(),
+        n
+    );
+    Ok(path.with_file_name(tmp_name))
+}
+
+/// Writes `bytes` to `path` whole or not at all.
+///
+/// Creates missing parent directories, writes a temporary file beside `path`
+/// and renames it into place. On any error the temporary file is removed and
+/// `path` is left as it was.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    if let Some(parent) = path.parent() {
+        if !parent.as_os_str().is_empty() {
+            fs::create_dir_all(parent)?;
+        }
+    }
+    let tmp = temp_sibling(path)?;
+    let result = (|| {
+        let mut file = fs::File::create(&tmp)?;
+        file.write_all(bytes)?;
+        file.flush()?;
+        drop(file);
+        fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Formats a float for CSV: the shortest decimal that parses back to the
+/// identical `f64`, deterministic across platforms.
+///
+/// Magnitudes in [1e-5, 1e16) (and zero) use Rust's `Display` (`0.25`, `-3`,
+/// `123.5`); others use its `LowerExp` (`1e-20`, `2.5e17`), which is equally
+/// shortest round-trip but keeps tiny and huge numbers short (`Display` alone
+/// would write 1e-300 with 300 zeros). Non-finite values come out as `NaN`,
+/// `inf` and `-inf`, which `f64::from_str` reads back. Negative zero is `-0`.
+pub fn fmt_f64(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || !a.is_finite() || (1e-5..1e16).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// Quotes a CSV field when it contains a comma, quote, or line break (RFC 4180).
+pub fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Assembles a CSV document in memory: an optional header line, then one line
+/// per row, fields joined by commas and quoted only where needed, each line
+/// ended by `\n`.
+pub fn csv_bytes<I>(header: Option<&[&str]>, rows: I) -> Vec<u8>
+where
+    I: IntoIterator<Item = Vec<String>>,
+{
+    let mut out = String::new();
+    let mut push_line = |fields: &mut dyn Iterator<Item = String>| {
+        let mut first = true;
+        for f in fields {
+            if !first {
+                out.push(',');
+            }
+            first = false;
+            out.push_str(&csv_field(&f));
+        }
+        out.push('\n');
+    };
+    if let Some(h) = header {
+        push_line(&mut h.iter().map(|s| s.to_string()));
+    }
+    for row in rows {
+        push_line(&mut row.into_iter());
+    }
+    out.into_bytes()
+}
+
+/// Writes a CSV file whole or not at all (see [`csv_bytes`] and [`write_atomic`]).
+pub fn write_csv_atomic<I>(path: &Path, header: Option<&[&str]>, rows: I) -> io::Result<()>
+where
+    I: IntoIterator<Item = Vec<String>>,
+{
+    write_atomic(path, &csv_bytes(header, rows))
+}
+
+/// Writes a dense matrix as a bare CSV (no header), one matrix row per line,
+/// entries formatted with [`fmt_f64`].
+pub fn write_matrix_csv_atomic(path: &Path, matrix: &ndarray::Array2<f64>) -> io::Result<()> {
+    let rows = matrix
+        .rows()
+        .into_iter()
+        .map(|r| r.iter().map(|&x| fmt_f64(x)).collect::<Vec<_>>());
+    write_csv_atomic(path, None, rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("wavrad-io-{}-{}", name, std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        dir
+    }
+
+    #[test]
+    fn fmt_f64_round_trips() {
+        for &x in &[
+            0.0,
+            -0.0,
+            1.0,
+            0.1,
+            1.0 / 3.0,
+            std::f64::consts::PI,
+            1e-300,
+            -2.5e17,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            5e-324,
+        ] {
+            let s = fmt_f64(x);
+            let y: f64 = s.parse().unwrap();
+            assert_eq!(x.to_bits(), y.to_bits(), "{x} -> {s}");
+        }
+        assert_eq!(fmt_f64(0.1), "0.1");
+        assert_eq!(fmt_f64(2.0), "2");
+        assert_eq!(fmt_f64(-2.5e17), "-2.5e17");
+        assert_eq!(fmt_f64(1e-300), "1e-300");
+        assert_eq!(fmt_f64(0.000123), "0.000123");
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let y: f64 = fmt_f64(x).parse().unwrap();
+            assert!(y.is_nan() == x.is_nan() && (x.is_nan() || x == y));
+        }
+    }
+
+    #[test]
+    fn atomic_write_creates_dirs_and_leaves_no_temp() {
+        let dir = scratch("atomic");
+        let path = dir.join("a/b/out.txt");
+        write_atomic(&path, b"first").unwrap();
+        write_atomic(&path, b"second").unwrap();
+        assert_eq!(fs::read(&path).unwrap(), b"second");
+        let names: Vec<_> = fs::read_dir(path.parent().unwrap())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("out.txt")]);
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn atomic_write_failure_keeps_old_file() {
+        let dir = scratch("fail");
+        // The destination is a non-empty directory: rename must fail.
+        let path = dir.join("target");
+        fs::create_dir_all(path.join("inside")).unwrap();
+        assert!(write_atomic(&path, b"x").is_err());
+        let names: Vec<_> = fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("target")]);
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn csv_with_header_and_quoting() {
+        let dir = scratch("csv");
+        let path = dir.join("t.csv");
+        let rows = vec![
+            vec!["1".to_string(), fmt_f64(0.25)],
+            vec!["a,b".to_string(), "say \"hi\"".to_string()],
+        ];
+        write_csv_atomic(&path, Some(&["name", "value"]), rows).unwrap();
+        let text = fs::read_to_string(&path).unwrap();
+        assert_eq!(text, "name,value\n1,0.25\n\"a,b\",\"say \"\"hi\"\"\"\n");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn bare_matrix_csv() {
+        let dir = scratch("matrix");
+        let path = dir.join("m.csv");
+        let m = ndarray::array![[1.0, 0.5], [-3.0, 1e-20]];
+        write_matrix_csv_atomic(&path, &m).unwrap();
+        assert_eq!(
+            fs::read_to_string(&path).unwrap(),
+            "1,0.5\n-3,1e-20\n"
+        );
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}

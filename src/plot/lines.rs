@@ -1,0 +1,657 @@
+//! Line plots with a legend, corner notes and optional log axes, for the
+//! paper's error curves (Figs 9–11: relative L1 error against interactions
+//! or work, on log–log axes).
+//!
+//! Both axes use one small [`Axis`] type implementing plotters' `Ranged`: a
+//! linear or base-10 logarithmic map with its own tick choice. On a log axis
+//! the major ticks are whole decades (every k-th decade when there are many),
+//! labelled `10ⁿ`, with light minor grid lines at 2..9 × 10ⁿ; a range under
+//! about a decade and a half falls back to 1–2–5 ticks. Non-positive values
+//! cannot be shown on a log axis: they are dropped, and the curve is broken
+//! there rather than drawn across the gap.
+
+use std::ops::Range;
+use std::path::Path;
+
+use plotters::coord::ranged1d::{
+    KeyPointHint, KeyPointWeight, NoDefaultFormatting, Ranged, ValueFormatter,
+};
+use plotters::prelude::*;
+
+use super::{render_png, Area, PlotError, FONT};
+
+/// One curve of a [`LinePlot`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Series {
+    /// The legend entry; an empty name is left out of the legend.
+    pub name: String,
+    /// The points in drawing order.
+    pub points: Vec<(f64, f64)>,
+    /// Draw a marker at every point as well as the line.
+    pub marker: bool,
+}
+
+impl Series {
+    pub fn new(name: impl Into<String>, points: Vec<(f64, f64)>, marker: bool) -> Series {
+        Series {
+            name: name.into(),
+            points,
+            marker,
+        }
+    }
+}
+
+/// A corner of the plotting area, for the legend and the notes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Corner {
+    #[default]
+    UpperRight,
+    UpperLeft,
+    LowerRight,
+    LowerLeft,
+}
+
+/// A line plot: several [`Series`], optional log axes, a legend and a few
+/// lines of notes (e.g. fitted slopes) in a corner.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinePlot {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub log_x: bool,
+    pub log_y: bool,
+    pub series: Vec<Series>,
+    /// Text lines drawn in a box in `notes_corner`.
+    pub notes: Vec<String>,
+    pub legend_corner: Corner,
+    pub notes_corner: Corner,
+    /// Image size in pixels.
+    pub size: (u32, u32),
+}
+
+impl Default for LinePlot {
+    fn default() -> Self {
+        LinePlot {
+            title: String::new(),
+            x_label: String::new(),
+            y_label: String::new(),
+            log_x: false,
+            log_y: false,
+            series: Vec::new(),
+            notes: Vec::new(),
+            legend_corner: Corner::UpperRight,
+            notes_corner: Corner::LowerLeft,
+            size: DEFAULT_SIZE,
+        }
+    }
+}
+
+/// The default image size of a line plot.
+pub const DEFAULT_SIZE: (u32, u32) = (900, 700);
+
+/// Series colours: distinct, and distinguishable by most colour-blind readers
+/// (Okabe–Ito, then a few more).
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+    RGBColor(170, 50, 50),
+    RGBColor(110, 110, 110),
+    RGBColor(120, 80, 170),
+];
+
+/// The colour of series `i`.
+pub fn series_color(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+/// One plot axis: a linear or log10 map of [lo, hi] with chosen ticks.
+#[derive(Debug, Clone)]
+struct Axis {
+    lo: f64,
+    hi: f64,
+    log: bool,
+    major: Vec<f64>,
+    minor: Vec<f64>,
+}
+
+impl Axis {
+    fn t(&self, v: f64) -> f64 {
+        if self.log {
+            v.log10()
+        } else {
+            v
+        }
+    }
+
+    /// An axis covering `values` (already filtered to be valid for it).
+    fn covering(values: &[f64], log: bool) -> Axis {
+        let (mut a, mut b) = values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        if !a.is_finite() {
+            (a, b) = if log { (1.0, 10.0) } else { (0.0, 1.0) };
+        }
+        if log {
+            let (la, lb) = (a.log10(), b.log10());
+            let span = (lb - la).max(0.3);
+            let mid = 0.5 * (la + lb);
+            let (la, lb) = (mid - 0.5 * span, mid + 0.5 * span);
+            let pad = 0.04 * span;
+            let (la, lb) = (la - pad, lb + pad);
+            let (major, minor) = log_ticks(la, lb);
+            Axis {
+                lo: 10f64.powf(la),
+                hi: 10f64.powf(lb),
+                log: true,
+                major,
+                minor,
+            }
+        } else {
+            if b - a < 1e-12 * a.abs().max(1e-300) || b == a {
+                let d = if a == 0.0 { 1.0 } else { 0.1 * a.abs() };
+                (a, b) = (a - d, b + d);
+            }
+            let pad = 0.04 * (b - a);
+            let (lo, hi) = (a - pad, b + pad);
+            let step = nice_step((hi - lo) / 7.0);
+            let major = multiples(lo, hi, step);
+            let minor = multiples(lo, hi, step / 2.0);
+            Axis {
+                lo,
+                hi,
+                log: false,
+                major,
+                minor,
+            }
+        }
+    }
+
+    fn label(&self, v: f64) -> String {
+        if self.log {
+            log_label(v)
+        } else {
+            let step = if self.major.len() > 1 {
+                self.major[1] - self.major[0]
+            } else {
+                (self.hi - self.lo).abs()
+            };
+            linear_label(v, step)
+        }
+    }
+}
+
+impl Ranged for Axis {
+    type FormatOption = NoDefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
+        let (a, b) = (self.t(self.lo), self.t(self.hi));
+        let mut f = (self.t(*v) - a) / (b - a);
+        if !f.is_finite() {
+            f = if *v > self.lo { 2.0 } else { -1.0 };
+        }
+        // Keep far-off points finite for the backend.
+        let f = f.clamp(-10.0, 10.0);
+        limit.0 + ((limit.1 - limit.0) as f64 * f).round() as i32
+    }
+
+    fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        match hint.weight() {
+            KeyPointWeight::Bold => self.major.clone(),
+            KeyPointWeight::Any => self.minor.clone(),
+        }
+    }
+
+    fn range(&self) -> Range<f64> {
+        self.lo..self.hi
+    }
+}
+
+impl ValueFormatter<f64> for Axis {
+    fn format(value: &f64) -> String {
+        format!("{value}")
+    }
+
+    fn format_ext(&self, value: &f64) -> String {
+        self.label(*value)
+    }
+}
+
+/// A round step ≥ `raw`: 1, 2, 2.5 or 5 × 10^k.
+fn nice_step(raw: f64) -> f64 {
+    let e = raw.log10().floor();
+    let base = 10f64.powf(e);
+    for k in [1.0, 2.0, 2.5, 5.0] {
+        if k * base >= raw * (1.0 - 1e-9) {
+            return k * base;
+        }
+    }
+    10.0 * base
+}
+
+/// The multiples of `step` in [lo, hi], computed without accumulating error.
+fn multiples(lo: f64, hi: f64, step: f64) -> Vec<f64> {
+    let k0 = (lo / step).ceil() as i64;
+    let k1 = (hi / step).floor() as i64;
+    (k0..=k1).map(|k| k as f64 * step).collect()
+}
+
+/// Major and minor ticks of a log axis spanning [10^la, 10^lb].
+fn log_ticks(la: f64, lb: f64) -> (Vec<f64>, Vec<f64>) {
+    let (d0, d1) = (la.ceil() as i32, lb.floor() as i32);
+    let decades = d1 - d0 + 1;
+    let inside = |v: f64| v.log10() >= la - 1e-12 && v.log10() <= lb + 1e-12;
+    if lb - la < 1.5 {
+        // Too few decades: 1–2–5 ticks and minor ticks at every integer multiple.
+        let mut major = Vec::new();
+        let mut minor = Vec::new();
+        for e in (la.floor() as i32)..=(lb.ceil() as i32) {
+            let base = 10f64.powi(e);
+            for k in 1..10 {
+                let v = k as f64 * base;
+                if inside(v) {
+                    minor.push(v);
+                    if matches!(k, 1 | 2 | 5) || (lb - la < 0.5 && matches!(k, 3 | 4 | 6 | 8)) {
+                        major.push(v);
+                    }
+                }
+            }
+        }
+        return (major, minor);
+    }
+    let every = ((decades as f64) / 8.0).ceil().max(1.0) as i32;
+    let major: Vec<f64> = (d0..=d1)
+        .filter(|e| e.rem_euclid(every) == 0)
+        .map(|e| 10f64.powi(e))
+        .collect();
+    let minor: Vec<f64> = if decades <= 9 {
+        ((la.floor() as i32)..=(lb.ceil() as i32))
+            .flat_map(|e| (1..10).map(move |k| k as f64 * 10f64.powi(e)))
+            .filter(|&v| inside(v))
+            .collect()
+    } else {
+        (d0..=d1).map(|e| 10f64.powi(e)).collect()
+    };
+    (major, minor)
+}
+
+/// `10⁻³`, `10⁰`, `10²`; `2×10⁻³` for non-decade ticks.
+fn log_label(v: f64) -> String {
+    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let e = v.log10().floor();
+    let mant = v / 10f64.powf(e);
+    let (mant, e) = if (mant - 10.0).abs() < 1e-9 {
+        (1.0, e + 1.0)
+    } else {
+        (mant, e)
+    };
+    let e = e as i32;
+    if (-2..=3).contains(&e) {
+        // Plain numbers read better near 1.
+        return trim(&format!("{:.*}", (-e).max(0) as usize + 1, v));
+    }
+    let mut s = String::new();
+    if (mant - 1.0).abs() > 1e-9 {
+        s.push_str(&trim(&format!("{:.1}", mant)));
+        s.push('×');
+    }
+    s.push_str("10");
+    if e < 0 {
+        s.push('⁻');
+    }
+    for c in e.unsigned_abs().to_string().chars() {
+        s.push(SUP[c.to_digit(10).unwrap_or(0) as usize]);
+    }
+    s
+}
+
+/// A linear tick label with as many decimals as the step needs.
+fn linear_label(v: f64, step: f64) -> String {
+    if v.abs() < step * 1e-9 {
+        return "0".into();
+    }
+    let mag = v.abs().max(step.abs());
+    if !(1e-4..1e6).contains(&mag) {
+        return trim_exp(&format!("{:.2e}", v));
+    }
+    let decimals = (-(step.abs().log10().floor())).max(0.0) as usize + 1;
+    trim(&format!("{:.*}", decimals, v))
+}
+
+fn trim(s: &str) -> String {
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s.to_string()
+    }
+}
+
+fn trim_exp(s: &str) -> String {
+    match s.split_once('e') {
+        Some((m, e)) => format!("{}e{}", trim(m), e),
+        None => s.to_string(),
+    }
+}
+
+/// Splits a series into runs of points drawable on the axes: finite, and
+/// positive on a log axis. A dropped point breaks the curve.
+fn drawable_runs(points: &[(f64, f64)], log_x: bool, log_y: bool) -> Vec<Vec<(f64, f64)>> {
+    let ok = |&(x, y): &(f64, f64)| {
+        x.is_finite() && y.is_finite() && (!log_x || x > 0.0) && (!log_y || y > 0.0)
+    };
+    let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut cur = Vec::new();
+    for p in points {
+        if ok(p) {
+            cur.push(*p);
+        } else if !cur.is_empty() {
+            runs.push(std::mem::take(&mut cur));
+        }
+    }
+    if !cur.is_empty() {
+        runs.push(cur);
+    }
+    runs
+}
+
+/// The marker half-size in pixels.
+const MARKER_SIZE: i32 = 5;
+
+/// The corners of a diamond of half-diagonal `r` around `at`.
+fn diamond(at: (i32, i32), r: i32) -> Vec<(i32, i32)> {
+    vec![
+        (at.0, at.1 - r),
+        (at.0 + r, at.1),
+        (at.0, at.1 + r),
+        (at.0 - r, at.1),
+    ]
+}
+
+/// Draws `plot` as a PNG at `path`.
+pub fn line_plot(path: &Path, plot: &LinePlot) -> Result<(), PlotError> {
+    let runs: Vec<Vec<Vec<(f64, f64)>>> = plot
+        .series
+        .iter()
+        .map(|s| drawable_runs(&s.points, plot.log_x, plot.log_y))
+        .collect();
+    let xs: Vec<f64> = runs.iter().flatten().flatten().map(|p| p.0).collect();
+    let ys: Vec<f64> = runs.iter().flatten().flatten().map(|p| p.1).collect();
+    let x_axis = Axis::covering(&xs, plot.log_x);
+    let y_axis = Axis::covering(&ys, plot.log_y);
+
+    render_png(
+        path,
+        plot.size,
+        |root| draw_lines(root, plot, &runs, &x_axis, &y_axis),
+        |_, _| {},
+    )
+}
+
+/// The body of [`line_plot`], a named function so its lifetimes are explicit.
+fn draw_lines<'a>(
+    root: &Area<'a>,
+    plot: &LinePlot,
+    runs: &[Vec<Vec<(f64, f64)>>],
+    x_axis: &Axis,
+    y_axis: &Axis,
+) -> Result<(), PlotError> {
+    {
+        let mut chart = ChartBuilder::on(root)
+            .caption(&plot.title, (FONT, 24).into_font().style(FontStyle::Bold))
+            .margin(18)
+            .margin_right(30)
+            .x_label_area_size(62)
+            .y_label_area_size(92)
+            .build_cartesian_2d(x_axis.clone(), y_axis.clone())?;
+        chart
+            .configure_mesh()
+            .light_line_style(RGBColor(236, 236, 236))
+            .bold_line_style(RGBColor(200, 200, 200))
+            .label_style((FONT, 16))
+            .axis_desc_style((FONT, 18))
+            .x_desc(plot.x_label.as_str())
+            .y_desc(plot.y_label.as_str())
+            .draw()?;
+
+        for (i, (series, runs)) in plot.series.iter().zip(runs).enumerate() {
+            let color = series_color(i);
+            let mut labelled = false;
+            for run in runs {
+                let line = chart.draw_series(LineSeries::new(run.iter().copied(), color.stroke_width(3)))?;
+                if !labelled && !series.name.is_empty() {
+                    labelled = true;
+                    let with_marker = series.marker;
+                    line.label(series.name.as_str()).legend(move |(x, y)| {
+                        let stroke = EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (30, 0)], color.stroke_width(3));
+                        let style = color.filled();
+                        let s = MARKER_SIZE;
+                        match (with_marker, i % 4) {
+                            (false, _) => stroke.into_dyn(),
+                            (true, 0) => (stroke + Circle::new((15, 0), s, style)).into_dyn(),
+                            (true, 1) => (stroke
+                                + Rectangle::new([(15 - s, -s), (15 + s, s)], style))
+                            .into_dyn(),
+                            (true, 2) => {
+                                (stroke + TriangleMarker::new((15, 0), s + 1, style)).into_dyn()
+                            }
+                            (true, _) => {
+                                (stroke + Polygon::new(diamond((15, 0), s + 1), style)).into_dyn()
+                            }
+                        }
+                    });
+                }
+                if series.marker {
+                    let style = color.filled();
+                    let s = MARKER_SIZE;
+                    match i % 4 {
+                        0 => chart.draw_series(run.iter().map(|&p| Circle::new(p, s, style)))?,
+                        1 => chart.draw_series(run.iter().map(|&p| {
+                            EmptyElement::at(p) + Rectangle::new([(-s, -s), (s, s)], style)
+                        }))?,
+                        2 => chart.draw_series(
+                            run.iter().map(|&p| TriangleMarker::new(p, s + 1, style)),
+                        )?,
+                        _ => chart.draw_series(run.iter().map(|&p| {
+                            EmptyElement::at(p) + Polygon::new(diamond((0, 0), s + 1), style)
+                        }))?,
+                    };
+                }
+            }
+        }
+
+        if plot.series.iter().any(|s| !s.name.is_empty()) {
+            chart
+                .configure_series_labels()
+                .position(legend_position(plot.legend_corner))
+                .margin(14)
+                .legend_area_size(40)
+                .label_font((FONT, 16))
+                .background_style(WHITE.mix(0.88))
+                .border_style(RGBColor(160, 160, 160))
+                .draw()?;
+        }
+
+        if !plot.notes.is_empty() {
+            draw_notes(chart.plotting_area(), &plot.notes, plot.notes_corner)?;
+        }
+        Ok(())
+    }
+}
+
+fn legend_position(c: Corner) -> SeriesLabelPosition {
+    match c {
+        Corner::UpperRight => SeriesLabelPosition::UpperRight,
+        Corner::UpperLeft => SeriesLabelPosition::UpperLeft,
+        Corner::LowerRight => SeriesLabelPosition::LowerRight,
+        Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
+    }
+}
+
+/// Text lines in a white box in a corner of the plotting area.
+fn draw_notes<DB: DrawingBackend, CT: plotters::coord::CoordTranslate>(
+    area: &DrawingArea<DB, CT>,
+    notes: &[String],
+    corner: Corner,
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    let font: TextStyle = (FONT, 16).into_font().color(&BLACK);
+    let line_h = 22;
+    let pad = 10;
+    let text_w = notes
+        .iter()
+        .map(|n| area.estimate_text_size(n, &font).map(|(w, _)| w).unwrap_or(0))
+        .max()
+        .unwrap_or(0) as i32;
+    let box_w = text_w + 2 * pad;
+    let box_h = line_h * notes.len() as i32 + 2 * pad - 4;
+    let (w, h) = area.dim_in_pixel();
+    let (w, h) = (w as i32, h as i32);
+    let margin = 14;
+    let x0 = match corner {
+        Corner::UpperLeft | Corner::LowerLeft => margin,
+        _ => w - margin - box_w,
+    };
+    let y0 = match corner {
+        Corner::UpperLeft | Corner::UpperRight => margin,
+        _ => h - margin - box_h,
+    };
+    let base = area.strip_coord_spec();
+    base.draw(&Rectangle::new(
+        [(x0, y0), (x0 + box_w, y0 + box_h)],
+        WHITE.mix(0.88).filled(),
+    ))
+    .map_err(|e| PlotError::Draw(e.to_string()))?;
+    base.draw(&Rectangle::new(
+        [(x0, y0), (x0 + box_w, y0 + box_h)],
+        RGBColor(160, 160, 160),
+    ))
+    .map_err(|e| PlotError::Draw(e.to_string()))?;
+    for (i, note) in notes.iter().enumerate() {
+        base.draw(&Text::new(
+            note.clone(),
+            (x0 + pad, y0 + pad + line_h * i as i32),
+            font.clone(),
+        ))
+        .map_err(|e| PlotError::Draw(e.to_string()))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_util::{check_png, scratch};
+    use super::*;
+
+    fn convergence_plot() -> LinePlot {
+        // Error ~ C · links^(−p) over many decades, like Figs 9–11.
+        let series = [(1.0, 1.0, "Haar"), (2.0, 0.3, "M2"), (3.0, 0.05, "M3"), (4.0, 0.02, "M4")]
+            .iter()
+            .map(|&(p, c, name)| {
+                let pts = (0..9)
+                    .map(|k| {
+                        let n = 10f64.powf(1.0 + 0.5 * k as f64);
+                        (n, c * n.powf(-p / 2.0))
+                    })
+                    .collect();
+                Series::new(name, pts, true)
+            })
+            .collect();
+        LinePlot {
+            title: "Relative L1 error against interactions".into(),
+            x_label: "number of interactions".into(),
+            y_label: "relative L1 error".into(),
+            log_x: true,
+            log_y: true,
+            series,
+            notes: vec![
+                "fitted slopes:".into(),
+                "Haar −0.50,  M2 −1.00".into(),
+                "M3 −1.50,  M4 −2.00".into(),
+            ],
+            ..LinePlot::default()
+        }
+    }
+
+    #[test]
+    fn log_log_plot_png() {
+        let dir = scratch("lines");
+        let path = dir.join("line_loglog.png");
+        line_plot(&path, &convergence_plot()).unwrap();
+        check_png(&path, DEFAULT_SIZE);
+    }
+
+    #[test]
+    fn linear_plot_with_bad_values_png() {
+        let dir = scratch("lines-lin");
+        let path = dir.join("line_linear.png");
+        let sine: Vec<(f64, f64)> = (0..200)
+            .map(|i| {
+                let x = i as f64 / 20.0;
+                (x, x.sin())
+            })
+            .collect();
+        let mut gappy: Vec<(f64, f64)> = (0..40).map(|i| (i as f64 / 4.0, 0.5 * (i as f64 / 8.0).cos())).collect();
+        gappy[10].1 = f64::NAN;
+        let plot = LinePlot {
+            title: "Linear axes".into(),
+            x_label: "s".into(),
+            y_label: "value".into(),
+            series: vec![Series::new("sin", sine, false), Series::new("cos/2 (gap)", gappy, true)],
+            notes: vec!["a NaN breaks the orange curve".into()],
+            ..LinePlot::default()
+        };
+        line_plot(&path, &plot).unwrap();
+        check_png(&path, DEFAULT_SIZE);
+        // Log y with non-positive values: those are dropped, not an error.
+        let path = dir.join("line_logy_nonpositive.png");
+        let plot = LinePlot {
+            log_y: true,
+            series: vec![Series::new("x²−1", (0..30).map(|i| (i as f64, (i * i) as f64 - 1.0)).collect(), true)],
+            ..LinePlot::default()
+        };
+        line_plot(&path, &plot).unwrap();
+        check_png(&path, DEFAULT_SIZE);
+    }
+
+    #[test]
+    fn empty_plot_is_fine() {
+        let dir = scratch("lines-empty");
+        let path = dir.join("empty.png");
+        line_plot(&path, &LinePlot { title: "nothing".into(), ..LinePlot::default() }).unwrap();
+        check_png(&path, DEFAULT_SIZE);
+    }
+
+    #[test]
+    fn log_ticks_are_decades() {
+        let (major, _) = log_ticks(-6.2, 0.3);
+        assert_eq!(major.len(), 7);
+        assert!((major[0] - 1e-6).abs() < 1e-18);
+        let (major, _) = log_ticks(-20.0, 20.0);
+        assert!(major.len() <= 9, "{major:?}");
+        let (major, minor) = log_ticks(0.1, 0.9);
+        assert!(!major.is_empty() && minor.len() >= major.len());
+        assert_eq!(log_label(1e-6), "10⁻⁶");
+        assert_eq!(log_label(1e5), "10⁵");
+        assert_eq!(log_label(0.01), "0.01");
+        assert_eq!(log_label(2e-7), "2×10⁻⁷");
+        assert_eq!(linear_label(0.5, 0.5), "0.5");
+        assert_eq!(linear_label(1500.0, 500.0), "1500");
+    }
+
+    #[test]
+    fn runs_break_at_bad_points() {
+        let pts = [(1.0, 1.0), (2.0, -1.0), (3.0, 2.0), (4.0, 3.0)];
+        assert_eq!(drawable_runs(&pts, false, true).len(), 2);
+        assert_eq!(drawable_runs(&pts, false, false).len(), 1);
+    }
+}
