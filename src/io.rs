@@ -224,10 +224,7 @@ mod tests {
         let path = dir.join("m.csv");
         let m = ndarray::array![[1.0, 0.5], [-3.0, 1e-20]];
         write_matrix_csv_atomic(&path, &m).unwrap();
-        assert_eq!(
-            fs::read_to_string(&path).unwrap(),
-            "1,0.5\n-3,1e-20\n"
-        );
+        assert_eq!(fs::read_to_string(&path).unwrap(), "1,0.5\n-3,1e-20\n");
         fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -17,3 +17,5 @@ pub mod transform;
 pub mod flatland;
 pub mod plot;
 pub mod io;
+pub mod study;
+pub mod quad;

@@ -139,16 +139,17 @@ mod tests {
     #[test]
     fn parallel_unit_segments() {
         // Facing unit segments at distance 1: F = √2 − 1.
-        let f = form_factor([1.0, 0.0], [0.0, 0.0], [0.0, 1.0], [1.0, 1.0]);
+        let f = form_factor([0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]);
         assert!((f - (2f64.sqrt() - 1.0)).abs() < 1e-15, "{f}");
         // Wrong orientation: zero.
+        assert_eq!(form_factor([1.0, 0.0], [0.0, 0.0], [1.0, 1.0], [0.0, 1.0]), 0.0);
         assert_eq!(form_factor([0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]), 0.0);
     }
 
     #[test]
     fn corner_triangle_rule() {
         // Perpendicular unit segments sharing the origin: F = (2 − √2)/2.
-        let f = form_factor([1.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 1.0]);
+        let f = form_factor([0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 0.0]);
         assert!((f - (2.0 - 2f64.sqrt()) / 2.0).abs() < 1e-15, "{f}");
     }
 

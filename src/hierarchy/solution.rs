@@ -135,3 +135,85 @@ pub fn constant_coefficients(basis: &Basis, dim: usize, w: f64, e: f64, out: &mu
         }
     }
 }
+
+impl Solution {
+    /// A solution on the uniform tree of `level` (every leaf at that level),
+    /// from finest coefficients `x` (surface-major, node-major) and emission `e`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn uniform(
+        basis: &Basis,
+        dim: usize,
+        surfaces: usize,
+        level: u8,
+        emission: Vec<f64>,
+        x: &[f64],
+        e: &[f64],
+    ) -> Solution {
+        let per = 1usize << (dim * level as usize);
+        let keys = (0..surfaces).flat_map(|s| {
+            (0..per as u64).map(move |index| NodeKey {
+                surface: s as u32,
+                level,
+                index,
+            })
+        });
+        let tree = Tree::from_keys(dim, surfaces, keys);
+        let n = basis.m().pow(dim as u32);
+        let mut b = vec![0.0; tree.len() * n];
+        let mut g = vec![0.0; tree.len() * n];
+        for s in 0..surfaces {
+            for i in 0..per {
+                let key = NodeKey {
+                    surface: s as u32,
+                    level,
+                    index: i as u64,
+                };
+                let id = tree.id(key).expect("uniform tree has every leaf") as usize;
+                let off = (s * per + i) * n;
+                for a in 0..n {
+                    b[id * n + a] = x[off + a];
+                    g[id * n + a] = x[off + a] - e[off + a];
+                }
+            }
+        }
+        Solution::new(basis.clone(), tree, level, emission, b, g)
+    }
+
+    /// `∫|self − other| dA / ∫|other| dA` over the surfaces in `surfaces`,
+    /// with `areas` their physical measures. Composite rule: 4 sub-cells × 4
+    /// Gauss points per axis in each cell of level `level` (D = 1 only uses u).
+    pub fn relative_l1(&self, other: &Solution, surfaces: &[usize], areas: &[f64], level: u8) -> f64 {
+        let dim = self.tree.dim;
+        let g = crate::quadrature::GaussLegendre::new(4);
+        let cells = 1usize << level;
+        let sub = 4usize;
+        let h = 1.0 / (cells * sub) as f64;
+        let axis: Vec<(f64, f64)> = (0..cells * sub)
+            .flat_map(|c| g.mapped(c as f64 * h, (c + 1) as f64 * h).collect::<Vec<_>>())
+            .collect();
+        let (mut num, mut den) = (0.0, 0.0);
+        for (&s, &area) in surfaces.iter().zip(areas) {
+            let mut acc = |p: [f64; 2], w: f64| {
+                let b = other.eval(s, p);
+                num += area * w * (self.eval(s, p) - b).abs();
+                den += area * w * b.abs();
+            };
+            if dim == 1 {
+                for &(u, w) in &axis {
+                    acc([u, 0.0], w);
+                }
+            } else {
+                for &(u, wu) in &axis {
+                    for &(v, wv) in &axis {
+                        acc([u, v], wu * wv);
+                    }
+                }
+            }
+        }
+        if den == 0.0 {
+            num
+        } else {
+            num / den
+        }
+    }
+}

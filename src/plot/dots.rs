@@ -16,7 +16,8 @@ use std::path::Path;
 use ndarray::Array2;
 use plotters::prelude::*;
 
-use super::{centered_text, render_png, PlotError, FONT};
+use super::raster::Canvas;
+use super::{bold, centered_text, render_png, PlotError, FONT};
 
 /// Options for [`dot_plot_with`].
 #[derive(Debug, Clone, PartialEq)]
@@ -113,7 +114,11 @@ pub fn dot_plot_with(
     let (top, bottom, left, right) = (112i32, 78i32, 92i32, 28i32);
     let avail_w = (width as i32 - left - right).max(10) as f64;
     let avail_h = (height as i32 - top - bottom).max(10) as f64;
-    let cell = (avail_w / nc as f64).min(avail_h / nr as f64);
+    let mut cell = (avail_w / nc as f64).min(avail_h / nr as f64);
+    if cell >= 2.0 {
+        // Whole-pixel cells put every dot at the same sub-pixel phase: no moiré.
+        cell = cell.floor();
+    }
     let (pw, ph) = (
         (cell * nc as f64).round() as i32,
         (cell * nr as f64).round() as i32,
@@ -122,9 +127,14 @@ pub fn dot_plot_with(
     let extra_y = (avail_h as i32 - ph).max(0);
 
     let draw = |root: &super::Area| -> Result<Frame, PlotError> {
-        centered_text(root, title, 12, &(FONT, 26).into_font().style(FontStyle::Bold).color(&BLACK))?;
+        centered_text(root, title, 12, &bold(26.0).color(&BLACK))?;
         centered_text(root, subtitle, 48, &(FONT, 18).into_font().color(&BLACK))?;
-        centered_text(root, &info, 78, &(FONT, 14).into_font().color(&RGBColor(90, 90, 90)))?;
+        centered_text(
+            root,
+            &info,
+            78,
+            &(FONT, 14).into_font().color(&RGBColor(90, 90, 90)),
+        )?;
 
         let x_area = 58;
         let y_area = 70;
@@ -185,11 +195,7 @@ pub fn dot_plot_with(
         if max <= 0.0 {
             return;
         }
-        let mut canvas = Canvas {
-            buf,
-            width: width as usize,
-            height: height as usize,
-        };
+        let mut canvas = Canvas::new(buf, width, height);
         let cw = (frame.x1 - frame.x0) / nc as f64;
         let ch = (frame.y1 - frame.y0) / nr as f64;
         let rmax = 0.5 * options.max_dot * cw.abs().min(ch.abs());
@@ -214,61 +220,6 @@ struct Frame {
     y0: f64,
     x1: f64,
     y1: f64,
-}
-
-/// An RGB buffer to draw black ink into.
-struct Canvas<'a> {
-    buf: &'a mut [u8],
-    width: usize,
-    height: usize,
-}
-
-impl Canvas<'_> {
-    /// Darkens pixel (x, y) by `coverage` ∈ [0, 1] of black ink.
-    fn ink(&mut self, x: i64, y: i64, coverage: f64) {
-        if x < 0 || y < 0 || x as usize >= self.width || y as usize >= self.height {
-            return;
-        }
-        let keep = 1.0 - coverage.clamp(0.0, 1.0);
-        let i = 3 * (y as usize * self.width + x as usize);
-        for ch in &mut self.buf[i..i + 3] {
-            *ch = (*ch as f64 * keep).round() as u8;
-        }
-    }
-
-    /// A filled black disc of radius `r` pixels centred at (cx, cy).
-    ///
-    /// Discs of radius ≥ 0.6 px get an anti-aliased edge (coverage
-    /// `clamp(r + ½ − d)` at distance d of a pixel centre). Smaller ones put
-    /// their area π r² of ink, split bilinearly, on the four nearest pixels.
-    fn disc(&mut self, cx: f64, cy: f64, r: f64) {
-        if r < 0.6 {
-            let ink = std::f64::consts::PI * r * r;
-            let (fx, fy) = (cx - 0.5, cy - 0.5);
-            let (ix, iy) = (fx.floor(), fy.floor());
-            let (tx, ty) = (fx - ix, fy - iy);
-            let (ix, iy) = (ix as i64, iy as i64);
-            self.ink(ix, iy, ink * (1.0 - tx) * (1.0 - ty));
-            self.ink(ix + 1, iy, ink * tx * (1.0 - ty));
-            self.ink(ix, iy + 1, ink * (1.0 - tx) * ty);
-            self.ink(ix + 1, iy + 1, ink * tx * ty);
-            return;
-        }
-        let x_lo = (cx - r - 1.0).floor() as i64;
-        let x_hi = (cx + r + 1.0).ceil() as i64;
-        let y_lo = (cy - r - 1.0).floor() as i64;
-        let y_hi = (cy + r + 1.0).ceil() as i64;
-        for y in y_lo..=y_hi {
-            for x in x_lo..=x_hi {
-                let dx = x as f64 + 0.5 - cx;
-                let dy = y as f64 + 0.5 - cy;
-                let cov = r + 0.5 - (dx * dx + dy * dy).sqrt();
-                if cov > 0.0 {
-                    self.ink(x, y, cov);
-                }
-            }
-        }
-    }
 }
 
 /// A magnitude with four significant digits, exponent form when far from 1.
@@ -314,7 +265,7 @@ mod tests {
         let path = dir.join("dots_256_blocks.png");
         let n = 256;
         let mut m = sample(n);
-        m[[0, 0]] = -3.0 * m[[0, 0]];
+        m[[0, 0]] *= -3.0;
         let edges: Vec<usize> = (0..8).map(|l| 1 << l).collect();
         dot_plot_with_blocks(&path, &m, "Blocks", "256 × 256", &edges).unwrap();
         check_png(&path, DEFAULT_SIZE);

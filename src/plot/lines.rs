@@ -18,7 +18,7 @@ use plotters::coord::ranged1d::{
 };
 use plotters::prelude::*;
 
-use super::{render_png, Area, PlotError, FONT};
+use super::{bold, render_png, Area, PlotError, FONT};
 
 /// One curve of a [`LinePlot`].
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -44,7 +44,10 @@ impl Series {
 /// A corner of the plotting area, for the legend and the notes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Corner {
+    /// The corner whose box covers the fewest curve points (the legend picks
+    /// first; the notes then avoid the legend's corner).
     #[default]
+    Auto,
     UpperRight,
     UpperLeft,
     LowerRight,
@@ -79,8 +82,8 @@ impl Default for LinePlot {
             log_y: false,
             series: Vec::new(),
             notes: Vec::new(),
-            legend_corner: Corner::UpperRight,
-            notes_corner: Corner::LowerLeft,
+            legend_corner: Corner::Auto,
+            notes_corner: Corner::Auto,
             size: DEFAULT_SIZE,
         }
     }
@@ -117,6 +120,9 @@ struct Axis {
     log: bool,
     major: Vec<f64>,
     minor: Vec<f64>,
+    /// Log axis labels all as powers of ten (`10⁻⁴`, `10⁰`, `10³`) rather
+    /// than plain numbers, because some tick lies outside [0.01, 1000].
+    sci: bool,
 }
 
 impl Axis {
@@ -146,12 +152,14 @@ impl Axis {
             let pad = 0.04 * span;
             let (la, lb) = (la - pad, lb + pad);
             let (major, minor) = log_ticks(la, lb);
+            let sci = major.iter().any(|&v| !(0.00999..=1000.1).contains(&v));
             Axis {
                 lo: 10f64.powf(la),
                 hi: 10f64.powf(lb),
                 log: true,
                 major,
                 minor,
+                sci,
             }
         } else {
             if b - a < 1e-12 * a.abs().max(1e-300) || b == a {
@@ -169,13 +177,14 @@ impl Axis {
                 log: false,
                 major,
                 minor,
+                sci: false,
             }
         }
     }
 
     fn label(&self, v: f64) -> String {
         if self.log {
-            log_label(v)
+            log_label(v, self.sci)
         } else {
             let step = if self.major.len() > 1 {
                 self.major[1] - self.major[0]
@@ -282,8 +291,9 @@ fn log_ticks(la: f64, lb: f64) -> (Vec<f64>, Vec<f64>) {
     (major, minor)
 }
 
-/// `10⁻³`, `10⁰`, `10²`; `2×10⁻³` for non-decade ticks.
-fn log_label(v: f64) -> String {
+/// A log-axis tick label: plain (`0.01`, `1`, `200`) unless `sci`, then a
+/// power of ten (`10⁻³`, `10⁰`, `2×10⁻³`).
+fn log_label(v: f64, sci: bool) -> String {
     const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
     let e = v.log10().floor();
     let mant = v / 10f64.powf(e);
@@ -293,7 +303,7 @@ fn log_label(v: f64) -> String {
         (mant, e)
     };
     let e = e as i32;
-    if (-2..=3).contains(&e) {
+    if !sci {
         // Plain numbers read better near 1.
         return trim(&format!("{:.*}", (-e).max(0) as usize + 1, v));
     }
@@ -404,7 +414,7 @@ fn draw_lines<'a>(
 ) -> Result<(), PlotError> {
     {
         let mut chart = ChartBuilder::on(root)
-            .caption(&plot.title, (FONT, 24).into_font().style(FontStyle::Bold))
+            .caption(&plot.title, bold(24.0))
             .margin(18)
             .margin_right(30)
             .x_label_area_size(62)
@@ -422,32 +432,8 @@ fn draw_lines<'a>(
 
         for (i, (series, runs)) in plot.series.iter().zip(runs).enumerate() {
             let color = series_color(i);
-            let mut labelled = false;
             for run in runs {
-                let line = chart.draw_series(LineSeries::new(run.iter().copied(), color.stroke_width(3)))?;
-                if !labelled && !series.name.is_empty() {
-                    labelled = true;
-                    let with_marker = series.marker;
-                    line.label(series.name.as_str()).legend(move |(x, y)| {
-                        let stroke = EmptyElement::at((x, y))
-                            + PathElement::new(vec![(0, 0), (30, 0)], color.stroke_width(3));
-                        let style = color.filled();
-                        let s = MARKER_SIZE;
-                        match (with_marker, i % 4) {
-                            (false, _) => stroke.into_dyn(),
-                            (true, 0) => (stroke + Circle::new((15, 0), s, style)).into_dyn(),
-                            (true, 1) => (stroke
-                                + Rectangle::new([(15 - s, -s), (15 + s, s)], style))
-                            .into_dyn(),
-                            (true, 2) => {
-                                (stroke + TriangleMarker::new((15, 0), s + 1, style)).into_dyn()
-                            }
-                            (true, _) => {
-                                (stroke + Polygon::new(diamond((15, 0), s + 1), style)).into_dyn()
-                            }
-                        }
-                    });
-                }
+                chart.draw_series(LineSeries::new(run.iter().copied(), color.stroke_width(3)))?;
                 if series.marker {
                     let style = color.filled();
                     let s = MARKER_SIZE;
@@ -467,84 +453,230 @@ fn draw_lines<'a>(
             }
         }
 
-        if plot.series.iter().any(|s| !s.name.is_empty()) {
-            chart
-                .configure_series_labels()
-                .position(legend_position(plot.legend_corner))
-                .margin(14)
-                .legend_area_size(40)
-                .label_font((FONT, 16))
-                .background_style(WHITE.mix(0.88))
-                .border_style(RGBColor(160, 160, 160))
-                .draw()?;
+        let area = chart.plotting_area().strip_coord_spec();
+        let base = chart.plotting_area().get_base_pixel();
+        let mut occupied: Vec<(i32, i32)> = Vec::new();
+        for run in runs.iter().flatten() {
+            for w in run.windows(2) {
+                let (a, b) = (chart.backend_coord(&w[0]), chart.backend_coord(&w[1]));
+                let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) / 6).max(1);
+                for k in 0..=steps {
+                    let t = k as f64 / steps as f64;
+                    occupied.push((
+                        (a.0 as f64 + t * (b.0 - a.0) as f64) as i32 - base.0,
+                        (a.1 as f64 + t * (b.1 - a.1) as f64) as i32 - base.1,
+                    ));
+                }
+            }
+            if let [p] = run.as_slice() {
+                let q = chart.backend_coord(p);
+                occupied.push((q.0 - base.0, q.1 - base.1));
+            }
         }
-
-        if !plot.notes.is_empty() {
-            draw_notes(chart.plotting_area(), &plot.notes, plot.notes_corner)?;
-        }
+        let legend: Vec<BoxRow> = plot
+            .series
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| !s.name.is_empty())
+            .map(|(i, s)| BoxRow {
+                text: s.name.clone(),
+                key: Some((i, s.marker)),
+            })
+            .collect();
+        let legend_corner = choose_corner(&area, &legend, plot.legend_corner, &occupied, None);
+        let legend_h = corner_box(&area, &legend, legend_corner, 0)?;
+        let notes: Vec<BoxRow> = plot
+            .notes
+            .iter()
+            .map(|n| BoxRow {
+                text: n.clone(),
+                key: None,
+            })
+            .collect();
+        let avoid = (legend_h > 0).then_some(legend_corner);
+        let notes_corner = choose_corner(&area, &notes, plot.notes_corner, &occupied, avoid);
+        let offset = if notes_corner == legend_corner && legend_h > 0 {
+            legend_h + 10
+        } else {
+            0
+        };
+        corner_box(&area, &notes, notes_corner, offset)?;
         Ok(())
     }
 }
 
-fn legend_position(c: Corner) -> SeriesLabelPosition {
-    match c {
-        Corner::UpperRight => SeriesLabelPosition::UpperRight,
-        Corner::UpperLeft => SeriesLabelPosition::UpperLeft,
-        Corner::LowerRight => SeriesLabelPosition::LowerRight,
-        Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
-    }
+/// One line of a legend or notes box: text, and for a legend entry the
+/// series index and whether it has markers.
+struct BoxRow {
+    text: String,
+    key: Option<(usize, bool)>,
 }
 
-/// Text lines in a white box in a corner of the plotting area.
-fn draw_notes<DB: DrawingBackend, CT: plotters::coord::CoordTranslate>(
-    area: &DrawingArea<DB, CT>,
-    notes: &[String],
-    corner: Corner,
+/// A marker of series `i`'s shape (circle, square, triangle, diamond) in pixels.
+fn draw_marker<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    i: usize,
+    at: (i32, i32),
+    color: RGBColor,
 ) -> Result<(), PlotError>
 where
     DB::ErrorType: 'static,
 {
-    let font: TextStyle = (FONT, 16).into_font().color(&BLACK);
-    let line_h = 22;
-    let pad = 10;
-    let text_w = notes
+    let s = MARKER_SIZE;
+    let style = color.filled();
+    match i % 4 {
+        0 => area.draw(&Circle::new(at, s, style)),
+        1 => area.draw(&Rectangle::new(
+            [(at.0 - s, at.1 - s), (at.0 + s, at.1 + s)],
+            style,
+        )),
+        2 => area.draw(&TriangleMarker::new(at, s + 1, style)),
+        _ => area.draw(&Polygon::new(diamond(at, s + 1), style)),
+    }
+    .map_err(|e| PlotError::Draw(e.to_string()))
+}
+
+/// Resolves [`Corner::Auto`]: the corner (other than `avoid`) whose box would
+/// cover the fewest of the `occupied` pixels; ties go to upper right, upper
+/// left, lower right, lower left in that order.
+fn choose_corner<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    rows: &[BoxRow],
+    wanted: Corner,
+    occupied: &[(i32, i32)],
+    avoid: Option<Corner>,
+) -> Corner {
+    if wanted != Corner::Auto {
+        return wanted;
+    }
+    let candidates = [
+        Corner::UpperRight,
+        Corner::UpperLeft,
+        Corner::LowerRight,
+        Corner::LowerLeft,
+    ];
+    let (w, h) = box_size(area, rows);
+    let mut best = (usize::MAX, Corner::UpperRight);
+    for c in candidates.into_iter().filter(|&c| Some(c) != avoid) {
+        let (x0, y0) = box_origin(area, (w, h), c, 0);
+        let pad = 8;
+        let hits = occupied
+            .iter()
+            .filter(|&&(x, y)| {
+                x >= x0 - pad && x <= x0 + w + pad && y >= y0 - pad && y <= y0 + h + pad
+            })
+            .count();
+        if hits < best.0 {
+            best = (hits, c);
+        }
+    }
+    best.1
+}
+
+const BOX_LINE: i32 = 24;
+const BOX_PAD: i32 = 10;
+const BOX_MARGIN: i32 = 12;
+
+fn box_font() -> TextStyle<'static> {
+    (FONT, 16).into_font().color(&BLACK)
+}
+
+fn key_width(rows: &[BoxRow]) -> i32 {
+    if rows.iter().any(|r| r.key.is_some()) {
+        44
+    } else {
+        0
+    }
+}
+
+/// The (width, height) in pixels of the box holding `rows`.
+fn box_size<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    rows: &[BoxRow],
+) -> (i32, i32) {
+    let font = box_font();
+    let text_w = rows
         .iter()
-        .map(|n| area.estimate_text_size(n, &font).map(|(w, _)| w).unwrap_or(0))
+        .map(|r| {
+            area.estimate_text_size(&r.text, &font)
+                .map(|(w, _)| w)
+                .unwrap_or(0)
+        })
         .max()
         .unwrap_or(0) as i32;
-    let box_w = text_w + 2 * pad;
-    let box_h = line_h * notes.len() as i32 + 2 * pad - 4;
+    (
+        key_width(rows) + text_w + 2 * BOX_PAD,
+        BOX_LINE * rows.len() as i32 + 2 * BOX_PAD - 6,
+    )
+}
+
+/// The upper-left pixel of a box of `size` in `corner`, `offset` further in.
+fn box_origin<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    (box_w, box_h): (i32, i32),
+    corner: Corner,
+    offset: i32,
+) -> (i32, i32) {
     let (w, h) = area.dim_in_pixel();
     let (w, h) = (w as i32, h as i32);
-    let margin = 14;
     let x0 = match corner {
-        Corner::UpperLeft | Corner::LowerLeft => margin,
-        _ => w - margin - box_w,
+        Corner::UpperLeft | Corner::LowerLeft => BOX_MARGIN,
+        _ => w - BOX_MARGIN - box_w,
     };
     let y0 = match corner {
-        Corner::UpperLeft | Corner::UpperRight => margin,
-        _ => h - margin - box_h,
+        Corner::UpperLeft | Corner::UpperRight | Corner::Auto => BOX_MARGIN + offset,
+        _ => h - BOX_MARGIN - box_h - offset,
     };
-    let base = area.strip_coord_spec();
-    base.draw(&Rectangle::new(
-        [(x0, y0), (x0 + box_w, y0 + box_h)],
-        WHITE.mix(0.88).filled(),
-    ))
-    .map_err(|e| PlotError::Draw(e.to_string()))?;
-    base.draw(&Rectangle::new(
-        [(x0, y0), (x0 + box_w, y0 + box_h)],
-        RGBColor(160, 160, 160),
-    ))
-    .map_err(|e| PlotError::Draw(e.to_string()))?;
-    for (i, note) in notes.iter().enumerate() {
-        base.draw(&Text::new(
-            note.clone(),
-            (x0 + pad, y0 + pad + line_h * i as i32),
+    (x0, y0)
+}
+
+/// A white box of `rows` in `corner` of `area`, pushed `offset` pixels away
+/// from the corner vertically (to stack two boxes). Returns its height (0 for
+/// no rows).
+fn corner_box<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    rows: &[BoxRow],
+    corner: Corner,
+    offset: i32,
+) -> Result<i32, PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    if rows.is_empty() {
+        return Ok(0);
+    }
+    let font = box_font();
+    let (line_h, pad, key_w) = (BOX_LINE, BOX_PAD, key_width(rows));
+    let (box_w, box_h) = box_size(area, rows);
+    let (x0, y0) = box_origin(area, (box_w, box_h), corner, offset);
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw(e.to_string());
+    let rect = [(x0, y0), (x0 + box_w, y0 + box_h)];
+    area.draw(&Rectangle::new(rect, WHITE.mix(0.9).filled()))
+        .map_err(err)?;
+    area.draw(&Rectangle::new(rect, RGBColor(160, 160, 160)))
+        .map_err(err)?;
+    for (k, row) in rows.iter().enumerate() {
+        let y = y0 + pad + line_h * k as i32;
+        let mid = y + 9;
+        if let Some((i, with_marker)) = row.key {
+            let color = series_color(i);
+            area.draw(&PathElement::new(
+                vec![(x0 + pad, mid), (x0 + pad + 34, mid)],
+                color.stroke_width(3),
+            ))
+            .map_err(err)?;
+            if with_marker {
+                draw_marker(area, i, (x0 + pad + 17, mid), color)?;
+            }
+        }
+        area.draw(&Text::new(
+            row.text.clone(),
+            (x0 + pad + key_w, y),
             font.clone(),
         ))
-        .map_err(|e| PlotError::Draw(e.to_string()))?;
+        .map_err(err)?;
     }
-    Ok(())
+    Ok(box_h)
 }
 
 #[cfg(test)]
@@ -554,18 +686,23 @@ mod tests {
 
     fn convergence_plot() -> LinePlot {
         // Error ~ C · links^(−p) over many decades, like Figs 9–11.
-        let series = [(1.0, 1.0, "Haar"), (2.0, 0.3, "M2"), (3.0, 0.05, "M3"), (4.0, 0.02, "M4")]
-            .iter()
-            .map(|&(p, c, name)| {
-                let pts = (0..9)
-                    .map(|k| {
-                        let n = 10f64.powf(1.0 + 0.5 * k as f64);
-                        (n, c * n.powf(-p / 2.0))
-                    })
-                    .collect();
-                Series::new(name, pts, true)
-            })
-            .collect();
+        let series = [
+            (1.0, 1.0, "Haar"),
+            (2.0, 0.3, "M2"),
+            (3.0, 0.05, "M3"),
+            (4.0, 0.02, "M4"),
+        ]
+        .iter()
+        .map(|&(p, c, name)| {
+            let pts = (0..9)
+                .map(|k| {
+                    let n = 10f64.powf(1.0 + 0.5 * k as f64);
+                    (n, c * n.powf(-p / 2.0))
+                })
+                .collect();
+            Series::new(name, pts, true)
+        })
+        .collect();
         LinePlot {
             title: "Relative L1 error against interactions".into(),
             x_label: "number of interactions".into(),
@@ -600,13 +737,18 @@ mod tests {
                 (x, x.sin())
             })
             .collect();
-        let mut gappy: Vec<(f64, f64)> = (0..40).map(|i| (i as f64 / 4.0, 0.5 * (i as f64 / 8.0).cos())).collect();
+        let mut gappy: Vec<(f64, f64)> = (0..40)
+            .map(|i| (i as f64 / 4.0, 0.5 * (i as f64 / 8.0).cos()))
+            .collect();
         gappy[10].1 = f64::NAN;
         let plot = LinePlot {
             title: "Linear axes".into(),
             x_label: "s".into(),
             y_label: "value".into(),
-            series: vec![Series::new("sin", sine, false), Series::new("cos/2 (gap)", gappy, true)],
+            series: vec![
+                Series::new("sin", sine, false),
+                Series::new("cos/2 (gap)", gappy, true),
+            ],
             notes: vec!["a NaN breaks the orange curve".into()],
             ..LinePlot::default()
         };
@@ -616,7 +758,11 @@ mod tests {
         let path = dir.join("line_logy_nonpositive.png");
         let plot = LinePlot {
             log_y: true,
-            series: vec![Series::new("x²−1", (0..30).map(|i| (i as f64, (i * i) as f64 - 1.0)).collect(), true)],
+            series: vec![Series::new(
+                "x²−1",
+                (0..30).map(|i| (i as f64, (i * i) as f64 - 1.0)).collect(),
+                true,
+            )],
             ..LinePlot::default()
         };
         line_plot(&path, &plot).unwrap();
@@ -627,7 +773,14 @@ mod tests {
     fn empty_plot_is_fine() {
         let dir = scratch("lines-empty");
         let path = dir.join("empty.png");
-        line_plot(&path, &LinePlot { title: "nothing".into(), ..LinePlot::default() }).unwrap();
+        line_plot(
+            &path,
+            &LinePlot {
+                title: "nothing".into(),
+                ..LinePlot::default()
+            },
+        )
+        .unwrap();
         check_png(&path, DEFAULT_SIZE);
     }
 
@@ -640,10 +793,12 @@ mod tests {
         assert!(major.len() <= 9, "{major:?}");
         let (major, minor) = log_ticks(0.1, 0.9);
         assert!(!major.is_empty() && minor.len() >= major.len());
-        assert_eq!(log_label(1e-6), "10⁻⁶");
-        assert_eq!(log_label(1e5), "10⁵");
-        assert_eq!(log_label(0.01), "0.01");
-        assert_eq!(log_label(2e-7), "2×10⁻⁷");
+        assert_eq!(log_label(1e-6, true), "10⁻⁶");
+        assert_eq!(log_label(1e5, true), "10⁵");
+        assert_eq!(log_label(1.0, true), "10⁰");
+        assert_eq!(log_label(0.01, false), "0.01");
+        assert_eq!(log_label(200.0, false), "200");
+        assert_eq!(log_label(2e-7, true), "2×10⁻⁷");
         assert_eq!(linear_label(0.5, 0.5), "0.5");
         assert_eq!(linear_label(1500.0, 500.0), "1500");
     }

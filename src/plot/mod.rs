@@ -15,6 +15,7 @@
 
 pub mod dots;
 pub mod lines;
+mod raster;
 pub mod shapes;
 
 use std::io::Cursor;
@@ -61,6 +62,12 @@ pub(crate) type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
 /// The font family name used for all text (registered to DejaVu Sans).
 pub(crate) const FONT: &str = "sans-serif";
+
+/// The bold face of [`FONT`] at `size` pixels. (plotters' `FontDesc::style`
+/// keeps the regular glyphs, so bold text must be asked for this way.)
+pub(crate) fn bold(size: f64) -> FontDesc<'static> {
+    FontDesc::new(FontFamily::SansSerif, size, FontStyle::Bold)
+}
 
 /// Registers DejaVu Sans (regular, bold, oblique) as plotters' `sans-serif`
 /// (and, as a fallback, `serif` and `monospace`), once per process.
@@ -155,8 +162,7 @@ pub(crate) mod test_util {
 
     /// A fresh scratch directory for one test.
     pub fn scratch(name: &str) -> PathBuf {
-        let dir =
-            std::env::temp_dir().join(format!("wavrad-plot-{}-{}", name, std::process::id()));
+        let dir = std::env::temp_dir().join(format!("wavrad-plot-{}-{}", name, std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         dir
@@ -165,7 +171,12 @@ pub(crate) mod test_util {
     /// Decodes the PNG at `path`, checks its size, and returns it.
     pub fn check_png(path: &Path, size: (u32, u32)) -> image::RgbImage {
         let bytes = std::fs::read(path).unwrap();
-        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "not a PNG: {}", path.display());
+        assert_eq!(
+            &bytes[..8],
+            b"\x89PNG\r\n\x1a\n",
+            "not a PNG: {}",
+            path.display()
+        );
         let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
             .unwrap()
             .to_rgb8();

@@ -6,7 +6,8 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{centered_text, render_png, subscript, Area, PlotError, FONT};
+use super::raster::{Canvas, PixelMap, Stroke};
+use super::{bold, centered_text, render_png, subscript, Area, PlotError, FONT};
 use crate::basis::{Basis, Family};
 
 /// Samples per function in [`basis_plot`]: at the midpoints (i + ½)/N, so a
@@ -88,21 +89,21 @@ pub fn basis_plot(path: &Path, basis: &Basis, caption: &str) -> Result<(), PlotE
         Family::Multiwavelet => "multiwavelet: Legendre polynomials",
         Family::Flatlet => "flatlet: piecewise constant boxes",
     };
-    let title = format!(
-        "{} basis ({}), M = {}",
-        display_name(basis),
-        family,
-        m
-    );
+    let title = format!("{} basis ({}), M = {}", display_name(basis), family, m);
     let caption_lines = wrap(caption, (width as usize / 10).max(40));
 
-    let draw = |root: &Area| -> Result<(), PlotError> {
-        centered_text(root, &title, 12, &(FONT, 24).into_font().style(FontStyle::Bold).color(&BLACK))?;
+    let draw = |root: &Area| -> Result<Vec<Stroke>, PlotError> {
+        centered_text(root, &title, 12, &bold(24.0).color(&BLACK))?;
         let caption_h = 14 + 24 * caption_lines.len() as i32;
         let (_, body) = root.split_vertically(52);
         let (body, foot) = body.split_vertically(height as i32 - 52 - caption_h);
         for (i, line) in caption_lines.iter().enumerate() {
-            centered_text(&foot, line, 4 + 24 * i as i32, &(FONT, 17).into_font().color(&BLACK))?;
+            centered_text(
+                &foot,
+                line,
+                4 + 24 * i as i32,
+                &(FONT, 17).into_font().color(&BLACK),
+            )?;
         }
         let (labels, grid) = body.split_horizontally(44);
         let rows = grid.split_evenly((2, m));
@@ -117,15 +118,22 @@ pub fn basis_plot(path: &Path, basis: &Basis, caption: &str) -> Result<(), PlotE
         ));
         labels.draw_text("smooth φ", &row_label, (22, lh as i32 / 4))?;
         labels.draw_text("detail ψ", &row_label, (22, 3 * lh as i32 / 4))?;
+        let mut strokes = Vec::with_capacity(2 * m);
         for a in 0..m {
             let phi_label = format!("φ{}", subscript(a + 1));
             let psi_label = format!("ψ{}", subscript(a + 1));
-            panel(&rows[a], &phi_label, &xs, &phi[a], ylim, false)?;
-            panel(&rows[m + a], &psi_label, &xs, &psi[a], ylim, true)?;
+            strokes.push(panel(&rows[a], &phi_label, &xs, &phi[a], ylim, false)?);
+            strokes.push(panel(&rows[m + a], &psi_label, &xs, &psi[a], ylim, true)?);
         }
-        Ok(())
+        Ok(strokes)
     };
-    render_png(path, (width, height), draw, |_, _| {})
+    let post = |strokes: Vec<Stroke>, buf: &mut [u8]| {
+        let mut canvas = Canvas::new(buf, width, height);
+        for s in &strokes {
+            canvas.stroke(s);
+        }
+    };
+    render_png(path, (width, height), draw, post)
 }
 
 /// A limit ≥ `x` that is a round number (1, 1.5, 2, 2.5, 3, 4, 5, 6, 8 × 10^k).
@@ -140,7 +148,9 @@ fn nice_limit(x: f64) -> f64 {
     10.0 * base
 }
 
-/// One function on [0, 1] in its own small chart.
+/// One function on [0, 1] in its own small chart: plotters draws the frame,
+/// grid and guides; the curve comes back as a [`Stroke`] to paint afterwards
+/// (anti-aliased, and without the mitre spikes plotters draws at a jump).
 fn panel(
     area: &Area,
     label: &str,
@@ -148,7 +158,7 @@ fn panel(
     ys: &[f64],
     ylim: f64,
     mark_half: bool,
-) -> Result<(), PlotError> {
+) -> Result<Stroke, PlotError> {
     let mut chart = ChartBuilder::on(area)
         .caption(label, (FONT, 24))
         .margin(8)
@@ -160,6 +170,7 @@ fn panel(
         .configure_mesh()
         .x_labels(3)
         .y_labels(5)
+        .max_light_lines(1)
         .light_line_style(RGBColor(238, 238, 238))
         .bold_line_style(RGBColor(215, 215, 215))
         .x_label_formatter(&|v| trim_float(*v))
@@ -167,7 +178,10 @@ fn panel(
         .label_style((FONT, 15))
         .draw()?;
     let grey = RGBColor(120, 120, 120);
-    chart.draw_series(LineSeries::new([(0.0, 0.0), (1.0, 0.0)], grey.stroke_width(1)))?;
+    chart.draw_series(LineSeries::new(
+        [(0.0, 0.0), (1.0, 0.0)],
+        grey.stroke_width(1),
+    ))?;
     if mark_half {
         chart.draw_series(DashedLineSeries::new(
             [(0.5, -ylim), (0.5, ylim)],
@@ -176,12 +190,18 @@ fn panel(
             grey.stroke_width(1),
         ))?;
     }
-    let curve = RGBColor(20, 60, 160);
-    chart.draw_series(LineSeries::new(
-        xs.iter().copied().zip(ys.iter().copied()),
-        curve.stroke_width(3),
-    ))?;
-    Ok(())
+    let map = PixelMap::new(
+        (0.0, -ylim),
+        chart.backend_coord(&(0.0, -ylim)),
+        (1.0, ylim),
+        chart.backend_coord(&(1.0, ylim)),
+    );
+    Ok(Stroke {
+        points: xs.iter().zip(ys).map(|(&x, &y)| map.map((x, y))).collect(),
+        color: RGBColor(20, 60, 160),
+        width: 3.2,
+        clip: map.clip(2.0),
+    })
 }
 
 /// A tick label without trailing zeros: `0`, `0.5`, `-1.5`.
@@ -246,9 +266,7 @@ pub fn haar_construction_plot(path: &Path, n: usize) -> Result<(), PlotError> {
                 .map(|j| (fn_label('φ', top, j, top == 0), top, j, false))
                 .collect();
             for i in top..levels {
-                fns.extend(
-                    (0..1usize << i).map(|j| (fn_label('ψ', i, j, i == 0), i, j, true)),
-                );
+                fns.extend((0..1usize << i).map(|j| (fn_label('ψ', i, j, i == 0), i, j, true)));
             }
             fns
         })
@@ -259,7 +277,7 @@ pub fn haar_construction_plot(path: &Path, n: usize) -> Result<(), PlotError> {
             root,
             &format!("Haar construction from {n} boxes"),
             10,
-            &(FONT, 24).into_font().style(FontStyle::Bold).color(&BLACK),
+            &bold(24.0).color(&BLACK),
         )?;
         centered_text(
             root,
@@ -281,12 +299,12 @@ pub fn haar_construction_plot(path: &Path, n: usize) -> Result<(), PlotError> {
             let (head, cells) = col.split_vertically(34);
             head.draw_text(
                 &header,
-                &(FONT, 18).into_font().style(FontStyle::Bold).color(&BLACK).pos(
-                    plotters::style::text_anchor::Pos::new(
+                &bold(18.0)
+                    .color(&BLACK)
+                    .pos(plotters::style::text_anchor::Pos::new(
                         plotters::style::text_anchor::HPos::Center,
                         plotters::style::text_anchor::VPos::Top,
-                    ),
-                ),
+                    )),
                 (cw as i32 / 2 + 22, 4),
             )?;
             if k > 0 {
@@ -327,12 +345,13 @@ fn step_panel(
     let (lab, plot) = area.split_horizontally(58);
     lab.draw_text(
         label,
-        &(FONT, 19).into_font().color(&BLACK).pos(
-            plotters::style::text_anchor::Pos::new(
+        &(FONT, 19)
+            .into_font()
+            .color(&BLACK)
+            .pos(plotters::style::text_anchor::Pos::new(
                 plotters::style::text_anchor::HPos::Right,
                 plotters::style::text_anchor::VPos::Center,
-            ),
-        ),
+            )),
         (52, h as i32 / 2),
     )?;
     let lim = hmax * 1.12;
@@ -374,7 +393,12 @@ mod tests {
         let dir = scratch("basis");
         for b in Basis::all() {
             let path = dir.join(format!("basis_{}.png", b.name()));
-            basis_plot(&path, &b, &format!("every ψ_j has {} vanishing moments", b.m())).unwrap();
+            basis_plot(
+                &path,
+                &b,
+                &format!("every ψ_j has {} vanishing moments", b.m()),
+            )
+            .unwrap();
             check_png(&path, basis_plot_size(b.m()));
         }
     }

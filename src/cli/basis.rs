@@ -1,0 +1,38 @@
+//! `wavrad basis`: basis shapes (Figs 2–4) and the filter matrices as CSV.
+
+use std::path::PathBuf;
+
+use clap::Args as ClapArgs;
+use wavrad::basis::Basis;
+use wavrad::study::basis::{basis_caption, filter_rows};
+
+use super::{ensure_dir, parse_basis};
+
+#[derive(Debug, ClapArgs)]
+#[command(after_help = "Example:\n  wavrad basis --basis m2 --out out/m2")]
+pub struct Args {
+    /// Basis: haar, m2, m3, m4, f2, f3.
+    #[arg(long, value_parser = parse_basis)]
+    pub basis: Basis,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    ensure_dir(&a.out)?;
+    let name = a.basis.name();
+    let png = a.out.join(format!("basis_{name}.png"));
+    wavrad::plot::basis_plot(&png, &a.basis, &basis_caption(&a.basis))?;
+    let csv = a.out.join(format!("filters_{name}.csv"));
+    wavrad::io::write_csv_atomic(
+        &csv,
+        Some(&["matrix", "row", "col", "value"]),
+        filter_rows(&a.basis),
+    )?;
+    if a.basis.m() == 1 {
+        wavrad::plot::haar_construction_plot(&a.out.join("haar_construction.png"), 8)?;
+    }
+    eprintln!("wrote {} and {}", png.display(), csv.display());
+    Ok(())
+}

@@ -1,0 +1,137 @@
+//! Exact receiver radiosity of `parallel` and `perpendicular`, relative L1
+//! errors, and the best-approximation floors.
+//!
+//! In both configurations the emitter is black (ρ = 0) and the receiver
+//! cannot see itself, so the receiver's radiosity is one bounce:
+//! `B(x) = ρ_r · E · F(dx → emitter)`, with F Lambert's exact
+//! point-to-polygon form factor.
+//!
+//! **Relative L1 error** `∫|B̂ − B| dA / ∫|B| dA` over the receiver, by a
+//! composite rule: in each finest element of level L, `sub × sub` sub-cells
+//! with a 4×4 Gauss rule in each (default sub = 4). Not the element's own
+//! Gauss nodes (M4 is superconvergent there) and not cell centres. The
+//! receivers here are parallelograms (constant Jacobian), so dA ∝ du.
+//!
+//! **Floor.** The L2 projection of B onto the finest space of level L is
+//! computed element by element, `c_a = ∫_e B φ_a du` (the node functions
+//! are orthonormal in parameter measure), with an 8×8-sub-cell, 6×6-Gauss
+//! rule (sub-cells aligned to the flatlet boxes), and its error is measured
+//! with the same composite rule. For F_M the composite rule's sub-cell count
+//! is rounded up to a multiple of M ([`subcells_for`]) so that no sub-cell
+//! straddles a box edge.
+
+use super::kernel::point_polygon_ff;
+use super::scene::Scene;
+use super::quadrature::node_functions;
+use crate::basis::{Basis, Family};
+use crate::hierarchy::NodeKey;
+use crate::quadrature::GaussLegendre;
+
+/// `B(u) = ρ_r E_e F(x(u) → emitter)` on surface `receiver`.
+pub fn one_bounce(scene: &Scene, receiver: usize, emitter: usize) -> impl Fn([f64; 2]) -> f64 + Sync + '_ {
+    let r = &scene.quads[receiver];
+    let e = &scene.quads[emitter];
+    let c = r.reflectance * e.emission;
+    move |u| c * point_polygon_ff(r.geom.point(u), r.geom.normal, &e.geom.corners, e.geom.normal)
+}
+
+/// The exact receiver radiosity of a built-in analytic configuration
+/// (`parallel`, `perpendicular`: receiver 0, emitter 1), or None.
+pub fn exact_receiver(scene_name: &str, scene: &Scene) -> Option<impl Fn([f64; 2]) -> f64 + Sync + '_> {
+    matches!(scene_name, "parallel" | "perpendicular").then(|| one_bounce(scene, 0, 1))
+}
+
+/// Composite sub-cells per element axis for a basis: 4, rounded up to a
+/// multiple of M for F_M.
+pub fn subcells_for(basis: &Basis) -> usize {
+    match basis.family() {
+        Family::Flatlet => 4usize.div_ceil(basis.m()) * basis.m(),
+        Family::Multiwavelet => 4,
+    }
+}
+
+/// Σ over the composite rule of `f(u)·w` for level L, `sub` sub-cells.
+fn composite(level: u8, sub: usize, mut f: impl FnMut([f64; 2], f64)) {
+    let g = GaussLegendre::new(4);
+    let cells = (1usize << level) * sub;
+    let h = 1.0 / cells as f64;
+    for i in 0..cells {
+        for j in 0..cells {
+            for (a, wa) in g.mapped(i as f64 * h, (i + 1) as f64 * h) {
+                for (b, wb) in g.mapped(j as f64 * h, (j + 1) as f64 * h) {
+                    f([a, b], wa * wb);
+                }
+            }
+        }
+    }
+}
+
+/// `∫|B̂ − B| / ∫|B|` over the unit parameter square, composite rule with
+/// 4 sub-cells per finest element of level L.
+pub fn relative_l1_error(eval: impl Fn([f64; 2]) -> f64, exact: impl Fn([f64; 2]) -> f64, level: u8) -> f64 {
+    relative_l1_error_sub(eval, exact, level, 4)
+}
+
+/// [`relative_l1_error`] with `sub` sub-cells per element axis.
+pub fn relative_l1_error_sub(
+    eval: impl Fn([f64; 2]) -> f64,
+    exact: impl Fn([f64; 2]) -> f64,
+    level: u8,
+    sub: usize,
+) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    composite(level, sub, |u, w| {
+        let b = exact(u);
+        num += w * (eval(u) - b).abs();
+        den += w * b.abs();
+    });
+    num / den
+}
+
+/// The relative L1 error of the L2 projection of `exact` onto the finest
+/// space of `basis` at level L.
+pub fn floor_l1_error(basis: &Basis, exact: impl Fn([f64; 2]) -> f64, level: u8) -> f64 {
+    let m = basis.m();
+    let n = m * m;
+    let per = 1usize << level;
+    let sub = match basis.family() {
+        Family::Flatlet => 2 * m,
+        Family::Multiwavelet => 8,
+    };
+    let g = GaussLegendre::new(6);
+    let mut coeffs = vec![0.0; per * per * n];
+    let mut phi = vec![0.0; n];
+    let w = 1.0 / per as f64;
+    for i in 0..per {
+        for j in 0..per {
+            let key = NodeKey::containing(0, level, [(i as f64 + 0.5) * w, (j as f64 + 0.5) * w], 2);
+            let c = &mut coeffs[(i * per + j) * n..(i * per + j + 1) * n];
+            let h = w / sub as f64;
+            for a in 0..sub {
+                for b in 0..sub {
+                    let (x0, y0) = (i as f64 * w + a as f64 * h, j as f64 * w + b as f64 * h);
+                    for (x, wx) in g.mapped(x0, x0 + h) {
+                        for (y, wy) in g.mapped(y0, y0 + h) {
+                            let f = exact([x, y]) * wx * wy;
+                            node_functions(basis, key, [x, y], &mut phi);
+                            c.iter_mut().zip(&phi).for_each(|(ci, p)| *ci += f * p);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let projected = |u: [f64; 2]| {
+        let i = ((u[0] * per as f64) as usize).min(per - 1);
+        let j = ((u[1] * per as f64) as usize).min(per - 1);
+        let key = NodeKey::containing(0, level, u, 2);
+        let mut phi = vec![0.0; n];
+        node_functions(basis, key, u, &mut phi);
+        coeffs[(i * per + j) * n..(i * per + j + 1) * n]
+            .iter()
+            .zip(&phi)
+            .map(|(c, p)| c * p)
+            .sum::<f64>()
+    };
+    relative_l1_error_sub(projected, exact, level, subcells_for(basis))
+}

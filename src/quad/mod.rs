@@ -1,0 +1,150 @@
+//! The 3D world (D = 2): planar convex quadrilaterals, each with a quadtree
+//! over its parameter square, plugged into the shared core through
+//! [`crate::hierarchy::World`].
+//!
+//! * [`geom`]: vectors, the bilinear map `x(u,v)` with Jacobian, distances.
+//! * [`scene`]: JSON scenes and the built-in `parallel`, `perpendicular`, `cube`.
+//! * [`kernel`]: `G = cosθx cosθy/(π r²)`, Lambert's point-to-polygon form
+//!   factor, Howell's closed forms.
+//! * [`bvh`], [`visibility`]: ray casting and the seeded jittered estimator.
+//! * [`quadrature`]: link coefficients (separated, near-ish, touching).
+//! * [`analytic`]: exact radiosity of `parallel`/`perpendicular`, L1 errors and floors.
+
+pub mod analytic;
+pub mod bvh;
+pub mod geom;
+pub mod kernel;
+pub mod quadrature;
+pub mod scene;
+pub mod visibility;
+
+pub use scene::{Quad, Scene, SceneError};
+
+use geom::{polygon_diameter, polygon_polygon, QuadGeom, V3};
+use kernel::g_kernel;
+
+use crate::basis::Basis;
+use crate::hierarchy::{NodeKey, PairCoefficients, Visibility, World};
+
+/// Default number of visibility rays per partially occluded pair.
+pub const DEFAULT_RAYS: usize = 16;
+
+/// A quad scene as a [`World`] for the shared core.
+#[derive(Debug, Clone)]
+pub struct QuadWorld {
+    pub scene: Scene,
+    /// Run seed of the visibility estimator.
+    pub seed: u64,
+    /// Rays per partially occluded pair (rounded up to a square).
+    pub rays: usize,
+    geoms: Vec<QuadGeom>,
+    bvh: bvh::Bvh,
+}
+
+impl QuadWorld {
+    pub fn new(scene: Scene, seed: u64) -> QuadWorld {
+        Self::with_rays(scene, seed, DEFAULT_RAYS)
+    }
+
+    pub fn with_rays(scene: Scene, seed: u64, rays: usize) -> QuadWorld {
+        let geoms: Vec<QuadGeom> = scene.quads.iter().map(|q| q.geom).collect();
+        let bvh = bvh::Bvh::new(&geoms);
+        QuadWorld {
+            scene,
+            seed,
+            rays,
+            geoms,
+            bvh,
+        }
+    }
+
+    /// The geometry of every quad.
+    pub fn geoms(&self) -> &[QuadGeom] {
+        &self.geoms
+    }
+
+    /// World point of a surface parameter point.
+    pub fn point(&self, surface: usize, p: [f64; 2]) -> V3 {
+        self.geoms[surface].point(p)
+    }
+
+    fn node_polygon(&self, key: NodeKey) -> [V3; 4] {
+        let (lo, w) = key.param_box(2);
+        self.geoms[key.surface as usize].box_polygon(lo, w)
+    }
+
+    /// Is the segment x→y blocked by a quad other than the two given ones?
+    pub fn segment_blocked(&self, x: V3, y: V3, exclude: [usize; 2]) -> bool {
+        self.bvh.segment_blocked(x, y, exclude, None)
+    }
+}
+
+impl World for QuadWorld {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn surface_count(&self) -> usize {
+        self.geoms.len()
+    }
+    fn reflectance(&self, surface: usize) -> f64 {
+        self.scene.quads[surface].reflectance
+    }
+    fn emission(&self, surface: usize) -> f64 {
+        self.scene.quads[surface].emission
+    }
+    fn area(&self, surface: usize) -> f64 {
+        self.geoms[surface].area()
+    }
+    /// False for the same surface, and when G ≡ 0: no corner of one quad is
+    /// strictly in front of the other's plane (coplanar or back-facing).
+    fn can_interact(&self, recv: usize, src: usize) -> bool {
+        if recv == src {
+            return false;
+        }
+        let (r, s) = (&self.geoms[recv], &self.geoms[src]);
+        let scale = polygon_diameter(&r.corners).max(polygon_diameter(&s.corners));
+        let tol = 1e-9 * scale;
+        let front = |plane: &QuadGeom, other: &QuadGeom| {
+            other.corners.iter().any(|&c| plane.height(c) > tol)
+        };
+        front(r, s) && front(s, r)
+    }
+    fn transport(&self, recv: usize, u: [f64; 2], src: usize, v: [f64; 2]) -> f64 {
+        let (r, s) = (&self.geoms[recv], &self.geoms[src]);
+        g_kernel(r.point(u), r.normal, s.point(v), s.normal) * r.jacobian(u) * s.jacobian(v)
+    }
+    fn visibility(&self, recv: NodeKey, src: NodeKey) -> Visibility {
+        let (pr, ps) = (self.node_polygon(recv), self.node_polygon(src));
+        let blockers = visibility::potential_blockers(
+            &self.geoms,
+            &self.bvh,
+            recv.surface as usize,
+            &pr,
+            src.surface as usize,
+            &ps,
+        );
+        visibility::estimate(&self.geoms, &self.bvh, self.seed, self.rays, recv, src, &blockers)
+    }
+    /// The pair shares an edge or corner, or its gap is below half the
+    /// larger node's diameter.
+    fn near_singular(&self, recv: NodeKey, src: NodeKey) -> bool {
+        let (pr, ps) = (self.node_polygon(recv), self.node_polygon(src));
+        let size = polygon_diameter(&pr).max(polygon_diameter(&ps));
+        polygon_polygon(&pr, &ps) < 0.5 * size
+    }
+    fn link_coefficients(
+        &self,
+        basis: &Basis,
+        recv: NodeKey,
+        src: NodeKey,
+        visibility: f64,
+    ) -> PairCoefficients {
+        quadrature::link_coefficients(basis, &self.geoms, recv, src, visibility)
+    }
+    fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64) {
+        let (lo, w) = key.param_box(2);
+        let g = &self.geoms[key.surface as usize];
+        let c = g.point([lo[0] + 0.5 * w, lo[1] + 0.5 * w]);
+        (c, polygon_diameter(&self.node_polygon(key)))
+    }
+}

@@ -1,0 +1,7 @@
+//! Studies: one file per figure family. Each returns numbers; the binary and
+//! `figures` write them as CSV and plots.
+
+pub mod basis;
+pub mod figures;
+pub mod notebook;
+pub mod sparsity;
