@@ -15,7 +15,9 @@ use wavrad::quadrature::{orthonormal_legendre, GaussLegendre};
 type P = [f64; 2];
 
 fn scene_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("flatland_scenes").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("flatland_scenes")
+        .join(name)
 }
 
 fn load(name: &str) -> Scene {
@@ -77,7 +79,10 @@ fn crossed_strings_match_quadrature() {
         let x = exchange(a0, a1, b0, b1);
         let q = exchange_by_quadrature(a0, a1, b0, b1, &rule);
         assert!(x > 0.0);
-        assert!((x - q).abs() <= 1e-10 * q, "{a0:?}{a1:?}{b0:?}{b1:?}: {x} vs {q}");
+        assert!(
+            (x - q).abs() <= 1e-10 * q,
+            "{a0:?}{a1:?}{b0:?}{b1:?}: {x} vs {q}"
+        );
         // Symmetry of the exchange and the form-factor definition.
         assert!((exchange(b0, b1, a0, a1) - x).abs() <= 1e-14 * x);
         let la = (a1[0] - a0[0]).hypot(a1[1] - a0[1]);
@@ -121,7 +126,10 @@ fn point_to_segment_matches_quadrature() {
             .mapped(lo, hi)
             .map(|(t, w)| w * g(x, nx, lerp(b0, b1, t), nb) * lb)
             .sum();
-        assert!(f > 0.0 && (f - q).abs() <= 1e-11 * q, "case {i}: {f} vs {q}");
+        assert!(
+            f > 0.0 && (f - q).abs() <= 1e-11 * q,
+            "case {i}: {f} vs {q}"
+        );
     }
 }
 
@@ -152,7 +160,14 @@ fn closed_room_rows_sum_to_one_and_reciprocity() {
 /// `∫∫ G φ_a(σ) φ_b(τ) L_B ds dt` over the nodes (Legendre, unit-node
 /// orthonormal, scaled by (w_s w_t)^{-1/2}) by the tensor of two rules given
 /// in the nodes' local coordinates.
-fn poly_reference(scene: &Scene, m: usize, r: NodeRef, q: NodeRef, rs: &[(f64, f64)], rt: &[(f64, f64)]) -> Vec<f64> {
+fn poly_reference(
+    scene: &Scene,
+    m: usize,
+    r: NodeRef,
+    q: NodeRef,
+    rs: &[(f64, f64)],
+    rt: &[(f64, f64)],
+) -> Vec<f64> {
     let a: &Segment = &scene.segments[r.segment];
     let b: &Segment = &scene.segments[q.segment];
     let (s0, s1) = interval(r);
@@ -176,7 +191,9 @@ fn poly_reference(scene: &Scene, m: usize, r: NodeRef, q: NodeRef, rs: &[(f64, f
         }
     }
     // ds dt = ws wt dσ dτ; node scaling (ws wt)^{-1/2}; Jacobian L_B.
-    k.iter().map(|v| v * (ws * wt).sqrt() * b.length()).collect()
+    k.iter()
+        .map(|v| v * (ws * wt).sqrt() * b.length())
+        .collect()
 }
 
 fn interval(n: NodeRef) -> (f64, f64) {
@@ -185,7 +202,11 @@ fn interval(n: NodeRef) -> (f64, f64) {
 }
 
 fn rule_pairs(rule: &GaussLegendre) -> Vec<(f64, f64)> {
-    rule.nodes.iter().copied().zip(rule.weights.iter().copied()).collect()
+    rule.nodes
+        .iter()
+        .copied()
+        .zip(rule.weights.iter().copied())
+        .collect()
 }
 
 /// A rule on [0, 1] graded geometrically towards 0 (or 1 if `at_one`):
@@ -212,21 +233,48 @@ fn m2_separated_pairs_match_brute_force() {
     let vis = Visibility::new(0, 0);
     let fine = rule_pairs(&composite_rule(16, 20));
     for (scene_name, pairs) in [
-        ("parallel.json", vec![((0, 0, 0), (1, 0, 0)), ((0, 3, 2), (1, 3, 5)), ((0, 6, 0), (1, 6, 63)), ((0, 10, 511), (1, 10, 512))]),
+        (
+            "parallel.json",
+            vec![
+                ((0, 0, 0), (1, 0, 0)),
+                ((0, 3, 2), (1, 3, 5)),
+                ((0, 6, 0), (1, 6, 63)),
+                ((0, 10, 511), (1, 10, 512)),
+            ],
+        ),
         // Room: floor vs right wall, away from the corner; floor vs light.
-        ("room.json", vec![((0, 2, 0), (1, 2, 3)), ((0, 3, 1), (1, 3, 2)), ((0, 0, 0), (3, 0, 0)), ((0, 4, 7), (3, 2, 1))]),
+        (
+            "room.json",
+            vec![
+                ((0, 2, 0), (1, 2, 3)),
+                ((0, 3, 1), (1, 3, 2)),
+                ((0, 0, 0), (3, 0, 0)),
+                ((0, 4, 7), (3, 2, 1)),
+            ],
+        ),
     ] {
         let scene = load(scene_name);
         for m in [2usize, 3, 4] {
             let basis = Basis::from_name(&format!("m{m}")).unwrap();
             for &((rs, rl, ri), (qs, ql, qi)) in &pairs {
-                let r = NodeRef { segment: rs, level: rl, index: ri };
-                let q = NodeRef { segment: qs, level: ql, index: qi };
+                let r = NodeRef {
+                    segment: rs,
+                    level: rl,
+                    index: ri,
+                };
+                let q = NodeRef {
+                    segment: qs,
+                    level: ql,
+                    index: qi,
+                };
                 let got = pair_coefficients(&scene, &basis, r, q, &vis);
                 let want = poly_reference(&scene, m, r, q, &fine, &fine);
                 let scale = max_abs(&want);
                 for (x, y) in got.k.iter().zip(&want) {
-                    assert!((x - y).abs() <= 1e-10 * scale, "{scene_name} m{m} {r:?} {q:?}: {x} vs {y}");
+                    assert!(
+                        (x - y).abs() <= 1e-10 * scale,
+                        "{scene_name} m{m} {r:?} {q:?}: {x} vs {y}"
+                    );
                 }
                 assert!(got.kernel_evaluations > 0);
             }
@@ -247,10 +295,25 @@ fn m2_touching_pairs_match_graded_reference() {
                 let j = (i + 1) % ns;
                 for level in [0u32, 2] {
                     let last = (1u64 << level) - 1;
-                    let r = NodeRef { segment: i, level, index: last };
-                    let q = NodeRef { segment: j, level, index: 0 };
+                    let r = NodeRef {
+                        segment: i,
+                        level,
+                        index: last,
+                    };
+                    let q = NodeRef {
+                        segment: j,
+                        level,
+                        index: 0,
+                    };
                     let got = pair_coefficients(&scene, &basis, r, q, &vis);
-                    let want = poly_reference(&scene, m, r, q, &graded(44, 12, true), &graded(44, 12, false));
+                    let want = poly_reference(
+                        &scene,
+                        m,
+                        r,
+                        q,
+                        &graded(44, 12, true),
+                        &graded(44, 12, false),
+                    );
                     let scale = max_abs(&want);
                     if scale == 0.0 {
                         assert!(got.k.iter().all(|&x| x == 0.0));
@@ -258,7 +321,10 @@ fn m2_touching_pairs_match_graded_reference() {
                         continue;
                     }
                     for (x, y) in got.k.iter().zip(&want) {
-                        assert!((x - y).abs() <= 1e-8 * scale, "{scene_name} m{m} {r:?} {q:?}: {x} vs {y}");
+                        assert!(
+                            (x - y).abs() <= 1e-8 * scale,
+                            "{scene_name} m{m} {r:?} {q:?}: {x} vs {y}"
+                        );
                     }
                 }
             }
@@ -276,7 +342,11 @@ fn haar_and_flatlet_pairs_are_form_factors() {
     let c = pair_coefficients(&scene, &haar, r, q, &vis);
     assert!((c.k[0] - (2f64.sqrt() - 1.0)).abs() < 1e-15);
     // Different levels: F · √(w_s / w_t).
-    let q2 = NodeRef { segment: 1, level: 2, index: 1 };
+    let q2 = NodeRef {
+        segment: 1,
+        level: 2,
+        index: 1,
+    };
     let c = pair_coefficients(&scene, &haar, r, q2, &vis);
     let s = &scene.segments;
     let f = form_factor(s[0].from, s[0].to, s[1].point(0.25), s[1].point(0.5));
@@ -284,7 +354,12 @@ fn haar_and_flatlet_pairs_are_form_factors() {
     // F2 node = two boxes of half width.
     let f2 = Basis::from_name("f2").unwrap();
     let c = pair_coefficients(&scene, &f2, r, q, &vis);
-    let f01 = form_factor(s[0].point(0.0), s[0].point(0.5), s[1].point(0.5), s[1].point(1.0));
+    let f01 = form_factor(
+        s[0].point(0.0),
+        s[0].point(0.5),
+        s[1].point(0.5),
+        s[1].point(1.0),
+    );
     assert!((c.k[1] - f01).abs() < 1e-15);
     // Same segment and back-facing: nothing, for free.
     let c = pair_coefficients(&scene, &f2, r, NodeRef::root(0), &vis);
@@ -298,7 +373,21 @@ fn dense_matrix_layout_and_determinism() {
     let vis = Visibility::default();
     let d = dense_galerkin(&scene, &m2, 0, 1, 8, &vis);
     assert_eq!(d.matrix.dim(), (16, 16));
-    let c = pair_coefficients(&scene, &m2, NodeRef { segment: 0, level: 3, index: 5 }, NodeRef { segment: 1, level: 3, index: 2 }, &vis);
+    let c = pair_coefficients(
+        &scene,
+        &m2,
+        NodeRef {
+            segment: 0,
+            level: 3,
+            index: 5,
+        },
+        NodeRef {
+            segment: 1,
+            level: 3,
+            index: 2,
+        },
+        &vis,
+    );
     for a in 0..2 {
         for b in 0..2 {
             assert_eq!(d.matrix[[5 * 2 + a, 2 * 2 + b]], c.k[a * 2 + b]);
@@ -316,8 +405,21 @@ fn visibility_unoccluded_is_exact() {
     let e = vis.fraction(&scene, NodeRef::root(0), NodeRef::root(3));
     assert_eq!((e.fraction, e.rays), (1.0, 0));
     let scene = load("occluded.json");
-    // The right wall and the left wall's upper half see each other over the panel.
-    let e = vis.fraction(&scene, NodeRef::root(1), NodeRef { segment: 5, level: 2, index: 0 });
+    // The upper quarters of the side walls (above the panel) see each other
+    // (the left wall runs downwards, so its index 0 is the top).
+    let e = vis.fraction(
+        &scene,
+        NodeRef {
+            segment: 1,
+            level: 2,
+            index: 3,
+        },
+        NodeRef {
+            segment: 5,
+            level: 2,
+            index: 0,
+        },
+    );
     assert_eq!((e.fraction, e.rays), (1.0, 0));
 }
 
@@ -332,12 +434,21 @@ fn visibility_blocked_and_partial() {
     let vis = Visibility::new(64, 1);
     let e = vis.fraction(&scene, NodeRef::root(0), NodeRef::root(1));
     assert_eq!((e.fraction, e.rays), (0.0, 64));
-    let c = pair_coefficients(&scene, &Basis::from_name("m2").unwrap(), NodeRef::root(0), NodeRef::root(1), &vis);
+    let c = pair_coefficients(
+        &scene,
+        &Basis::from_name("m2").unwrap(),
+        NodeRef::root(0),
+        NodeRef::root(1),
+        &vis,
+    );
     assert!(c.k.iter().all(|&x| x == 0.0) && c.visibility == 0.0);
     // Occluded room: the floor sees the light partly past the panel.
     let scene = load("occluded.json");
     let e = vis.fraction(&scene, NodeRef::root(0), NodeRef::root(3));
-    assert!(e.rays == 64 && e.fraction > 0.0 && e.fraction < 1.0, "{e:?}");
+    assert!(
+        e.rays == 64 && e.fraction > 0.0 && e.fraction < 1.0,
+        "{e:?}"
+    );
 }
 
 #[test]
@@ -348,11 +459,29 @@ fn visibility_is_seeded_by_keys_only() {
     let mut pairs = Vec::new();
     for i in 0..8u64 {
         for j in 0..8u64 {
-            pairs.push((NodeRef { segment: 0, level, index: i }, NodeRef { segment: 3, level: 1, index: j % 2 }));
+            pairs.push((
+                NodeRef {
+                    segment: 0,
+                    level,
+                    index: i,
+                },
+                NodeRef {
+                    segment: 3,
+                    level: 1,
+                    index: j % 2,
+                },
+            ));
         }
     }
-    let forward: Vec<f64> = pairs.iter().map(|&(r, q)| vis.fraction(&scene, r, q).fraction).collect();
-    let backward: Vec<f64> = pairs.iter().rev().map(|&(r, q)| vis.fraction(&scene, r, q).fraction).collect();
+    let forward: Vec<f64> = pairs
+        .iter()
+        .map(|&(r, q)| vis.fraction(&scene, r, q).fraction)
+        .collect();
+    let backward: Vec<f64> = pairs
+        .iter()
+        .rev()
+        .map(|&(r, q)| vis.fraction(&scene, r, q).fraction)
+        .collect();
     let mut backward = backward;
     backward.reverse();
     assert_eq!(forward, backward);
@@ -361,7 +490,9 @@ fn visibility_is_seeded_by_keys_only() {
         assert_eq!(vis.fraction(&scene, r, q), vis.fraction(&scene, q, r));
     }
     let other = Visibility::new(16, 43);
-    let changed = pairs.iter().any(|&(r, q)| other.fraction(&scene, r, q) != vis.fraction(&scene, r, q));
+    let changed = pairs
+        .iter()
+        .any(|&(r, q)| other.fraction(&scene, r, q) != vis.fraction(&scene, r, q));
     assert!(changed);
     // Threads do not matter: the dense matrix is the same run twice.
     let m2 = Basis::from_name("m2").unwrap();
@@ -373,7 +504,12 @@ fn visibility_is_seeded_by_keys_only() {
 
 #[test]
 fn shipped_scenes_load() {
-    for name in ["parallel.json", "room.json", "occluded.json", "corners.json"] {
+    for name in [
+        "parallel.json",
+        "room.json",
+        "occluded.json",
+        "corners.json",
+    ] {
         let s = load(name);
         assert!(s.has_emitter() && s.total_power() > 0.0, "{name}");
     }

@@ -193,7 +193,10 @@ pub fn dense_bytes(n: usize, m: usize) -> u128 {
 }
 
 fn level_of(n: usize) -> u32 {
-    assert!(n >= 1 && n.is_power_of_two(), "n = {n} must be a power of two");
+    assert!(
+        n >= 1 && n.is_power_of_two(),
+        "n = {n} must be a power of two"
+    );
     n.trailing_zeros()
 }
 
@@ -310,7 +313,18 @@ pub fn full_galerkin(scene: &Scene, basis: &Basis, n: usize, vis: &Visibility) -
                 if src_seg == seg {
                     continue;
                 }
-                let c = fill_block_row(scene, basis, recv, src_seg, level, n, vis, rows, side, src_seg * n * m);
+                let c = fill_block_row(
+                    scene,
+                    basis,
+                    recv,
+                    src_seg,
+                    level,
+                    n,
+                    vis,
+                    rows,
+                    side,
+                    src_seg * n * m,
+                );
                 tot = (tot.0 + c.0, tot.1 + c.1);
             }
             rows.iter_mut().for_each(|x| *x *= rho);

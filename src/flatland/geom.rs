@@ -37,7 +37,9 @@ pub fn cross(a: P2, b: P2) -> f64 {
 
 #[inline]
 pub fn norm(a: P2) -> f64 {
-    a[0].hypot(a[1])
+    // sqrt of the dot product: much faster than hypot, and the scene's
+    // coordinates are far from overflow.
+    (a[0] * a[0] + a[1] * a[1]).sqrt()
 }
 
 #[inline]
@@ -143,7 +145,12 @@ pub fn closest_points(p0: P2, p1: P2, q0: P2, q1: P2) -> (f64, f64, f64) {
     }
     // Candidates at the endpoints guard against rounding in near-parallel cases.
     let mut best = (dist(lerp(p0, p1, s), lerp(q0, q1, t)), s, t);
-    for (pu, qv) in [(0.0, f64::NAN), (1.0, f64::NAN), (f64::NAN, 0.0), (f64::NAN, 1.0)] {
+    for (pu, qv) in [
+        (0.0, f64::NAN),
+        (1.0, f64::NAN),
+        (f64::NAN, 0.0),
+        (f64::NAN, 1.0),
+    ] {
         let cand = if pu.is_nan() {
             let q = lerp(q0, q1, qv);
             let u = project(p0, p1, q);
@@ -193,14 +200,34 @@ mod tests {
     #[test]
     fn clip_and_closest() {
         // Segment from (-1,1) to (1,1) clipped to x > 0.
-        let r = clip_front([-1.0, 1.0], [1.0, 1.0], 0.0, 1.0, [0.0, 0.0], [1.0, 0.0], 1e-12);
+        let r = clip_front(
+            [-1.0, 1.0],
+            [1.0, 1.0],
+            0.0,
+            1.0,
+            [0.0, 0.0],
+            [1.0, 0.0],
+            1e-12,
+        );
         let (u0, u1) = r.unwrap();
         assert!((u0 - 0.5).abs() < 1e-15 && u1 == 1.0);
         let (d, u, v) = closest_points([0.0, 0.0], [1.0, 0.0], [2.0, 1.0], [2.0, 3.0]);
         assert!((d - 2f64.sqrt()).abs() < 1e-15 && u == 1.0 && v == 0.0);
         let (d, _, _) = closest_points([0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]);
         assert!((d - 1.0).abs() < 1e-15);
-        assert!(ray_hits([0.0, 0.0], [2.0, 0.0], [1.0, -1.0], [1.0, 1.0], 1e-9));
-        assert!(!ray_hits([0.0, 0.0], [2.0, 0.0], [3.0, -1.0], [3.0, 1.0], 1e-9));
+        assert!(ray_hits(
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [1.0, -1.0],
+            [1.0, 1.0],
+            1e-9
+        ));
+        assert!(!ray_hits(
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [3.0, -1.0],
+            [3.0, 1.0],
+            1e-9
+        ));
     }
 }

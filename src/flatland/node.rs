@@ -23,7 +23,11 @@ impl NodeRef {
 
     /// The parameter width 2^-level.
     pub fn width(&self) -> f64 {
-        (-(self.level as f64)).exp2()
+        if self.level < 64 {
+            1.0 / (1u64 << self.level) as f64
+        } else {
+            (-(self.level as f64)).exp2()
+        }
     }
 
     /// The parameter interval `(a, b)` it covers.

@@ -13,7 +13,7 @@
 //! h_s, h_t): with q = h/δ, G restricted to a line is analytic inside the
 //! Bernstein ellipse of parameter ρ = z + √(z² − 1), z = 1 + 2/q, so an
 //! n-point Gauss rule errs by O(ρ^{−2n}). We take per axis the smallest n
-//! with ρ^{−2n} ≤ 10^{−DIGITS}, plus ⌈(M−1)/2⌉ points for the polynomial
+//! with ρ^{−2n} ≤ 10^{−DIGITS}, plus ⌊M/2⌋ points for the polynomial
 //! factor, at least M. If q > Q_SPLIT the rectangle is halved along that axis
 //! and each half is treated again: this grades geometrically towards near
 //! contacts (DESIGN, "Touching pairs").
@@ -40,8 +40,8 @@ use super::geom::{add, closest_points, dot, lerp, scale, sub, P2};
 pub(crate) const MAX_M: usize = 8;
 /// Largest Gauss order kept in the table.
 const MAX_ORDER: usize = 64;
-/// Target digits of the separated rule.
-const DIGITS: f64 = 13.0;
+/// 10^DIGITS: the separated rule's target, DIGITS = 13.
+const DIGITS_TARGET: f64 = 1e13;
 /// Halve an axis whose size exceeds this multiple of the gap.
 const Q_SPLIT: f64 = 1.0;
 /// Points of the η rule in the Duffy triangles.
@@ -108,12 +108,19 @@ fn kernel_of_d(d: P2, nx: P2, ny: P2) -> f64 {
     cx * cy / (2.0 * r2 * r2.sqrt())
 }
 
-/// Gauss order for size/gap ratio `q` and `m` smooth functions.
+/// Gauss order for size/gap ratio `q` and `m` smooth functions: the
+/// smallest n with ρ^{2n} ≥ 10^DIGITS, plus ⌊M/2⌋, at least M.
 fn order_for(q: f64, m: usize) -> usize {
     let z = 1.0 + 2.0 / q.max(1e-300);
-    let log_rho = (z + (z * z - 1.0).sqrt()).log10();
-    let n = (DIGITS / (2.0 * log_rho)).ceil() as usize + m / 2;
-    n.clamp(m.max(1), MAX_ORDER)
+    let rho = z + (z * z - 1.0).sqrt();
+    let rho2 = rho * rho;
+    let mut n = 0;
+    let mut p = 1.0;
+    while p < DIGITS_TARGET && n < MAX_ORDER {
+        p *= rho2;
+        n += 1;
+    }
+    (n + m / 2).clamp(m.max(1), MAX_ORDER)
 }
 
 impl<'a> PolyIntegrator<'a> {
@@ -129,8 +136,14 @@ impl<'a> PolyIntegrator<'a> {
     /// Integrates over `[s0, s1] × [t0, t1]` (G > 0 inside), adding to `acc`.
     pub(crate) fn rect(&mut self, s0: f64, s1: f64, t0: f64, t1: f64, depth: u32) {
         let p = self.p;
-        let (xa, xb) = (lerp(p.x0, add(p.x0, p.dx), s0), lerp(p.x0, add(p.x0, p.dx), s1));
-        let (ya, yb) = (lerp(p.y0, add(p.y0, p.dy), t0), lerp(p.y0, add(p.y0, p.dy), t1));
+        let (xa, xb) = (
+            lerp(p.x0, add(p.x0, p.dx), s0),
+            lerp(p.x0, add(p.x0, p.dx), s1),
+        );
+        let (ya, yb) = (
+            lerp(p.y0, add(p.y0, p.dy), t0),
+            lerp(p.y0, add(p.y0, p.dy), t1),
+        );
         let hs = (s1 - s0) * p.lx;
         let ht = (t1 - t0) * p.ly;
         let (delta, u, v) = closest_points(xa, xb, ya, yb);
@@ -145,8 +158,16 @@ impl<'a> PolyIntegrator<'a> {
             }
             let ss = s0 + u * (s1 - s0);
             let ts = t0 + v * (t1 - t0);
-            let s_cuts: &[(f64, f64)] = &if at_end(u) { [(s0, s1), (0.0, 0.0)] } else { [(s0, ss), (ss, s1)] };
-            let t_cuts: &[(f64, f64)] = &if at_end(v) { [(t0, t1), (0.0, 0.0)] } else { [(t0, ts), (ts, t1)] };
+            let s_cuts: &[(f64, f64)] = &if at_end(u) {
+                [(s0, s1), (0.0, 0.0)]
+            } else {
+                [(s0, ss), (ss, s1)]
+            };
+            let t_cuts: &[(f64, f64)] = &if at_end(v) {
+                [(t0, t1), (0.0, 0.0)]
+            } else {
+                [(t0, ts), (ts, t1)]
+            };
             for &(a, b) in s_cuts {
                 for &(c, d) in t_cuts {
                     if b > a && d > c {
@@ -196,7 +217,10 @@ impl<'a> PolyIntegrator<'a> {
         for (j, (t, w)) in gt.mapped(t0, t1).enumerate() {
             sc.tt[j] = t;
             sc.tw[j] = w;
-            orthonormal_legendre((t - p.t_node.0) / p.t_node.1, &mut sc.tphi[j * m..(j + 1) * m]);
+            orthonormal_legendre(
+                (t - p.t_node.0) / p.t_node.1,
+                &mut sc.tphi[j * m..(j + 1) * m],
+            );
         }
         let off = sub(p.y0, p.x0);
         let mut phis = [0.0; MAX_M];
@@ -225,18 +249,23 @@ impl<'a> PolyIntegrator<'a> {
     /// 1 = high end, per axis) is the contact point.
     fn duffy(&mut self, s0: f64, s1: f64, t0: f64, t1: f64, cu: usize, cv: usize) {
         let p = self.p;
-        let (sc, ss) = if cu == 0 { (s0, s1 - s0) } else { (s1, s0 - s1) };
-        let (tc, ts) = if cv == 0 { (t0, t1 - t0) } else { (t1, t0 - t1) };
+        let (sc, ss) = if cu == 0 {
+            (s0, s1 - s0)
+        } else {
+            (s1, s0 - s1)
+        };
+        let (tc, ts) = if cv == 0 {
+            (t0, t1 - t0)
+        } else {
+            (t1, t0 - t1)
+        };
         let corner = DuffyCorner {
             sc,
             ss,
             tc,
             ts,
             // d at the corner (≈ 0) and its derivatives in σ and τ.
-            off: sub(
-                add(p.y0, scale(p.dy, tc)),
-                add(p.x0, scale(p.dx, sc)),
-            ),
+            off: sub(add(p.y0, scale(p.dy, tc)), add(p.x0, scale(p.dx, sc))),
             ds: scale(p.dx, -ss),
             dt: scale(p.dy, ts),
             jac: (ss * ts).abs(),
@@ -286,7 +315,14 @@ impl<'a> PolyIntegrator<'a> {
 
     /// One η panel `[e0, e1]` of Duffy triangle `tri` (0: τ ≤ σ, σ = ξ,
     /// τ = ξη; 1: σ ≤ τ, τ = ξ, σ = ξη), into `out`.
-    fn duffy_panel(&mut self, c: &DuffyCorner, tri: usize, e0: f64, e1: f64, out: &mut [f64; MAX_M * MAX_M]) {
+    fn duffy_panel(
+        &mut self,
+        c: &DuffyCorner,
+        tri: usize,
+        e0: f64,
+        e1: f64,
+        out: &mut [f64; MAX_M * MAX_M],
+    ) {
         let p = self.p;
         let m = p.m;
         let gx = gauss(m + 1);
@@ -295,7 +331,11 @@ impl<'a> PolyIntegrator<'a> {
         let mut pht = [0.0; MAX_M];
         for (eta, we) in ge.mapped(e0, e1) {
             for (&xi, &wx) in gx.nodes.iter().zip(&gx.weights) {
-                let (sig, tau) = if tri == 0 { (xi, xi * eta) } else { (xi * eta, xi) };
+                let (sig, tau) = if tri == 0 {
+                    (xi, xi * eta)
+                } else {
+                    (xi * eta, xi)
+                };
                 let d = add(c.off, add(scale(c.ds, sig), scale(c.dt, tau)));
                 let g = kernel_of_d(d, p.nx, p.ny) * c.jac * xi * we * wx;
                 let s = c.sc + sig * c.ss;

@@ -172,8 +172,7 @@ impl Scene {
 
     /// Parses and validates scene JSON; `file` is the name errors report.
     pub fn from_json_str(text: &str, file: &str) -> Result<Scene, SceneError> {
-        let raw: RawScene =
-            serde_json::from_str(text).map_err(|e| parse_error(text, file, &e))?;
+        let raw: RawScene = serde_json::from_str(text).map_err(|e| parse_error(text, file, &e))?;
         let spans = scan(text);
         let invalid = |offset: usize, message: String| {
             let (line, column) = line_col(text, offset);
@@ -203,7 +202,10 @@ impl Scene {
             let emission = r.emission.gray();
             let reflectance = r.reflectance.gray();
             if !emission.is_finite() {
-                return Err(invalid(at("emission"), format!("{who}: emission must be finite")));
+                return Err(invalid(
+                    at("emission"),
+                    format!("{who}: emission must be finite"),
+                ));
             }
             if !reflectance.is_finite() {
                 return Err(invalid(
@@ -224,7 +226,11 @@ impl Scene {
                 ));
             }
             let len = dist(r.from, r.to);
-            let scale = r.from.iter().chain(&r.to).fold(0.0f64, |m, v| m.max(v.abs()));
+            let scale = r
+                .from
+                .iter()
+                .chain(&r.to)
+                .fold(0.0f64, |m, v| m.max(v.abs()));
             if len <= 1e-12 * scale.max(1e-300) || len == 0.0 {
                 return Err(invalid(
                     at("to"),
@@ -315,9 +321,7 @@ fn non_finite_token(text: &str, offset: usize) -> Option<(&'static str, usize)> 
             continue;
         }
         for tok in TOKENS {
-            let after_value_start = text[..start]
-                .trim_end()
-                .ends_with([':', ',', '[']);
+            let after_value_start = text[..start].trim_end().ends_with([':', ',', '[']);
             if after_value_start && text[start..].starts_with(tok) {
                 return Some((tok, start));
             }

@@ -85,8 +85,8 @@ impl Visibility {
         let (b0, b1) = scene.ends(src.segment);
         let na = scene.segments[recv.segment].normal();
         let nb = scene.segments[src.segment].normal();
-        let tol = 1e-12 * (scene.segments[recv.segment].length())
-            .max(scene.segments[src.segment].length());
+        let tol = 1e-12
+            * (scene.segments[recv.segment].length()).max(scene.segments[src.segment].length());
         let (s0, s1) = recv.interval();
         let (t0, t1) = src.interval();
         let Some(si) = clip_front(a0, a1, s0, s1, b0, nb, tol) else {
@@ -109,6 +109,13 @@ impl Visibility {
         src: NodeRef,
         ti: (f64, f64),
     ) -> VisibilityEstimate {
+        if self.rays == 0 || scene.segments.len() <= 2 {
+            // Nothing else in the scene (or occluders ignored).
+            return VisibilityEstimate {
+                fraction: 1.0,
+                rays: 0,
+            };
+        }
         let (a0, a1) = scene.ends(recv.segment);
         let (b0, b1) = scene.ends(src.segment);
         let p = [lerp(a0, a1, si.0), lerp(a0, a1, si.1)];
@@ -124,7 +131,7 @@ impl Visibility {
         let mut hull_buf = [[0.0; 2]; 8];
         let hn = convex_hull([p[0], p[1], q[0], q[1]], &mut hull_buf);
         let hull = &hull_buf[..hn];
-        if self.rays == 0 || !others().any(|(c0, c1)| meets_interior(hull, c0, c1)) {
+        if !others().any(|(c0, c1)| meets_interior(hull, c0, c1)) {
             return VisibilityEstimate {
                 fraction: 1.0,
                 rays: 0,
@@ -148,7 +155,10 @@ impl Visibility {
             let v = (pi as f64 + rng.gen::<f64>()) / n as f64;
             let x = lerp(first[0], first[1], u);
             let y = lerp(second[0], second[1], v);
-            if !blockers.iter().any(|&(c0, c1)| ray_hits(x, y, c0, c1, RAY_EPS)) {
+            if !blockers
+                .iter()
+                .any(|&(c0, c1)| ray_hits(x, y, c0, c1, RAY_EPS))
+            {
                 visible += 1;
             }
         }
@@ -197,7 +207,9 @@ fn convex_hull(mut pts: [P2; 4], out: &mut [P2; 8]) -> usize {
         let start = len;
         for k in 0..4 {
             let p = if pass == 0 { pts[k] } else { pts[3 - k] };
-            while len >= start + 2 && cross(sub(out[len - 1], out[len - 2]), sub(p, out[len - 2])) <= eps {
+            while len >= start + 2
+                && cross(sub(out[len - 1], out[len - 2]), sub(p, out[len - 2])) <= eps
+            {
                 len -= 1;
             }
             out[len] = p;

@@ -272,6 +272,31 @@ mod tests {
     }
 
     #[test]
+    fn paper_figures_5_to_7() {
+        // Fig 5: the box-basis matrix; Figs 6, 7: its non-standard transform
+        // into Haar and F2, with the tableau's level blocks outlined.
+        use crate::basis::Basis;
+        use crate::transform::{nonstandard::nonstandard_up, CoeffKind};
+        let dir = scratch("dots-paper");
+        let n = 64;
+        let k = sample(n);
+        let p5 = dir.join("fig5_boxes.png");
+        dot_plot(&p5, &k, "Flatland form factors", "box basis, 64 × 64").unwrap();
+        check_png(&p5, DEFAULT_SIZE);
+        for (name, fig) in [("haar", 6), ("f2", 7)] {
+            let basis = Basis::from_name(name).unwrap();
+            let mut w = k.clone();
+            nonstandard_up(&basis, CoeffKind::Dual, &mut w);
+            let m = basis.m();
+            let edges: Vec<usize> = (0..).map(|l| m << l).take_while(|&e| e < n).collect();
+            let path = dir.join(format!("fig{fig}_{name}.png"));
+            let sub = format!("non-standard {} tableau, {n} × {n}", name.to_uppercase());
+            dot_plot_with_blocks(&path, &w, "Flatland form factors", &sub, &edges).unwrap();
+            check_png(&path, DEFAULT_SIZE);
+        }
+    }
+
+    #[test]
     fn dot_plot_rejects_bad_input() {
         let dir = scratch("dots-bad");
         let p = dir.join("x.png");

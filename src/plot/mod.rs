@@ -13,6 +13,7 @@
 //! - [`shapes`]: [`basis_plot`], [`haar_construction_plot`] — φ and ψ on the node;
 //! - [`lines`]: [`line_plot`] — curves with legend, notes and log axes.
 
+mod axis;
 pub mod dots;
 pub mod lines;
 mod raster;
@@ -28,7 +29,7 @@ use plotters::style::FontStyle;
 
 pub use dots::{dot_plot, dot_plot_with, dot_plot_with_blocks, DotPlotOptions};
 pub use lines::{line_plot, Corner, LinePlot, Series};
-pub use shapes::{basis_plot, haar_construction_plot};
+pub use shapes::{basis_plot, basis_plot_size, haar_construction_plot, haar_construction_size};
 
 /// A figure that could not be produced. The causes are kept as strings: the
 /// plotting and encoding libraries' error types are generic or foreign.

@@ -37,7 +37,7 @@ pub fn one_bounce(scene: &Scene, receiver: usize, emitter: usize) -> impl Fn([f6
 
 /// The exact receiver radiosity of a built-in analytic configuration
 /// (`parallel`, `perpendicular`: receiver 0, emitter 1), or None.
-pub fn exact_receiver(scene_name: &str, scene: &Scene) -> Option<impl Fn([f64; 2]) -> f64 + Sync + '_> {
+pub fn exact_receiver<'a>(scene_name: &str, scene: &'a Scene) -> Option<impl Fn([f64; 2]) -> f64 + Sync + 'a> {
     matches!(scene_name, "parallel" | "perpendicular").then(|| one_bounce(scene, 0, 1))
 }
 

@@ -188,10 +188,11 @@ impl Ctx<'_> {
         let size = polygon_diameter(&pp).max(polygon_diameter(&qp));
         let dist = polygon_polygon(&pp, &qp);
         let rho = dist / size;
-        if rho >= 2.0 {
+        let gauss_from = if self.box_inner { 2.0 } else { 1.0 };
+        if rho >= gauss_from {
             let np = points_for(rho, self.p_min);
             self.gauss(p, q, np);
-        } else if rho > 0.25 && depth < 4 {
+        } else if !self.box_inner && rho > 0.25 && depth < 2 {
             for c in p.children() {
                 for d in q.children() {
                     self.pair(c, d, depth + 1);
@@ -261,7 +262,7 @@ impl Ctx<'_> {
         let (hmin, sizes): (f64, [usize; 3]) = if self.box_inner {
             (0.5f64.powi(16), [6, 4, 3])
         } else {
-            (0.5f64.powi(11), [4, 3, 3])
+            (0.5f64.powi(9), [4, 3, 2])
         };
         let (sp, tp) = singular_points(self.rq, p, pp, &qc);
         let ru = graded_rule(&sp, hmin, sizes);
@@ -320,7 +321,7 @@ impl Ctx<'_> {
         let poly = self.sq.box_polygon(cell.lo, cell.w);
         let diam = polygon_diameter(&poly);
         let dc = point_polygon(x, &poly);
-        if depth < 10 && dc < diam && diam > 0.5 * dx && diam > 1e-4 * qdiam {
+        if depth < 8 && dc < 0.5 * diam && diam > 2.0 * dx && diam > 1e-3 * qdiam {
             for c in cell.children() {
                 self.remainder(x, c, phs, dx, qdiam, depth + 1, h);
             }
@@ -401,7 +402,7 @@ fn graded_rule(points: &[(f64, f64)], hmin: f64, sizes: [usize; 3]) -> Vec<(f64,
     let mut br = vec![0.0, 0.25, 0.5, 0.75, 1.0];
     for &(p, gap) in points {
         br.push(p);
-        let stop = gap.max(hmin);
+        let stop = (0.25 * gap).max(hmin);
         let mut h = 0.25;
         while h >= stop {
             for c in [p - h, p + h] {

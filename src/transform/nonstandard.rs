@@ -30,17 +30,23 @@ fn check_square(a: &Array2<f64>, m: usize) -> usize {
 }
 
 /// Non-standard 2D PyramidUp, in place.
+///
+/// Each level is one streaming pass over groups of 2M rows (one parent's
+/// children): XformUp along each row of the group, then the group's 2M rows
+/// combine into M smooth rows (written in place, above the group) and M
+/// detail rows (staged, then copied into the lower half). Rows stay in cache
+/// between the two directions.
 pub fn nonstandard_up(basis: &Basis, kind: CoeffKind, a: &mut Array2<f64>) {
     let f = Filters::new(basis, kind);
     let m = basis.m();
     let n = check_square(a, m);
     let mut a_std = a.as_standard_layout().into_owned();
     let data = a_std.as_slice_mut().expect("standard layout");
-    let mut scratch = vec![0.0; n * n];
     let mut size = n;
+    let mut group = vec![0.0; 2 * m * n];
+    let mut detail = vec![0.0; n / 2 * n];
     while size > m {
-        rows_up(&f, data, n, size);
-        cols_up(&f, data, n, size, &mut scratch);
+        level_up(&f, data, n, size, &mut group, &mut detail);
         size /= 2;
     }
     *a = a_std;
@@ -53,102 +59,140 @@ pub fn nonstandard_down(basis: &Basis, kind: CoeffKind, a: &mut Array2<f64>) {
     let n = check_square(a, m);
     let mut a_std = a.as_standard_layout().into_owned();
     let data = a_std.as_slice_mut().expect("standard layout");
-    let mut scratch = vec![0.0; n * n];
+    let mut group = vec![0.0; 2 * m * n];
+    let mut detail = vec![0.0; n / 2 * n];
+    let mut tmp = vec![0.0; n];
     let mut size = 2 * m;
     while size <= n {
-        cols_down(&f, data, n, size, &mut scratch);
-        rows_down(&f, data, n, size);
+        level_down(&f, data, n, size, &mut group, &mut detail, &mut tmp);
         size *= 2;
     }
     *a = a_std;
 }
 
-/// XformUp along each of the first `size` rows, over columns `0..size`.
-fn rows_up(f: &Filters, data: &mut [f64], stride: usize, size: usize) {
+/// XformUp of `src` into `dst` (same length): `dst = [smooth | detail]`.
+#[inline]
+fn row_up(f: &Filters, src: &[f64], dst: &mut [f64]) {
     let m = f.m;
+    let size = src.len();
     let half = size / 2;
-    let mut tmp = vec![0.0; size];
-    let mut out = vec![0.0; 2 * m];
-    for r in 0..size {
-        let row = &mut data[r * stride..r * stride + size];
-        for j in 0..half / m {
-            f.up_one(&row[2 * j * m..2 * (j + 1) * m], &mut out);
-            tmp[j * m..(j + 1) * m].copy_from_slice(&out[..m]);
-            tmp[half + j * m..half + (j + 1) * m].copy_from_slice(&out[m..]);
+    if m == 1 {
+        let (a, b, c, d) = (f.up[0], f.up[1], f.up[2], f.up[3]);
+        let (lo, hi) = dst.split_at_mut(half);
+        for ((pair, l), h) in src.chunks_exact(2).zip(lo.iter_mut()).zip(hi.iter_mut()) {
+            let (x, y) = (pair[0], pair[1]);
+            *l = a * x + b * y;
+            *h = c * x + d * y;
         }
-        row.copy_from_slice(&tmp);
-    }
-}
-
-/// XformDown along each of the first `size` rows, over columns `0..size`.
-fn rows_down(f: &Filters, data: &mut [f64], stride: usize, size: usize) {
-    let m = f.m;
-    let half = size / 2;
-    let mut tmp = vec![0.0; size];
-    let mut inp = vec![0.0; 2 * m];
-    for r in 0..size {
-        let row = &mut data[r * stride..r * stride + size];
+    } else {
+        let w = 2 * m;
         for j in 0..half / m {
-            inp[..m].copy_from_slice(&row[j * m..(j + 1) * m]);
-            inp[m..].copy_from_slice(&row[half + j * m..half + (j + 1) * m]);
-            f.down_one(&inp, &mut tmp[2 * j * m..2 * (j + 1) * m]);
-        }
-        row.copy_from_slice(&tmp);
-    }
-}
-
-/// XformUp along each of the first `size` columns: whole rows combine, so the
-/// inner loop runs over contiguous memory.
-fn cols_up(f: &Filters, data: &mut [f64], stride: usize, size: usize, scratch: &mut [f64]) {
-    let m = f.m;
-    let half = size / 2;
-    let w = 2 * m;
-    for j in 0..half / m {
-        for o in 0..w {
-            let dest_row = if o < m { j * m + o } else { half + j * m + (o - m) };
-            let dest = &mut scratch[dest_row * stride..dest_row * stride + size];
-            dest.fill(0.0);
-            for c in 0..w {
-                let coef = f.up[o * w + c];
-                if coef == 0.0 {
-                    continue;
-                }
-                let src_row = 2 * j * m + c;
-                let src = &data[src_row * stride..src_row * stride + size];
-                dest.iter_mut().zip(src).for_each(|(d, s)| *d += coef * s);
+            let x = &src[j * w..(j + 1) * w];
+            for o in 0..w {
+                let r = &f.up[o * w..(o + 1) * w];
+                let v: f64 = r.iter().zip(x).map(|(p, q)| p * q).sum();
+                let at = if o < m { j * m + o } else { half + j * m + o - m };
+                dst[at] = v;
             }
         }
     }
-    for r in 0..size {
-        data[r * stride..r * stride + size]
-            .copy_from_slice(&scratch[r * stride..r * stride + size]);
+}
+
+/// XformDown along one row prefix of length `size`, the inverse of [`row_up`].
+#[inline]
+fn row_down(f: &Filters, row: &mut [f64], tmp: &mut [f64]) {
+    let m = f.m;
+    let size = row.len();
+    let half = size / 2;
+    let w = 2 * m;
+    let mut inp = [0.0; 16];
+    for j in 0..half / m {
+        inp[..m].copy_from_slice(&row[j * m..(j + 1) * m]);
+        inp[m..w].copy_from_slice(&row[half + j * m..half + (j + 1) * m]);
+        for o in 0..w {
+            let r = &f.down[o * w..(o + 1) * w];
+            tmp[j * w + o] = r.iter().zip(&inp[..w]).map(|(p, q)| p * q).sum();
+        }
+    }
+    row.copy_from_slice(&tmp[..size]);
+}
+
+/// `dst = Σ_c coef[c] · rows[c]` over contiguous rows.
+#[inline]
+fn combine(dst: &mut [f64], coefs: &[f64], rows: &[f64], stride: usize) {
+    dst.fill(0.0);
+    for (c, &k) in coefs.iter().enumerate() {
+        if k != 0.0 {
+            let src = &rows[c * stride..c * stride + dst.len()];
+            dst.iter_mut().zip(src).for_each(|(d, s)| *d += k * s);
+        }
     }
 }
 
-/// XformDown along each of the first `size` columns.
-fn cols_down(f: &Filters, data: &mut [f64], stride: usize, size: usize, scratch: &mut [f64]) {
+fn level_up(
+    f: &Filters,
+    data: &mut [f64],
+    stride: usize,
+    size: usize,
+    group: &mut [f64],
+    detail: &mut [f64],
+) {
     let m = f.m;
-    let half = size / 2;
     let w = 2 * m;
+    let half = size / 2;
     for j in 0..half / m {
+        for c in 0..w {
+            let r = j * w + c;
+            row_up(f, &data[r * stride..r * stride + size], &mut group[c * size..(c + 1) * size]);
+        }
         for o in 0..w {
-            let dest_row = 2 * j * m + o;
-            let dest = &mut scratch[dest_row * stride..dest_row * stride + size];
-            dest.fill(0.0);
-            for c in 0..w {
-                let coef = f.down[o * w + c];
-                if coef == 0.0 {
-                    continue;
-                }
-                let src_row = if c < m { j * m + c } else { half + j * m + (c - m) };
-                let src = &data[src_row * stride..src_row * stride + size];
-                dest.iter_mut().zip(src).for_each(|(d, s)| *d += coef * s);
+            let coefs = &f.up[o * w..(o + 1) * w];
+            if o < m {
+                let r = j * m + o;
+                combine(&mut data[r * stride..r * stride + size], coefs, group, size);
+            } else {
+                let r = j * m + o - m;
+                combine(&mut detail[r * size..(r + 1) * size], coefs, group, size);
             }
         }
     }
-    for r in 0..size {
-        data[r * stride..r * stride + size]
-            .copy_from_slice(&scratch[r * stride..r * stride + size]);
+    for r in 0..half {
+        data[(half + r) * stride..(half + r) * stride + size]
+            .copy_from_slice(&detail[r * size..(r + 1) * size]);
+    }
+}
+
+fn level_down(
+    f: &Filters,
+    data: &mut [f64],
+    stride: usize,
+    size: usize,
+    group: &mut [f64],
+    detail: &mut [f64],
+    tmp: &mut [f64],
+) {
+    let m = f.m;
+    let w = 2 * m;
+    let half = size / 2;
+    for r in 0..half {
+        detail[r * size..(r + 1) * size]
+            .copy_from_slice(&data[(half + r) * stride..(half + r) * stride + size]);
+    }
+    let mut parent = vec![0.0; w * size];
+    for j in (0..half / m).rev() {
+        for k in 0..m {
+            let r = j * m + k;
+            parent[k * size..(k + 1) * size].copy_from_slice(&data[r * stride..r * stride + size]);
+            parent[(m + k) * size..(m + k + 1) * size]
+                .copy_from_slice(&detail[r * size..(r + 1) * size]);
+        }
+        for o in 0..w {
+            let coefs = &f.down[o * w..(o + 1) * w];
+            combine(&mut group[o * size..(o + 1) * size], coefs, &parent, size);
+            row_down(f, &mut group[o * size..(o + 1) * size], tmp);
+            let r = j * w + o;
+            data[r * stride..r * stride + size].copy_from_slice(&group[o * size..(o + 1) * size]);
+        }
     }
 }
 

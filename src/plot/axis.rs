@@ -1,0 +1,277 @@
+//! Plot axes for [`super::line_plot`]: one small [`Axis`] type implementing
+//! plotters' `Ranged`, a linear or base-10 logarithmic map with its own tick
+//! choice and labels.
+//!
+//! On a log axis the major ticks are whole decades (every k-th decade when
+//! there are many), labelled `10ⁿ` when any tick lies outside [0.01, 1000]
+//! and as plain numbers otherwise, with light minor grid lines at
+//! 2..9 × 10ⁿ; a range under about a decade and a half falls back to 1–2–5
+//! ticks. A linear axis gets about seven round (1, 2, 2.5, 5 × 10ᵏ) steps.
+
+use std::ops::Range;
+
+use plotters::coord::ranged1d::{
+    KeyPointHint, KeyPointWeight, NoDefaultFormatting, Ranged, ValueFormatter,
+};
+
+/// One plot axis: a linear or log10 map of [lo, hi] with chosen ticks.
+#[derive(Debug, Clone)]
+pub(crate) struct Axis {
+    lo: f64,
+    hi: f64,
+    log: bool,
+    major: Vec<f64>,
+    minor: Vec<f64>,
+    /// Log axis labels all as powers of ten (`10⁻⁴`, `10⁰`, `10³`) rather
+    /// than plain numbers, because some tick lies outside [0.01, 1000].
+    sci: bool,
+}
+
+impl Axis {
+    fn t(&self, v: f64) -> f64 {
+        if self.log {
+            v.log10()
+        } else {
+            v
+        }
+    }
+
+    /// An axis covering `values` (already filtered to be valid for it).
+    pub(crate) fn covering(values: &[f64], log: bool) -> Axis {
+        let (mut a, mut b) = values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        if !a.is_finite() {
+            (a, b) = if log { (1.0, 10.0) } else { (0.0, 1.0) };
+        }
+        if log {
+            let (la, lb) = (a.log10(), b.log10());
+            let span = (lb - la).max(0.3);
+            let mid = 0.5 * (la + lb);
+            let (la, lb) = (mid - 0.5 * span, mid + 0.5 * span);
+            let pad = 0.04 * span;
+            let (la, lb) = (la - pad, lb + pad);
+            let (major, minor) = log_ticks(la, lb);
+            let sci = major.iter().any(|&v| !(0.00999..=1000.1).contains(&v));
+            Axis {
+                lo: 10f64.powf(la),
+                hi: 10f64.powf(lb),
+                log: true,
+                major,
+                minor,
+                sci,
+            }
+        } else {
+            if b - a < 1e-12 * a.abs().max(1e-300) || b == a {
+                let d = if a == 0.0 { 1.0 } else { 0.1 * a.abs() };
+                (a, b) = (a - d, b + d);
+            }
+            let pad = 0.04 * (b - a);
+            let (lo, hi) = (a - pad, b + pad);
+            let step = nice_step((hi - lo) / 7.0);
+            let major = multiples(lo, hi, step);
+            let minor = multiples(lo, hi, step / 2.0);
+            Axis {
+                lo,
+                hi,
+                log: false,
+                major,
+                minor,
+                sci: false,
+            }
+        }
+    }
+
+    fn label(&self, v: f64) -> String {
+        if self.log {
+            log_label(v, self.sci)
+        } else {
+            let step = if self.major.len() > 1 {
+                self.major[1] - self.major[0]
+            } else {
+                (self.hi - self.lo).abs()
+            };
+            linear_label(v, step)
+        }
+    }
+}
+
+impl Ranged for Axis {
+    type FormatOption = NoDefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
+        let (a, b) = (self.t(self.lo), self.t(self.hi));
+        let mut f = (self.t(*v) - a) / (b - a);
+        if !f.is_finite() {
+            f = if *v > self.lo { 2.0 } else { -1.0 };
+        }
+        // Keep far-off points finite for the backend.
+        let f = f.clamp(-10.0, 10.0);
+        limit.0 + ((limit.1 - limit.0) as f64 * f).round() as i32
+    }
+
+    fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        match hint.weight() {
+            KeyPointWeight::Bold => self.major.clone(),
+            KeyPointWeight::Any => self.minor.clone(),
+        }
+    }
+
+    fn range(&self) -> Range<f64> {
+        self.lo..self.hi
+    }
+}
+
+impl ValueFormatter<f64> for Axis {
+    fn format(value: &f64) -> String {
+        format!("{value}")
+    }
+
+    fn format_ext(&self, value: &f64) -> String {
+        self.label(*value)
+    }
+}
+
+/// A round step ≥ `raw`: 1, 2, 2.5 or 5 × 10^k.
+fn nice_step(raw: f64) -> f64 {
+    let e = raw.log10().floor();
+    let base = 10f64.powf(e);
+    for k in [1.0, 2.0, 2.5, 5.0] {
+        if k * base >= raw * (1.0 - 1e-9) {
+            return k * base;
+        }
+    }
+    10.0 * base
+}
+
+/// The multiples of `step` in [lo, hi], computed without accumulating error.
+fn multiples(lo: f64, hi: f64, step: f64) -> Vec<f64> {
+    let k0 = (lo / step).ceil() as i64;
+    let k1 = (hi / step).floor() as i64;
+    (k0..=k1).map(|k| k as f64 * step).collect()
+}
+
+/// Major and minor ticks of a log axis spanning [10^la, 10^lb].
+fn log_ticks(la: f64, lb: f64) -> (Vec<f64>, Vec<f64>) {
+    let (d0, d1) = (la.ceil() as i32, lb.floor() as i32);
+    let decades = d1 - d0 + 1;
+    let inside = |v: f64| v.log10() >= la - 1e-12 && v.log10() <= lb + 1e-12;
+    if lb - la < 1.5 {
+        // Too few decades: 1–2–5 ticks and minor ticks at every integer multiple.
+        let mut major = Vec::new();
+        let mut minor = Vec::new();
+        for e in (la.floor() as i32)..=(lb.ceil() as i32) {
+            let base = 10f64.powi(e);
+            for k in 1..10 {
+                let v = k as f64 * base;
+                if inside(v) {
+                    minor.push(v);
+                    if matches!(k, 1 | 2 | 5) || (lb - la < 0.5 && matches!(k, 3 | 4 | 6 | 8)) {
+                        major.push(v);
+                    }
+                }
+            }
+        }
+        return (major, minor);
+    }
+    let every = ((decades as f64) / 8.0).ceil().max(1.0) as i32;
+    let major: Vec<f64> = (d0..=d1)
+        .filter(|e| e.rem_euclid(every) == 0)
+        .map(|e| 10f64.powi(e))
+        .collect();
+    let minor: Vec<f64> = if decades <= 9 {
+        ((la.floor() as i32)..=(lb.ceil() as i32))
+            .flat_map(|e| (1..10).map(move |k| k as f64 * 10f64.powi(e)))
+            .filter(|&v| inside(v))
+            .collect()
+    } else {
+        (d0..=d1).map(|e| 10f64.powi(e)).collect()
+    };
+    (major, minor)
+}
+
+/// A log-axis tick label: plain (`0.01`, `1`, `200`) unless `sci`, then a
+/// power of ten (`10⁻³`, `10⁰`, `2×10⁻³`).
+fn log_label(v: f64, sci: bool) -> String {
+    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let e = v.log10().floor();
+    let mant = v / 10f64.powf(e);
+    let (mant, e) = if (mant - 10.0).abs() < 1e-9 {
+        (1.0, e + 1.0)
+    } else {
+        (mant, e)
+    };
+    let e = e as i32;
+    if !sci {
+        // Plain numbers read better near 1.
+        return trim(&format!("{:.*}", (-e).max(0) as usize + 1, v));
+    }
+    let mut s = String::new();
+    if (mant - 1.0).abs() > 1e-9 {
+        s.push_str(&trim(&format!("{:.1}", mant)));
+        s.push('×');
+    }
+    s.push_str("10");
+    if e < 0 {
+        s.push('⁻');
+    }
+    for c in e.unsigned_abs().to_string().chars() {
+        s.push(SUP[c.to_digit(10).unwrap_or(0) as usize]);
+    }
+    s
+}
+
+/// A linear tick label with as many decimals as the step needs.
+fn linear_label(v: f64, step: f64) -> String {
+    if v.abs() < step * 1e-9 {
+        return "0".into();
+    }
+    let mag = v.abs().max(step.abs());
+    if !(1e-4..1e6).contains(&mag) {
+        return trim_exp(&format!("{:.2e}", v));
+    }
+    let decimals = (-(step.abs().log10().floor())).max(0.0) as usize + 1;
+    trim(&format!("{:.*}", decimals, v))
+}
+
+fn trim(s: &str) -> String {
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s.to_string()
+    }
+}
+
+fn trim_exp(s: &str) -> String {
+    match s.split_once('e') {
+        Some((m, e)) => format!("{}e{}", trim(m), e),
+        None => s.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_ticks_are_decades() {
+        let (major, _) = log_ticks(-6.2, 0.3);
+        assert_eq!(major.len(), 7);
+        assert!((major[0] - 1e-6).abs() < 1e-18);
+        let (major, _) = log_ticks(-20.0, 20.0);
+        assert!(major.len() <= 9, "{major:?}");
+        let (major, minor) = log_ticks(0.1, 0.9);
+        assert!(!major.is_empty() && minor.len() >= major.len());
+        assert_eq!(log_label(1e-6, true), "10⁻⁶");
+        assert_eq!(log_label(1e5, true), "10⁵");
+        assert_eq!(log_label(1.0, true), "10⁰");
+        assert_eq!(log_label(0.01, false), "0.01");
+        assert_eq!(log_label(200.0, false), "200");
+        assert_eq!(log_label(2e-7, true), "2×10⁻⁷");
+        assert_eq!(linear_label(0.5, 0.5), "0.5");
+        assert_eq!(linear_label(1500.0, 500.0), "1500");
+    }
+}
