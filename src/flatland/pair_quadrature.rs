@@ -30,6 +30,9 @@
 //! rectangles the caller has not cut at the contact) the rectangle is split
 //! there first, so that it is a corner of every piece.
 
+// Index loops over the small fixed-size coefficient arrays read best as such.
+#![allow(clippy::needless_range_loop)]
+
 use std::sync::OnceLock;
 
 use crate::quadrature::{orthonormal_legendre, GaussLegendre};

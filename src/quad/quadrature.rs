@@ -16,7 +16,7 @@
 //! distance between the image polygons):
 //!
 //! * `ρ ≥ 2` — **separated**: tensor Gauss–Legendre, `p` points per axis on
-//!   each of the four axes, with `p = max(p_basis, ⌈8 / ln 2ρ⌉)` (≤ 10):
+//!   each of the four axes, with `p = max(p_basis, ⌈6.5 / ln 2ρ⌉)` (≤ 10):
 //!   p_basis is the basis's sample rule (M for M_M, 2 per box for F_M and
 //!   Haar), which far pairs use unchanged. One set of `p⁴` kernel samples
 //!   serves all n² coefficients (§7.3).
@@ -177,7 +177,7 @@ pub fn link_coefficients(
 
 /// Points per axis for a separated pair at relative distance ρ ≥ 2.
 fn points_for(rho: f64, p_min: usize) -> usize {
-    let p = (8.0 / (2.0 * rho).ln()).ceil() as usize;
+    let p = (6.5 / (2.0 * rho).ln()).ceil() as usize;
     p.clamp(p_min, 10.max(p_min))
 }
 
@@ -262,7 +262,7 @@ impl Ctx<'_> {
         let (hmin, sizes): (f64, [usize; 3]) = if self.box_inner {
             (0.5f64.powi(16), [6, 4, 3])
         } else {
-            (0.5f64.powi(9), [4, 3, 2])
+            (0.5f64.powi(8), [3, 3, 2])
         };
         let (sp, tp) = singular_points(self.rq, p, pp, &qc);
         let ru = graded_rule(&sp, hmin, sizes);
