@@ -11,11 +11,11 @@
 //! The library never prints; it returns values and typed errors.
 
 pub mod basis;
-pub mod hierarchy;
-pub mod quadrature;
-pub mod transform;
 pub mod flatland;
-pub mod plot;
+pub mod hierarchy;
 pub mod io;
-pub mod study;
+pub mod plot;
 pub mod quad;
+pub mod quadrature;
+pub mod study;
+pub mod transform;

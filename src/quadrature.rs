@@ -118,7 +118,10 @@ mod tests {
             for deg in 0..2 * n {
                 let got = g.integrate(0.0, 1.0, |x| x.powi(deg as i32));
                 let want = 1.0 / (deg as f64 + 1.0);
-                assert!((got - want).abs() < 1e-14, "n={n} deg={deg}: {got} vs {want}");
+                assert!(
+                    (got - want).abs() < 1e-14,
+                    "n={n} deg={deg}: {got} vs {want}"
+                );
             }
         }
     }

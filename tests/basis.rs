@@ -123,7 +123,11 @@ fn check_two_scale(basis: &Basis) {
         basis.eval_phi(s, &mut direct);
         basis.eval_phi_via_children(s, &mut via);
         for a in 0..m {
-            assert!((direct[a] - via[a]).abs() < 1e-12, "{} phi at {s}", basis.name());
+            assert!(
+                (direct[a] - via[a]).abs() < 1e-12,
+                "{} phi at {s}",
+                basis.name()
+            );
         }
         // ψ from S: check against an independent construction for Haar/F2.
         basis.eval_psi(s, &mut via);

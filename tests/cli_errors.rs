@@ -56,11 +56,16 @@ fn expect_matrix_error(name: &str, scene: &str, extra: &[&str], needles: &[&str]
         lines.len() == 1 || lines[0].starts_with("error: invalid value"),
         "{name}: expected one line, got: {err}"
     );
-    assert!(!out.exists() || is_empty(&out), "{name}: output was written");
+    assert!(
+        !out.exists() || is_empty(&out),
+        "{name}: output was written"
+    );
 }
 
 fn is_empty(d: &Path) -> bool {
-    std::fs::read_dir(d).map(|mut r| r.next().is_none()).unwrap_or(true)
+    std::fs::read_dir(d)
+        .map(|mut r| r.next().is_none())
+        .unwrap_or(true)
 }
 
 #[test]
@@ -71,7 +76,10 @@ fn malformed_json() {
 
 #[test]
 fn unknown_field() {
-    let bad = GOOD.replace("\"reflectance\": 0.5", "\"reflectance\": 0.5, \"colour\": 3");
+    let bad = GOOD.replace(
+        "\"reflectance\": 0.5",
+        "\"reflectance\": 0.5, \"colour\": 3",
+    );
     expect_matrix_error("unknown", &bad, &[], &["unknown.json:3:", "colour"]);
 }
 
@@ -107,7 +115,12 @@ fn nan_number() {
 
 #[test]
 fn pair_out_of_range() {
-    expect_matrix_error("pair", GOOD, &["--pair", "0,2"], &["--pair", "out of range"]);
+    expect_matrix_error(
+        "pair",
+        GOOD,
+        &["--pair", "0,2"],
+        &["--pair", "out of range"],
+    );
 }
 
 #[test]
@@ -118,12 +131,22 @@ fn n_zero_or_not_power_of_two() {
 
 #[test]
 fn unknown_basis() {
-    expect_matrix_error("basis", GOOD, &["--basis", "m9"], &["--basis", "unknown basis"]);
+    expect_matrix_error(
+        "basis",
+        GOOD,
+        &["--basis", "m9"],
+        &["--basis", "unknown basis"],
+    );
 }
 
 #[test]
 fn matrix_too_large_for_memory() {
-    expect_matrix_error("huge", GOOD, &["--n", "4194304", "--basis", "m4"], &["--n 4194304", "need"]);
+    expect_matrix_error(
+        "huge",
+        GOOD,
+        &["--n", "4194304", "--basis", "m4"],
+        &["--n 4194304", "need"],
+    );
 }
 
 #[test]
@@ -140,7 +163,13 @@ fn good_scene_writes_every_file() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["kernel.csv", "wavelet.csv", "sparsity.csv", "dots_kernel.png", "dots_wavelet.png"] {
+    for f in [
+        "kernel.csv",
+        "wavelet.csv",
+        "sparsity.csv",
+        "dots_kernel.png",
+        "dots_wavelet.png",
+    ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let kernel = std::fs::read_to_string(out.join("kernel.csv")).unwrap();

@@ -8,13 +8,19 @@ use wavrad::transform::BottomUpOperator;
 fn lcg(seed: u64) -> impl FnMut() -> f64 {
     let mut x = seed;
     move || {
-        x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((x >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     }
 }
 
 /// Random blocks between 3 surfaces (the diagonal empty, as in radiosity).
-fn random_system(basis: &Basis, levels: u32, seed: u64) -> (Vec<(usize, usize, Array2<f64>)>, Array2<f64>) {
+fn random_system(
+    basis: &Basis,
+    levels: u32,
+    seed: u64,
+) -> (Vec<(usize, usize, Array2<f64>)>, Array2<f64>) {
     let n = basis.m() << levels;
     let s = 3;
     let mut r = lcg(seed);
@@ -51,12 +57,20 @@ fn bottom_up_unthresholded_equals_dense_for_every_basis() {
             let (mut y0, mut y1) = (vec![0.0; 3 * n], vec![0.0; 3 * n]);
             d.apply(&x, &mut y0);
             bu.apply(&x, &mut y1);
-            let err = y0.iter().zip(&y1).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            let err = y0
+                .iter()
+                .zip(&y1)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
             assert!(err < 1e-11, "{} L={levels}: {err}", basis.name());
             // The block interface agrees with the whole.
             let mut yb = vec![0.0; n];
             bu.apply_block(1, &x, &mut yb);
-            let err_b = yb.iter().zip(&y1[n..2 * n]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            let err_b = yb
+                .iter()
+                .zip(&y1[n..2 * n])
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
             assert!(err_b < 1e-13);
             assert_eq!(bu.retained, bu.total, "eps = 0 keeps every nonzero");
         }
@@ -77,11 +91,17 @@ fn thresholding_drops_coefficients_and_bounds_the_error() {
     let blocks = vec![(0, 1, k.clone()), (1, 0, k)];
     let full = BottomUpOperator::new(&basis, levels, 2, blocks.clone(), 0.0);
     let thin = BottomUpOperator::new(&basis, levels, 2, blocks, 1e-3);
-    assert!(thin.retained < full.retained / 2, "{} of {}", thin.retained, full.retained);
+    assert!(
+        thin.retained < full.retained / 2,
+        "{} of {}",
+        thin.retained,
+        full.retained
+    );
     let x = vec![1.0; 2 * n];
     let (mut a, mut b) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
     full.apply(&x, &mut a);
     thin.apply(&x, &mut b);
-    let rel = a.iter().zip(&b).map(|(p, q)| (p - q).abs()).sum::<f64>() / a.iter().map(|p| p.abs()).sum::<f64>();
+    let rel = a.iter().zip(&b).map(|(p, q)| (p - q).abs()).sum::<f64>()
+        / a.iter().map(|p| p.abs()).sum::<f64>();
     assert!(rel < 1e-2 && rel > 0.0, "relative change {rel}");
 }

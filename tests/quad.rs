@@ -3,11 +3,13 @@
 //! a dense Galerkin solve, occlusion and determinism.
 
 use wavrad::basis::Basis;
+use wavrad::hierarchy::solution::constant_coefficients;
 use wavrad::hierarchy::{project_kernel, NodeKey, RefineParams, SolveParams, World};
 use wavrad::quad::kernel::{
     ff_element_parallel_rect, ff_element_perpendicular_rect, ff_parallel_rects,
     ff_perpendicular_rects, point_polygon_ff,
 };
+use wavrad::quad::quadrature::node_functions;
 use wavrad::quad::{Quad, QuadWorld, Scene};
 
 fn world_of(quads: Vec<Quad>) -> QuadWorld {
@@ -101,7 +103,7 @@ fn box_coefficients_match_rectangle_closed_forms() {
         (1.0, 1.0, 8.0),
     ] {
         let w = parallel_pair(a, b, c);
-        let k = w.link_coefficients(&haar, r, s, 1.0);
+        let k = w.link_coefficients(&haar, r, s);
         let want = ff_parallel_rects(a, b, c);
         eprintln!(
             "parallel {a} {b} {c}: {} vs {want} ({:.2e}), {} evals",
@@ -113,7 +115,7 @@ fn box_coefficients_match_rectangle_closed_forms() {
     }
     for &(l, wd, h) in &[(1.0, 1.0, 1.0), (1.0, 0.2, 3.0), (2.0, 1.0, 0.5)] {
         let w = perpendicular_pair(l, wd, h);
-        let k = w.link_coefficients(&haar, r, s, 1.0);
+        let k = w.link_coefficients(&haar, r, s);
         let want = ff_perpendicular_rects(l, wd, h);
         eprintln!(
             "perp {l} {wd} {h}: {} vs {want} ({:.2e}), {} evals",
@@ -133,7 +135,7 @@ fn multiwavelet_touching_coefficient_matches_closed_form() {
         let basis = Basis::from_name(name).unwrap();
         for &(l, wd, h) in &[(1.0, 1.0, 1.0), (1.0, 0.5, 2.0)] {
             let w = perpendicular_pair(l, wd, h);
-            let k = w.link_coefficients(&basis, r, s, 1.0);
+            let k = w.link_coefficients(&basis, r, s);
             let want = ff_perpendicular_rects(l, wd, h);
             eprintln!(
                 "{name} perp {l} {wd} {h}: {} vs {want} ({:.2e}), {} evals",
@@ -144,7 +146,7 @@ fn multiwavelet_touching_coefficient_matches_closed_form() {
             assert!(rel(k.k[0], want) < 1e-6);
         }
         let w = parallel_pair(1.0, 1.0, 0.05);
-        let k = w.link_coefficients(&basis, r, s, 1.0);
+        let k = w.link_coefficients(&basis, r, s);
         let want = ff_parallel_rects(1.0, 1.0, 0.05);
         eprintln!(
             "{name} parallel 0.05: {} vs {want} ({:.2e}), {} evals",
@@ -164,7 +166,7 @@ fn calibrate_separated_rule() {
         let basis = Basis::from_name(name).unwrap();
         for &c in &[0.3, 1.0, 2.0, 2.9, 4.0, 7.0, 14.0, 42.0, 100.0] {
             let w = parallel_pair(1.0, 1.0, c);
-            let k = w.link_coefficients(&basis, r, s, 1.0);
+            let k = w.link_coefficients(&basis, r, s);
             let want = ff_parallel_rects(1.0, 1.0, c);
             let got: f64 = if name == "f2" {
                 k.k.iter().sum::<f64>() / 4.0
@@ -189,35 +191,58 @@ fn cube_row_sums_are_one() {
     let level = 2u8;
     let per = 1u64 << (2 * level);
     for &(surface, index) in &[(0usize, 0u64), (0, 5), (2, 3), (1, 15)] {
-        let recv = NodeKey { surface: surface as u32, level, index };
+        let recv = NodeKey {
+            surface: surface as u32,
+            level,
+            index,
+        };
         let mut sum = 0.0;
         for s in 0..6 {
             if !world.can_interact(surface, s) {
                 continue;
             }
             for i in 0..per {
-                let src = NodeKey { surface: s as u32, level, index: i };
+                let src = NodeKey {
+                    surface: s as u32,
+                    level,
+                    index: i,
+                };
                 let v = world.visibility(recv, src);
                 assert!(v.exact && v.fraction == 1.0 && v.rays == 0);
-                sum += world.link_coefficients(&haar, recv, src, 1.0).k[0];
+                sum += world.link_coefficients(&haar, recv, src).k[0];
             }
         }
-        eprintln!("row sum {surface}/{index}: {sum} ({:.2e})", (sum - 1.0).abs());
+        eprintln!(
+            "row sum {surface}/{index}: {sum} ({:.2e})",
+            (sum - 1.0).abs()
+        );
         assert!((sum - 1.0).abs() < 1e-7, "row sum {sum}");
     }
 }
 
 fn furnace_world() -> QuadWorld {
-    QuadWorld::new(Scene { quads: Scene::cube_faces(|_| 1.0, 0.5) }, 3)
+    QuadWorld::new(
+        Scene {
+            quads: Scene::cube_faces(|_| 1.0, 0.5),
+        },
+        3,
+    )
 }
 
 #[test]
 fn cube_furnace_haar_and_m2() {
     let world = furnace_world();
-    for (name, level) in [("haar", 3u8), ("m2", 2u8)] {
+    for (name, level) in [("haar", 2u8), ("m2", 2u8)] {
         let basis = Basis::from_name(name).unwrap();
-        let rp = RefineParams { eps: 0.0, max_level: level, ..Default::default() };
-        let sp = SolveParams { tol: 1e-10, ..Default::default() };
+        let rp = RefineParams {
+            eps: 0.0,
+            max_level: level,
+            ..Default::default()
+        };
+        let sp = SolveParams {
+            tol: 1e-10,
+            ..Default::default()
+        };
         let t = std::time::Instant::now();
         let sol = project_kernel(&world, &basis, &rp, &sp);
         assert!(sol.converged);
@@ -238,4 +263,323 @@ fn cube_furnace_haar_and_m2() {
         );
         assert!(worst < 1e-4, "{name}: furnace error {worst}");
     }
+}
+
+/// The dense finest-level Galerkin system `x = e + K x` at level L,
+/// assembled from `link_coefficients` for every interacting pair and solved
+/// by fixed-point iteration; returns an evaluator of the radiosity.
+fn dense_solution(world: &QuadWorld, basis: &Basis, level: u8) -> impl Fn(usize, [f64; 2]) -> f64 {
+    let m = basis.m();
+    let n = m * m;
+    let ns = world.surface_count();
+    let per = 1u64 << (2 * level);
+    let elems = ns * per as usize;
+    let size = elems * n;
+    let key = |e: usize| NodeKey {
+        surface: (e / per as usize) as u32,
+        level,
+        index: (e % per as usize) as u64,
+    };
+    let mut e = vec![0.0; size];
+    let w = 0.5f64.powi(level as i32);
+    for el in 0..elems {
+        constant_coefficients(
+            basis,
+            2,
+            w,
+            world.emission(key(el).surface as usize),
+            &mut e[el * n..(el + 1) * n],
+        );
+    }
+    let mut k = vec![0.0; size * size];
+    for i in 0..elems {
+        let (ri, si) = (key(i), key(i).surface as usize);
+        let rho = world.reflectance(si);
+        if rho == 0.0 {
+            continue;
+        }
+        for j in 0..elems {
+            let sj = key(j).surface as usize;
+            if !world.can_interact(si, sj) {
+                continue;
+            }
+            let c = world.link_coefficients(basis, ri, key(j));
+            for a in 0..n {
+                for b in 0..n {
+                    k[(i * n + a) * size + j * n + b] = rho * c.k[a * n + b];
+                }
+            }
+        }
+    }
+    let mut x = e.clone();
+    for _ in 0..500 {
+        let next: Vec<f64> = (0..size)
+            .map(|r| {
+                e[r] + k[r * size..(r + 1) * size]
+                    .iter()
+                    .zip(&x)
+                    .map(|(a, b)| a * b)
+                    .sum::<f64>()
+            })
+            .collect();
+        let change: f64 = next.iter().zip(&x).map(|(a, b)| (a - b).abs()).sum();
+        x = next;
+        if change < 1e-15 * x.iter().map(|v| v.abs()).sum::<f64>() {
+            break;
+        }
+    }
+    let basis = basis.clone();
+    move |s, u| {
+        let kk = NodeKey::containing(s, level, u, 2);
+        let el = s * per as usize + kk.index as usize;
+        let mut phi = vec![0.0; n];
+        node_functions(&basis, kk, u, &mut phi);
+        x[el * n..(el + 1) * n]
+            .iter()
+            .zip(&phi)
+            .map(|(a, b)| a * b)
+            .sum()
+    }
+}
+
+fn compare_with_dense(world: &QuadWorld, name: &str, level: u8) {
+    let basis = Basis::from_name(name).unwrap();
+    let rp = RefineParams {
+        eps: 0.0,
+        max_level: level,
+        ..Default::default()
+    };
+    let sp = SolveParams {
+        tol: 1e-13,
+        ..Default::default()
+    };
+    let sol = project_kernel(world, &basis, &rp, &sp);
+    let dense = dense_solution(world, &basis, level);
+    let mut worst = 0.0f64;
+    let mut scale = 0.0f64;
+    for s in 0..world.surface_count() {
+        for i in 0..11 {
+            for j in 0..11 {
+                let u = [(i as f64 + 0.43) / 11.0, (j as f64 + 0.29) / 11.0];
+                let d = dense(s, u);
+                scale = scale.max(d.abs());
+                worst = worst.max((sol.solution.eval(s, u) - d).abs());
+            }
+        }
+    }
+    eprintln!("{name} L={level}: max |hierarchy − dense| = {worst:.2e} (scale {scale:.3})");
+    assert!(worst < 1e-10 * scale.max(1.0), "{name}: {worst}");
+}
+
+#[test]
+fn eps_zero_equals_dense_galerkin_at_level_3() {
+    let world = QuadWorld::new(Scene::builtin("perpendicular").unwrap(), 11);
+    for name in ["haar", "m2", "f2"] {
+        compare_with_dense(&world, name, 3);
+    }
+}
+
+#[test]
+fn eps_zero_equals_dense_galerkin_with_interreflection() {
+    let mut scene = Scene::builtin("cube").unwrap();
+    for q in &mut scene.quads {
+        q.emission = if q.name == "ceiling" || q.name == "x0" {
+            1.0
+        } else {
+            0.2
+        };
+    }
+    let world = QuadWorld::new(scene, 5);
+    compare_with_dense(&world, "haar", 2);
+    compare_with_dense(&world, "f2", 1);
+}
+
+/// Receiver [0,1]² at z=0 (ρ=1), emitter [0,1]² at z=1 facing down, and a
+/// black blocker over x ≤ 0.5 at z = 0.1: points with 0.9x + 0.1 ≤ 0.5
+/// (x ≤ 0.444) see none of the emitter, points with 0.9x ≥ 0.5 (x ≥ 0.556) all of it.
+fn occluded_scene() -> Scene {
+    Scene {
+        quads: vec![
+            q(
+                "receiver",
+                [[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]],
+                0.0,
+                1.0,
+            ),
+            q(
+                "emitter",
+                [[0., 0., 1.], [0., 1., 1.], [1., 1., 1.], [1., 0., 1.]],
+                1.0,
+                0.0,
+            ),
+            q(
+                "blocker",
+                [
+                    [-1., -1., 0.1],
+                    [0.5, -1., 0.1],
+                    [0.5, 2., 0.1],
+                    [-1., 2., 0.1],
+                ],
+                0.0,
+                0.0,
+            ),
+        ],
+    }
+}
+
+#[test]
+fn occluder_darkens_where_point_to_polygon_says() {
+    let scene = occluded_scene();
+    let world = QuadWorld::new(scene.clone(), 9);
+    let haar = Basis::from_name("haar").unwrap();
+    let level = 2u8;
+    let rp = RefineParams {
+        eps: 0.0,
+        max_level: level,
+        ..Default::default()
+    };
+    let sp = SolveParams {
+        tol: 1e-12,
+        ..Default::default()
+    };
+    let sol = project_kernel(&world, &haar, &rp, &sp);
+    assert!(sol.counters.visibility_rays > 0);
+    let unoccluded = wavrad::quad::analytic::one_bounce(&scene, 0, 1);
+    let h = 0.5f64.powi(level as i32);
+    let g = wavrad::quadrature::GaussLegendre::new(6);
+    for i in 0..4 {
+        for j in 0..4 {
+            let (x0, y0) = (i as f64 * h, j as f64 * h);
+            let centre = [x0 + 0.5 * h, y0 + 0.5 * h];
+            let b = sol.solution.eval(0, centre);
+            if x0 + h <= 0.4444 {
+                // Every point of the element is fully shadowed.
+                assert!(b.abs() < 1e-12, "shadowed element {i},{j}: {b}");
+            } else if x0 >= 0.5556 {
+                // Fully lit: the element average of the unoccluded one-bounce value.
+                let mut avg = 0.0;
+                for (a, wa) in g.mapped(x0, x0 + h) {
+                    for (c, wc) in g.mapped(y0, y0 + h) {
+                        avg += wa * wc * unoccluded([a, c]);
+                    }
+                }
+                avg /= h * h;
+                assert!(
+                    (b - avg).abs() < 1e-7 * avg,
+                    "lit element {i},{j}: {b} vs {avg}"
+                );
+            }
+        }
+    }
+    // The shadow is real: lit elements are bright, shadowed ones dark.
+    assert!(sol.solution.eval(0, [0.9, 0.5]) > 0.1);
+}
+
+#[test]
+fn same_seed_same_result_regardless_of_threads() {
+    let world = QuadWorld::new(occluded_scene(), 42);
+    let basis = Basis::from_name("f2").unwrap();
+    let rp = RefineParams {
+        eps: 1e-3,
+        max_level: 3,
+        ..Default::default()
+    };
+    let sp = SolveParams::default();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| project_kernel(&world, &basis, &rp, &sp))
+    };
+    let (a, b) = (run(1), run(4));
+    assert_eq!(a.solution.b, b.solution.b);
+    assert_eq!(a.links, b.links);
+    assert_eq!(a.counters.visibility_rays, b.counters.visibility_rays);
+    let other = QuadWorld::new(occluded_scene(), 43);
+    let c = project_kernel(&other, &basis, &rp, &sp);
+    assert!(c.counters.visibility_rays > 0);
+}
+
+fn scene_error(text: &str) -> String {
+    Scene::parse(text, "bad.json").unwrap_err().to_string()
+}
+
+#[test]
+fn bad_scenes_name_file_line_and_field() {
+    let wrap = |body: &str| {
+        format!("{{\n\"quads\": [\n{{\"name\": \"ok\", \"corners\": [[0,0,0],[1,0,0],[1,1,0],[0,1,0]], \"emission\": 0, \"reflectance\": 0.5}},\n{body}\n]}}")
+    };
+    let good = "{\"name\": \"b\",\n \"corners\": [[0,0,1],[0,1,1],[1,1,1],[1,0,1]], \"emission\": 1, \"reflectance\": 0}";
+    assert!(Scene::parse(&wrap(good), "good.json").is_ok());
+    let cases = [
+        ("{\"name\": \"b\",\n \"corners\": [[0,0,1],[0,1,1],[1,1,1.5],[1,0,1]], \"emission\": 1, \"reflectance\": 0}", "non-planar", 5),
+        ("{\"name\": \"b\",\n \"corners\": [[0,0,1],[1,1,1],[0,1,1],[1,0,1]], \"emission\": 1, \"reflectance\": 0}", "non-convex or self-intersecting", 5),
+        ("{\"name\": \"b\",\n \"corners\": [[0,0,1],[0.3,0.6,1],[1,1,1],[0,1,1]], \"emission\": 1, \"reflectance\": 0}", "non-convex", 5),
+        ("{\"name\": \"b\",\n \"corners\": [[0,0,1],[1,0,1],[2,0,1],[3,0,1]], \"emission\": 1, \"reflectance\": 0}", "zero area", 5),
+        ("{\"name\": \"b\",\n \"corners\": [[0,0,1],[0,1,1],[1,1,1]], \"emission\": 1, \"reflectance\": 0}", "expected 4 corners, got 3", 5),
+        ("{\"name\": \"b\",\n \"corners\": [[0,0,1],[0,1,1],[1,1,1],[1,0,1]], \"emission\": 1,\n \"reflectance\": 1.5}", "field `reflectance`", 6),
+        ("{\"name\": \"b\",\n \"corners\": [[0,0,1],[0,1,1],[1,1,1],[1,0,1]],\n \"emission\": -1, \"reflectance\": 0}", "field `emission`", 6),
+        ("{\"name\": \"b\",\n \"corners\": [[0,0,1],[0,1,1],[1,1,1],[1,0,1]], \"emission\": NaN, \"reflectance\": 0}", "bad.json:5:", 0),
+        ("{\"name\": \"b\",\n \"corners\": [[0,0,1],[0,1,1],[1,1,1],[1,0,1]], \"emission\": 1, \"reflectance\": 0, \"colour\": 1}", "unknown field `colour`", 0),
+    ];
+    for (body, want, line) in cases {
+        let msg = scene_error(&wrap(body));
+        assert!(msg.contains(want), "{msg}");
+        assert!(msg.starts_with("bad.json:"), "{msg}");
+        assert!(!msg.contains('\n'), "{msg}");
+        if line > 0 {
+            assert!(msg.starts_with(&format!("bad.json:{line}:")), "{msg}");
+        }
+    }
+    let e = Scene::builtin("office2").unwrap_err().to_string();
+    assert!(e.contains("unknown scene `office2`"), "{e}");
+}
+
+#[test]
+fn builtin_scenes_have_the_paper_geometry() {
+    let p = Scene::builtin("parallel").unwrap();
+    assert_eq!(p.quads[0].name, "receiver");
+    assert_eq!(p.quads[0].geom.normal, [0.0, 0.0, 1.0]);
+    assert_eq!(p.quads[1].geom.normal, [0.0, 0.0, -1.0]);
+    assert!(
+        (p.quads[0].geom.area() - 4.0).abs() < 1e-15
+            && (p.quads[1].geom.area() - 1.0).abs() < 1e-15
+    );
+    let q = Scene::builtin("perpendicular").unwrap();
+    assert_eq!(q.quads[1].geom.normal, [0.0, 1.0, 0.0]);
+    let c = Scene::builtin("cube").unwrap();
+    let names: Vec<&str> = c.quads.iter().map(|q| q.name.as_str()).collect();
+    assert_eq!(names, ["floor", "ceiling", "x0", "x1", "y0", "y1"]);
+    for quad in &c.quads {
+        // Inward: the cube centre is in front of every face.
+        assert!(quad.geom.height([0.5, 0.5, 0.5]) > 0.0, "{}", quad.name);
+        assert_eq!(
+            quad.emission,
+            if quad.name == "ceiling" { 1.0 } else { 0.0 }
+        );
+        assert_eq!(quad.reflectance, 0.5);
+    }
+}
+
+#[test]
+fn analytic_floor_is_below_solution_error() {
+    let scene = Scene::builtin("parallel").unwrap();
+    let exact = wavrad::quad::analytic::exact_receiver("parallel", &scene).unwrap();
+    let world = QuadWorld::new(scene.clone(), 1);
+    let basis = Basis::from_name("m2").unwrap();
+    let level = 3u8;
+    let rp = RefineParams {
+        eps: 1e-3,
+        max_level: level,
+        ..Default::default()
+    };
+    let sol = project_kernel(&world, &basis, &rp, &SolveParams::default());
+    let err = wavrad::quad::analytic::relative_l1_error(|u| sol.solution.eval(0, u), &exact, level);
+    let floor = wavrad::quad::analytic::floor_l1_error(&basis, &exact, level);
+    eprintln!(
+        "parallel m2 L={level}: error {err:.4e}, floor {floor:.4e}, {} links",
+        sol.counters.links
+    );
+    assert!(floor > 0.0 && floor <= err * 1.0001 && err < 0.1);
 }

@@ -11,17 +11,24 @@ use wavrad::transform::{
 
 fn random_vec(n: usize, seed: u64) -> Vec<f64> {
     // A small LCG keeps the test self-contained and reproducible.
-    let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut x = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     (0..n)
         .map(|_| {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((x >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
         })
         .collect()
 }
 
 fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 proptest! {
@@ -73,7 +80,11 @@ fn orthonormal_bases_keep_the_frobenius_norm() {
         nonstandard_up(basis, CoeffKind::Dual, &mut t);
         let na = a.iter().map(|x| x * x).sum::<f64>().sqrt();
         let nt = t.iter().map(|x| x * x).sum::<f64>().sqrt();
-        assert!((na - nt).abs() < 1e-12 * na, "{}: {na} vs {nt}", basis.name());
+        assert!(
+            (na - nt).abs() < 1e-12 * na,
+            "{}: {na} vs {nt}",
+            basis.name()
+        );
         let v = random_vec(n, 3);
         let tv = pyramid_up(basis, CoeffKind::Primal, &v);
         let nv = v.iter().map(|x| x * x).sum::<f64>();

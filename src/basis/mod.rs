@@ -163,7 +163,11 @@ impl Basis {
             out.fill(0.0);
             return;
         }
-        let (side, local) = if s < 0.5 { (0, 2.0 * s) } else { (1, 2.0 * s - 1.0) };
+        let (side, local) = if s < 0.5 {
+            (0, 2.0 * s)
+        } else {
+            (1, 2.0 * s - 1.0)
+        };
         self.eval_phi(local, &mut child);
         for (j, o) in out.iter_mut().enumerate() {
             *o = (0..m)

@@ -19,7 +19,9 @@ pub enum Command {
 }
 
 #[derive(Debug, ClapArgs)]
-#[command(after_help = "Example:\n  wavrad flatland matrix --scene flatland_scenes/parallel.json --n 64 --basis f2 --out out/f2")]
+#[command(
+    after_help = "Example:\n  wavrad flatland matrix --scene flatland_scenes/parallel.json --n 64 --basis f2 --out out/f2"
+)]
 pub struct MatrixArgs {
     /// Flatland scene (JSON).
     #[arg(long)]
@@ -51,7 +53,11 @@ pub fn load_scene(path: &Path) -> anyhow::Result<Scene> {
 
 /// Parses `--pair I,J` against a scene of `count` segments.
 pub fn parse_pair(s: &str, count: usize) -> anyhow::Result<(usize, usize)> {
-    let bad = || input_error(format!("--pair `{s}`: expected two 0-based segment indices `I,J`"));
+    let bad = || {
+        input_error(format!(
+            "--pair `{s}`: expected two 0-based segment indices `I,J`"
+        ))
+    };
     let (i, j) = s.split_once(',').ok_or_else(bad)?;
     let i: usize = i.trim().parse().map_err(|_| bad())?;
     let j: usize = j.trim().parse().map_err(|_| bad())?;
@@ -96,9 +102,13 @@ fn matrix(a: MatrixArgs) -> anyhow::Result<()> {
     write_csv_atomic(
         &a.out.join("sparsity.csv"),
         Some(&["eps", "significant", "total"]),
-        pm.sparsity
-            .iter()
-            .map(|r| vec![fmt_f64(r.eps), r.significant.to_string(), r.total.to_string()]),
+        pm.sparsity.iter().map(|r| {
+            vec![
+                fmt_f64(r.eps),
+                r.significant.to_string(),
+                r.total.to_string(),
+            ]
+        }),
     )?;
     let (rn, sn) = (&scene.segments[recv].name, &scene.segments[src].name);
     let size = a.n * m;
@@ -106,10 +116,17 @@ fn matrix(a: MatrixArgs) -> anyhow::Result<()> {
         &a.out.join("dots_kernel.png"),
         &pm.kernel,
         &format!("Kernel matrix K/ρ ({} basis)", a.basis.name()),
-        &format!("receiver {rn} × source {sn}, {} elements, {size}×{size}", a.n),
+        &format!(
+            "receiver {rn} × source {sn}, {} elements, {size}×{size}",
+            a.n
+        ),
         &[],
     )?;
-    let sig = pm.sparsity.iter().find(|r| r.eps == 1e-3).map(|r| r.significant);
+    let sig = pm
+        .sparsity
+        .iter()
+        .find(|r| r.eps == 1e-3)
+        .map(|r| r.significant);
     dot_plot_with_blocks(
         &a.out.join("dots_wavelet.png"),
         &pm.wavelet,

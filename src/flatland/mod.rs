@@ -20,7 +20,9 @@ mod locate;
 pub mod node;
 mod pair_quadrature;
 pub mod scene;
+pub mod solver;
 pub mod visibility;
+pub mod world;
 
 pub use galerkin::{
     dense_bytes, dense_galerkin, full_galerkin, pair_coefficients, phi_means, DenseMatrix,
@@ -29,4 +31,6 @@ pub use galerkin::{
 pub use kernel::{exchange, form_factor, point_kernel, point_to_segment};
 pub use node::NodeRef;
 pub use scene::{Channel, Scene, SceneError, Segment};
+pub use solver::{solve_scene, FlatlandSolve, Projection, SolveConfig};
 pub use visibility::{Visibility, VisibilityEstimate};
+pub use world::FlatlandWorld;

@@ -66,14 +66,10 @@ pub trait World: Sync {
     /// True when the pair touches or nearly touches (the kernel is singular
     /// or nearly so there): M_M forces subdivision, quadrature adapts.
     fn near_singular(&self, recv: NodeKey, src: NodeKey) -> bool;
-    /// Accurate ρ-free φφ coefficients of a pair, multiplied by `visibility`.
-    fn link_coefficients(
-        &self,
-        basis: &Basis,
-        recv: NodeKey,
-        src: NodeKey,
-        visibility: f64,
-    ) -> PairCoefficients;
+    /// Accurate ρ-free φφ coefficients of a pair, attenuated by the world's
+    /// own (shared, seeded) visibility estimate of the pair, so that links and
+    /// dense matrices built from this function agree exactly.
+    fn link_coefficients(&self, basis: &Basis, recv: NodeKey, src: NodeKey) -> PairCoefficients;
     /// Centre (world coordinates) and diameter of a node, for the geometric oracle.
     fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64);
 }

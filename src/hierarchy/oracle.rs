@@ -146,7 +146,9 @@ pub fn ask_oracle<W: World + ?Sized>(
         rule.eval_weights.clone()
     } else {
         let w = &rule.eval_weights;
-        w.iter().flat_map(|a| w.iter().map(move |b| a * b)).collect()
+        w.iter()
+            .flat_map(|a| w.iter().map(move |b| a * b))
+            .collect()
     };
     let (_, wp) = p.param_box(dim);
     let (_, wq) = q.param_box(dim);
@@ -183,10 +185,19 @@ pub fn ask_geometric<W: World + ?Sized>(
     let (lp, wp) = p.param_box(dim);
     let (lq, wq) = q.param_box(dim);
     let mid = |lo: [f64; 2], w: f64| [lo[0] + 0.5 * w, lo[1] + 0.5 * w];
-    let g = world.transport(p.surface as usize, mid(lp, wp), q.surface as usize, mid(lq, wq));
+    let g = world.transport(
+        p.surface as usize,
+        mid(lp, wp),
+        q.surface as usize,
+        mid(lq, wq),
+    );
     let measure = (wp * wq).powi(dim as i32);
     let transport = g * measure;
-    let ratio = if dist > 0.0 { (dp + dq) / dist } else { f64::INFINITY };
+    let ratio = if dist > 0.0 {
+        (dp + dq) / dist
+    } else {
+        f64::INFINITY
+    };
     OracleMeasure {
         misfit: transport * ratio.powi(basis.m() as i32),
         transport,

@@ -18,14 +18,15 @@
 //! cache of oracle measures and link coefficients, so results do not depend
 //! on the thread count.
 
-use std::collections::HashMap;
 use std::time::Instant;
+
+use rustc_hash::FxHashMap as HashMap;
 
 use rayon::prelude::*;
 
 use super::oracle::{ask_geometric, ask_oracle, OracleMeasure, OracleRule};
 use super::solution::{constant_coefficients, Solution};
-use super::solve::{solve, Operator, SolveParams};
+use super::solve::{solve_from, Operator, SolveParams};
 use super::tree::{ChildBlocks, NodeKey, Tree};
 use super::{coeffs_per_node, Counters, Visibility, World};
 use crate::basis::{Basis, Family};
@@ -88,11 +89,13 @@ struct PairInfo {
     near_singular: bool,
 }
 
-/// Per-receiver-surface caches, kept across refinement passes.
+/// Per-receiver-surface caches, kept across refinement passes (but
+/// `brightness`, which depends on the previous solution, per pass).
 #[derive(Debug, Default)]
 struct SurfaceCache {
     info: HashMap<(NodeKey, NodeKey), PairInfo>,
     coeffs: HashMap<(NodeKey, NodeKey), Vec<f64>>,
+    brightness: HashMap<NodeKey, f64>,
     kernel_evaluations: u64,
     rays: u64,
 }
@@ -121,6 +124,33 @@ impl<W: World + ?Sized> Ctx<'_, W> {
     }
 }
 
+/// Creates the link (p, q) with ρ_p times the world's coefficients. The
+/// world's integrator applies the shared visibility estimate itself; a pair
+/// it finds fully hidden, or with G ≡ 0, gets no link.
+fn link<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    p: NodeKey,
+    q: NodeKey,
+    rho: f64,
+    out: &mut Vec<Link>,
+) {
+    let k: Vec<f64> = cache
+        .coeffs
+        .entry((p, q))
+        .or_insert_with(|| {
+            let c = ctx.world.link_coefficients(ctx.basis, p, q);
+            cache.kernel_evaluations += c.kernel_evaluations;
+            c.k
+        })
+        .iter()
+        .map(|x| x * rho)
+        .collect();
+    if k.iter().any(|&x| x != 0.0) {
+        out.push(Link { recv: p, src: q, k });
+    }
+}
+
 /// ProjectKernel(p, q): appends the links of the pair to `out`.
 fn project_kernel_rec<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
@@ -132,6 +162,10 @@ fn project_kernel_rec<W: World + ?Sized>(
     let world = ctx.world;
     let l = ctx.params.max_level;
     let rho = world.reflectance(p.surface as usize);
+    if p.level >= l && q.level >= l {
+        link(ctx, cache, p, q, rho, out);
+        return;
+    }
     let info = *cache.info.entry((p, q)).or_insert_with(|| {
         let vis = world.visibility(p, q);
         let measure = match ctx.params.oracle {
@@ -146,11 +180,9 @@ fn project_kernel_rec<W: World + ?Sized>(
             near_singular: world.near_singular(p, q),
         }
     });
-    let finest = p.level >= l && q.level >= l;
-    let link_here = finest || {
-        let forced = ctx.basis.family() == Family::Multiwavelet
-            && ctx.basis.m() > 1
-            && info.near_singular;
+    let link_here = {
+        let forced =
+            ctx.basis.family() == Family::Multiwavelet && ctx.basis.m() > 1 && info.near_singular;
         let bq = ctx.brightness(q);
         let budget = ctx.params.eps * ctx.phi_total;
         let delta = rho * bq * info.measure.misfit * info.vis.fraction;
@@ -159,23 +191,17 @@ fn project_kernel_rec<W: World + ?Sized>(
         } else {
             rho * bq * info.measure.transport.abs()
         };
-        !forced && delta <= budget && partial <= budget
+        // eps = 0 links every pair that carries light at the finest level,
+        // even where the oracle's samples happen to see no kernel at all.
+        let smooth = if ctx.params.eps == 0.0 {
+            bq == 0.0
+        } else {
+            delta <= budget && partial <= budget
+        };
+        !forced && smooth
     };
     if link_here {
-        if info.vis.fraction > 0.0 {
-            let k = cache
-                .coeffs
-                .entry((p, q))
-                .or_insert_with(|| {
-                    let c = world.link_coefficients(ctx.basis, p, q, info.vis.fraction);
-                    cache.kernel_evaluations += c.kernel_evaluations;
-                    c.k
-                })
-                .iter()
-                .map(|x| x * rho)
-                .collect();
-            out.push(Link { recv: p, src: q, k });
-        }
+        link(ctx, cache, p, q, rho, out);
         return;
     }
     let dim = world.dim();
@@ -206,15 +232,13 @@ fn project_kernel_rec<W: World + ?Sized>(
 
 /// One refinement pass over every interacting surface pair, in parallel per
 /// receiver surface. Returns the links sorted by (receiver, source).
-fn refine_pass<W: World + ?Sized>(
-    ctx: &Ctx<'_, W>,
-    caches: &mut [SurfaceCache],
-) -> Vec<Vec<Link>> {
+fn refine_pass<W: World + ?Sized>(ctx: &Ctx<'_, W>, caches: &mut [SurfaceCache]) -> Vec<Vec<Link>> {
     let world = ctx.world;
     caches
         .par_iter_mut()
         .enumerate()
         .map(|(p, cache)| {
+            cache.brightness.clear();
             let mut links = Vec::new();
             if world.reflectance(p) == 0.0 {
                 return links;
@@ -319,7 +343,11 @@ impl HierarchicalOperator {
             let bs = &b[*src as usize * n..(*src as usize + 1) * n];
             let gr = &mut g[*r as usize * n..(*r as usize + 1) * n];
             for (a, ga) in gr.iter_mut().enumerate() {
-                *ga += k[a * n..(a + 1) * n].iter().zip(bs).map(|(x, y)| x * y).sum::<f64>();
+                *ga += k[a * n..(a + 1) * n]
+                    .iter()
+                    .zip(bs)
+                    .map(|(x, y)| x * y)
+                    .sum::<f64>();
             }
         }
     }
@@ -331,8 +359,11 @@ impl HierarchicalOperator {
             if let Some(ch) = self.tree.children(id) {
                 let parent = g[id as usize * n..(id as usize + 1) * n].to_vec();
                 for (slot, c) in ch.enumerate() {
-                    self.blocks
-                        .push_add(slot, &parent, &mut g[c as usize * n..(c as usize + 1) * n]);
+                    self.blocks.push_add(
+                        slot,
+                        &parent,
+                        &mut g[c as usize * n..(c as usize + 1) * n],
+                    );
                 }
             }
         }
@@ -344,6 +375,41 @@ impl HierarchicalOperator {
         self.gather(s, b, &mut g);
         self.push(s, &mut g);
         g
+    }
+
+    /// The leaf coefficients of `prev`'s radiosity, projected onto this
+    /// tree's leaves (a warm start for the next solve).
+    pub fn project(&self, basis: &Basis, prev: &Solution) -> Vec<f64> {
+        let n = self.n;
+        let dim = self.tree.dim;
+        let rule = basis.product_rule(1);
+        let mut x = vec![0.0; self.len()];
+        let mut phi = vec![0.0; n];
+        for s in 0..self.leaves.len() {
+            for (i, &leaf) in self.leaves[s].iter().enumerate() {
+                let key = self.tree.nodes[leaf as usize].key;
+                let (lo, w) = key.param_box(dim);
+                let off = self.offsets[s] + i * n;
+                let measure = w.powi(dim as i32);
+                let mut add = |p: [f64; 2], wt: f64| {
+                    let b = prev.eval(s, p);
+                    prev.node_functions(key, p, &mut phi);
+                    for a in 0..n {
+                        x[off + a] += wt * measure * b * phi[a];
+                    }
+                };
+                for (&u, &wu) in rule.nodes.iter().zip(&rule.weights) {
+                    if dim == 1 {
+                        add([lo[0] + w * u, 0.0], wu);
+                    } else {
+                        for (&v, &wv) in rule.nodes.iter().zip(&rule.weights) {
+                            add([lo[0] + w * u, lo[1] + w * v], wu * wv);
+                        }
+                    }
+                }
+            }
+        }
+        x
     }
 
     /// The emission coefficients at the leaves.
@@ -442,13 +508,15 @@ pub fn project_kernel<W: World>(
             previous: previous.as_ref(),
         };
         let links = refine_pass(&ctx, &mut caches);
-        let keys: Vec<(NodeKey, NodeKey)> = links.iter().flatten().map(|l| (l.recv, l.src)).collect();
+        let keys: Vec<(NodeKey, NodeKey)> =
+            links.iter().flatten().map(|l| (l.recv, l.src)).collect();
         let op = HierarchicalOperator::new(basis, dim, surfaces, &links);
         counters.refine_seconds += t0.elapsed().as_secs_f64();
         counters.refine_passes += 1;
         let t1 = Instant::now();
         let e = op.emission(basis, world);
-        let report = solve(&op, &e, solve_params);
+        let x0 = previous.as_ref().map(|prev| op.project(basis, prev));
+        let report = solve_from(&op, &e, x0.as_deref(), solve_params);
         counters.solve_seconds += t1.elapsed().as_secs_f64();
         counters.iterations += report.iterations as u64;
         let b_nodes = op.pull(&report.x);
@@ -472,7 +540,10 @@ pub fn project_kernel<W: World>(
         let unchanged = previous_keys.as_ref() == Some(&keys);
         counters.links = keys.len() as u64;
         counters.leaves = op.leaves.iter().map(|l| l.len() as u64).sum();
-        result = Some((links.into_iter().flatten().collect::<Vec<_>>(), report.converged));
+        result = Some((
+            links.into_iter().flatten().collect::<Vec<_>>(),
+            report.converged,
+        ));
         previous = Some(solution);
         previous_keys = Some(keys);
         if unchanged {

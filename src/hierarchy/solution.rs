@@ -52,22 +52,27 @@ impl Solution {
         self.blocks.n
     }
 
-    /// The node functions `w^{−D/2} φ_a` of `key` at parameter point `p`.
+    /// The node functions `w^{−D/2} φ_a` of `key` at parameter point `p`
+    /// (`out.len() == M^D ≤ 16`).
     pub fn node_functions(&self, key: NodeKey, p: [f64; 2], out: &mut [f64]) {
         let dim = self.tree.dim;
         let (lo, w) = key.param_box(dim);
         let m = self.basis.m();
-        let scale = w.powf(-(dim as f64) / 2.0);
+        let scale = if dim == 1 {
+            w.sqrt().recip()
+        } else {
+            w.recip()
+        };
         let clamp = |x: f64| x.clamp(0.0, 1.0);
-        let mut fu = vec![0.0; m];
-        self.basis.eval_phi(clamp((p[0] - lo[0]) / w), &mut fu);
+        let mut fu = [0.0; 4];
+        self.basis.eval_phi(clamp((p[0] - lo[0]) / w), &mut fu[..m]);
         if dim == 1 {
-            for (o, f) in out.iter_mut().zip(&fu) {
+            for (o, f) in out.iter_mut().zip(&fu[..m]) {
                 *o = scale * f;
             }
         } else {
-            let mut fv = vec![0.0; m];
-            self.basis.eval_phi(clamp((p[1] - lo[1]) / w), &mut fv);
+            let mut fv = [0.0; 4];
+            self.basis.eval_phi(clamp((p[1] - lo[1]) / w), &mut fv[..m]);
             for a in 0..m {
                 for c in 0..m {
                     out[a * m + c] = scale * fu[a] * fv[c];
@@ -82,26 +87,33 @@ impl Solution {
         let dim = self.tree.dim;
         let leaf = self.tree.leaf_at(surface, p);
         let key = self.tree.nodes[leaf as usize].key;
-        let mut phi = vec![0.0; n];
+        let mut phi = [0.0; 16];
         let push_below = self.basis.family() == Family::Flatlet
             && self.basis.m() > 1
             && key.level < self.max_level;
         if !push_below {
-            self.node_functions(key, p, &mut phi);
+            self.node_functions(key, p, &mut phi[..n]);
             let b = &self.b[leaf as usize * n..(leaf as usize + 1) * n];
-            return b.iter().zip(&phi).map(|(x, y)| x * y).sum();
+            return b.iter().zip(&phi[..n]).map(|(x, y)| x * y).sum();
         }
-        let mut g = self.g[leaf as usize * n..(leaf as usize + 1) * n].to_vec();
+        let mut g = [0.0; 16];
+        g[..n].copy_from_slice(&self.g[leaf as usize * n..(leaf as usize + 1) * n]);
         let mut k = key;
         while k.level < self.max_level {
             let child = NodeKey::containing(surface, k.level + 1, p, dim);
-            let mut next = vec![0.0; n];
-            self.blocks.push_add(child.child_slot(dim), &g, &mut next);
+            let mut next = [0.0; 16];
+            self.blocks
+                .push_add(child.child_slot(dim), &g[..n], &mut next[..n]);
             g = next;
             k = child;
         }
-        self.node_functions(k, p, &mut phi);
-        self.emission[surface] + g.iter().zip(&phi).map(|(x, y)| x * y).sum::<f64>()
+        self.node_functions(k, p, &mut phi[..n]);
+        self.emission[surface]
+            + g[..n]
+                .iter()
+                .zip(&phi[..n])
+                .map(|(x, y)| x * y)
+                .sum::<f64>()
     }
 
     /// Max |B| over the sample points of `key` (for brightness weighting).
@@ -182,14 +194,23 @@ impl Solution {
     /// `∫|self − other| dA / ∫|other| dA` over the surfaces in `surfaces`,
     /// with `areas` their physical measures. Composite rule: 4 sub-cells × 4
     /// Gauss points per axis in each cell of level `level` (D = 1 only uses u).
-    pub fn relative_l1(&self, other: &Solution, surfaces: &[usize], areas: &[f64], level: u8) -> f64 {
+    pub fn relative_l1(
+        &self,
+        other: &Solution,
+        surfaces: &[usize],
+        areas: &[f64],
+        level: u8,
+    ) -> f64 {
         let dim = self.tree.dim;
         let g = crate::quadrature::GaussLegendre::new(4);
         let cells = 1usize << level;
         let sub = 4usize;
         let h = 1.0 / (cells * sub) as f64;
         let axis: Vec<(f64, f64)> = (0..cells * sub)
-            .flat_map(|c| g.mapped(c as f64 * h, (c + 1) as f64 * h).collect::<Vec<_>>())
+            .flat_map(|c| {
+                g.mapped(c as f64 * h, (c + 1) as f64 * h)
+                    .collect::<Vec<_>>()
+            })
             .collect();
         let (mut num, mut den) = (0.0, 0.0);
         for (&s, &area) in surfaces.iter().zip(areas) {

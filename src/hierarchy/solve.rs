@@ -101,9 +101,14 @@ fn rel_change(new: &[f64], old: &[f64]) -> f64 {
     }
 }
 
-/// Jacobi iteration `x ← e + A x`, starting from `x = e`.
-pub fn jacobi(op: &dyn Operator, e: &[f64], params: &SolveParams) -> SolveReport {
-    let mut x = e.to_vec();
+/// Jacobi iteration `x ← e + A x`, starting from `x0` (or `e`).
+pub fn jacobi(
+    op: &dyn Operator,
+    e: &[f64],
+    x0: Option<&[f64]>,
+    params: &SolveParams,
+) -> SolveReport {
+    let mut x = x0.unwrap_or(e).to_vec();
     let mut ax = vec![0.0; e.len()];
     let mut last = f64::INFINITY;
     for it in 1..=params.max_iterations {
@@ -128,10 +133,16 @@ pub fn jacobi(op: &dyn Operator, e: &[f64], params: &SolveParams) -> SolveReport
     }
 }
 
-/// Block Gauss–Seidel: each receiver block is updated from the newest x.
-pub fn gauss_seidel(op: &dyn Operator, e: &[f64], params: &SolveParams) -> SolveReport {
+/// Block Gauss–Seidel: each receiver block is updated from the newest x,
+/// starting from `x0` (or `e`).
+pub fn gauss_seidel(
+    op: &dyn Operator,
+    e: &[f64],
+    x0: Option<&[f64]>,
+    params: &SolveParams,
+) -> SolveReport {
     let blocks = op.blocks();
-    let mut x = e.to_vec();
+    let mut x = x0.unwrap_or(e).to_vec();
     let mut last = f64::INFINITY;
     for it in 1..=params.max_iterations {
         let old = x.clone();
@@ -160,10 +171,20 @@ pub fn gauss_seidel(op: &dyn Operator, e: &[f64], params: &SolveParams) -> Solve
     }
 }
 
-/// Runs the sweep `params.sweep` asks for.
+/// Runs the sweep `params.sweep` asks for, from `x = e`.
 pub fn solve(op: &dyn Operator, e: &[f64], params: &SolveParams) -> SolveReport {
+    solve_from(op, e, None, params)
+}
+
+/// Runs the sweep `params.sweep` asks for, from `x0` (or `e`).
+pub fn solve_from(
+    op: &dyn Operator,
+    e: &[f64],
+    x0: Option<&[f64]>,
+    params: &SolveParams,
+) -> SolveReport {
     match params.sweep {
-        Sweep::Jacobi => jacobi(op, e, params),
-        Sweep::GaussSeidel => gauss_seidel(op, e, params),
+        Sweep::Jacobi => jacobi(op, e, x0, params),
+        Sweep::GaussSeidel => gauss_seidel(op, e, x0, params),
     }
 }

@@ -156,7 +156,9 @@ impl ChildBlocks {
     pub fn pull_add(&self, c: usize, child: &[f64], parent: &mut [f64]) {
         let b = &self.blocks[c];
         for (r, p) in parent.iter_mut().enumerate() {
-            *p += (0..self.n).map(|k| b[r * self.n + k] * child[k]).sum::<f64>();
+            *p += (0..self.n)
+                .map(|k| b[r * self.n + k] * child[k])
+                .sum::<f64>();
         }
     }
 
@@ -165,7 +167,9 @@ impl ChildBlocks {
     pub fn push_add(&self, c: usize, parent: &[f64], child: &mut [f64]) {
         let b = &self.blocks[c];
         for (k, ch) in child.iter_mut().enumerate() {
-            *ch += (0..self.n).map(|r| b[r * self.n + k] * parent[r]).sum::<f64>();
+            *ch += (0..self.n)
+                .map(|r| b[r * self.n + k] * parent[r])
+                .sum::<f64>();
         }
     }
 }

@@ -11,11 +11,18 @@
 //! The submodules hold one plot family each:
 //! - [`dots`]: [`dot_plot`], [`dot_plot_with`] — one dot per matrix entry, area ∝ |entry|;
 //! - [`shapes`]: [`basis_plot`], [`haar_construction_plot`] — φ and ψ on the node;
-//! - [`lines`]: [`line_plot`] — curves with legend, notes and log axes.
+//! - [`lines`]: [`line_plot`] — curves with legend, notes and log axes;
+//! - [`links`]: [`links_plot`] — interaction patterns of links (Fig 8);
+//! - [`picture`]: [`image_plot`] — grey images of scalar fields (Fig 12);
+//! - [`heightfield`]: [`heightfield_plot`] — 3D surface plots (Fig 13).
 
 mod axis;
 pub mod dots;
+mod field;
+pub mod heightfield;
 pub mod lines;
+pub mod links;
+pub mod picture;
 mod raster;
 pub mod shapes;
 
@@ -28,7 +35,10 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 pub use dots::{dot_plot, dot_plot_with, dot_plot_with_blocks, DotPlotOptions};
+pub use heightfield::{heightfield_plot, heightfield_plot_size, HeightPanel, HeightfieldPlot};
 pub use lines::{line_plot, Corner, LinePlot, Series};
+pub use links::{links_plot, links_plot_size, LinkRect, LinksPlot};
+pub use picture::{image_plot, image_plot_size, ImagePanel, ImagePlot};
 pub use shapes::{basis_plot, basis_plot_size, haar_construction_plot, haar_construction_size};
 
 /// A figure that could not be produced. The causes are kept as strings: the

@@ -21,23 +21,37 @@
 //! straddles a box edge.
 
 use super::kernel::point_polygon_ff;
-use super::scene::Scene;
 use super::quadrature::node_functions;
+use super::scene::Scene;
 use crate::basis::{Basis, Family};
 use crate::hierarchy::NodeKey;
 use crate::quadrature::GaussLegendre;
 
 /// `B(u) = ρ_r E_e F(x(u) → emitter)` on surface `receiver`.
-pub fn one_bounce(scene: &Scene, receiver: usize, emitter: usize) -> impl Fn([f64; 2]) -> f64 + Sync + '_ {
+pub fn one_bounce(
+    scene: &Scene,
+    receiver: usize,
+    emitter: usize,
+) -> impl Fn([f64; 2]) -> f64 + Sync + '_ {
     let r = &scene.quads[receiver];
     let e = &scene.quads[emitter];
     let c = r.reflectance * e.emission;
-    move |u| c * point_polygon_ff(r.geom.point(u), r.geom.normal, &e.geom.corners, e.geom.normal)
+    move |u| {
+        c * point_polygon_ff(
+            r.geom.point(u),
+            r.geom.normal,
+            &e.geom.corners,
+            e.geom.normal,
+        )
+    }
 }
 
 /// The exact receiver radiosity of a built-in analytic configuration
 /// (`parallel`, `perpendicular`: receiver 0, emitter 1), or None.
-pub fn exact_receiver<'a>(scene_name: &str, scene: &'a Scene) -> Option<impl Fn([f64; 2]) -> f64 + Sync + 'a> {
+pub fn exact_receiver<'a>(
+    scene_name: &str,
+    scene: &'a Scene,
+) -> Option<impl Fn([f64; 2]) -> f64 + Sync + 'a> {
     matches!(scene_name, "parallel" | "perpendicular").then(|| one_bounce(scene, 0, 1))
 }
 
@@ -68,7 +82,11 @@ fn composite(level: u8, sub: usize, mut f: impl FnMut([f64; 2], f64)) {
 
 /// `∫|B̂ − B| / ∫|B|` over the unit parameter square, composite rule with
 /// 4 sub-cells per finest element of level L.
-pub fn relative_l1_error(eval: impl Fn([f64; 2]) -> f64, exact: impl Fn([f64; 2]) -> f64, level: u8) -> f64 {
+pub fn relative_l1_error(
+    eval: impl Fn([f64; 2]) -> f64,
+    exact: impl Fn([f64; 2]) -> f64,
+    level: u8,
+) -> f64 {
     relative_l1_error_sub(eval, exact, level, 4)
 }
 
@@ -104,7 +122,8 @@ pub fn floor_l1_error(basis: &Basis, exact: impl Fn([f64; 2]) -> f64, level: u8)
     let w = 1.0 / per as f64;
     for i in 0..per {
         for j in 0..per {
-            let key = NodeKey::containing(0, level, [(i as f64 + 0.5) * w, (j as f64 + 0.5) * w], 2);
+            let key =
+                NodeKey::containing(0, level, [(i as f64 + 0.5) * w, (j as f64 + 0.5) * w], 2);
             let c = &mut coeffs[(i * per + j) * n..(i * per + j + 1) * n];
             let h = w / sub as f64;
             for a in 0..sub {

@@ -11,8 +11,15 @@ use super::geom::{cross, dot, sub, Aabb, QuadGeom, V3};
 
 #[derive(Debug, Clone)]
 enum Node {
-    Leaf { bounds: Aabb, items: Vec<u32> },
-    Inner { bounds: Aabb, left: Box<Node>, right: Box<Node> },
+    Leaf {
+        bounds: Aabb,
+        items: Vec<u32>,
+    },
+    Inner {
+        bounds: Aabb,
+        left: Box<Node>,
+        right: Box<Node>,
+    },
 }
 
 impl Node {
@@ -50,7 +57,13 @@ impl Bvh {
 
     /// True when the segment x→y (ends excluded by a relative ε) crosses a
     /// quad not in `exclude`.
-    pub fn segment_blocked(&self, x: V3, y: V3, exclude: [usize; 2], only: Option<&[usize]>) -> bool {
+    pub fn segment_blocked(
+        &self,
+        x: V3,
+        y: V3,
+        exclude: [usize; 2],
+        only: Option<&[usize]>,
+    ) -> bool {
         let Some(root) = &self.root else {
             return false;
         };
@@ -95,7 +108,9 @@ fn build(boxes: &[Aabb], items: &mut [u32]) -> Node {
         };
     }
     let ext = sub(bounds.hi, bounds.lo);
-    let axis = (0..3).max_by(|&a, &b| ext[a].total_cmp(&ext[b])).unwrap_or(0);
+    let axis = (0..3)
+        .max_by(|&a, &b| ext[a].total_cmp(&ext[b]))
+        .unwrap_or(0);
     items.sort_by(|&a, &b| {
         boxes[a as usize].centre()[axis]
             .total_cmp(&boxes[b as usize].centre()[axis])

@@ -295,9 +295,9 @@ impl Aabb {
         b
     }
     pub fn grow(&mut self, p: V3) {
-        for k in 0..3 {
-            self.lo[k] = self.lo[k].min(p[k]);
-            self.hi[k] = self.hi[k].max(p[k]);
+        for (k, &x) in p.iter().enumerate() {
+            self.lo[k] = self.lo[k].min(x);
+            self.hi[k] = self.hi[k].max(x);
         }
     }
     pub fn union(&self, o: &Aabb) -> Aabb {

@@ -123,7 +123,15 @@ impl World for QuadWorld {
             src.surface as usize,
             &ps,
         );
-        visibility::estimate(&self.geoms, &self.bvh, self.seed, self.rays, recv, src, &blockers)
+        visibility::estimate(
+            &self.geoms,
+            &self.bvh,
+            self.seed,
+            self.rays,
+            recv,
+            src,
+            &blockers,
+        )
     }
     /// The pair shares an edge or corner, or its gap is below half the
     /// larger node's diameter.
@@ -132,13 +140,8 @@ impl World for QuadWorld {
         let size = polygon_diameter(&pr).max(polygon_diameter(&ps));
         polygon_polygon(&pr, &ps) < 0.5 * size
     }
-    fn link_coefficients(
-        &self,
-        basis: &Basis,
-        recv: NodeKey,
-        src: NodeKey,
-        visibility: f64,
-    ) -> PairCoefficients {
+    fn link_coefficients(&self, basis: &Basis, recv: NodeKey, src: NodeKey) -> PairCoefficients {
+        let visibility = self.visibility(recv, src).fraction;
         quadrature::link_coefficients(basis, &self.geoms, recv, src, visibility)
     }
     fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64) {

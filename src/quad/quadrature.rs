@@ -15,14 +15,16 @@
 //! then classified by `ρ = dist(P, Q) / max(diam P, diam Q)` (world-space
 //! distance between the image polygons):
 //!
-//! * `ρ ≥ 2` — **separated**: tensor Gauss–Legendre, `p` points per axis on
-//!   each of the four axes, with `p = max(p_basis, ⌈6.5 / ln 2ρ⌉)` (≤ 10):
-//!   p_basis is the basis's sample rule (M for M_M, 2 per box for F_M and
-//!   Haar), which far pairs use unchanged. One set of `p⁴` kernel samples
-//!   serves all n² coefficients (§7.3).
-//! * `0.25 < ρ < 2` — **near-ish**: split both boxes into 4 and recurse
-//!   (at most 4 times; then as below).
-//! * `ρ ≤ 0.25` — **touching or nearly**: the graded rules below.
+//! * **separated** (`ρ ≥ 2` for boxes, `ρ ≥ 1` for M_M): tensor
+//!   Gauss–Legendre, `p` points per axis on each of the four axes, with
+//!   `p = max(p_basis, ⌈7.5 / ln 2ρ⌉)` (≤ 10): p_basis is the basis's sample
+//!   rule (M for M_M, 2 per box for F_M and Haar), which far pairs (ρ ≳ 30)
+//!   use unchanged. One set of `p⁴` kernel samples serves all n²
+//!   coefficients (§7.3). Measured: < 3e-8 relative at every ρ (tests).
+//! * M_M with `0.25 < ρ < 1`: split both boxes into 4 and recurse (twice at
+//!   most; then as below).
+//! * otherwise (touching, nearly touching, and boxes with ρ < 2): the graded
+//!   rules below, which take the gap into account.
 //!
 //! **Boxes (Haar, F_M).** The source weight φ_b is the constant `1/√A_b` on
 //! Q, so the inner integral is exact:
@@ -34,11 +36,11 @@
 //! Check: the element form factor is `F_ab = (1/|a|) ∫_a F dA_x` with
 //! `|a| = ∫_a J_r du`; for a parallelogram receiver (constant J_r) that is
 //! `(1/A_a) ∫_a F du`, so `k[a,b] = √(A_a/A_b) · F_ab`, and for equal boxes
-//! k is exactly the form factor (DESIGN.md, "Galerkin coefficients"). The outer integral over P uses a tensor rule that
-//! is graded per axis (panels `p ± 2^{-k}`, Gauss 6/4/3 points by panel
+//! k is exactly the form factor (DESIGN.md, "Galerkin coefficients").
+//! The outer integral over P uses a tensor rule that is graded per axis (panels `p ± 2^{-k}`, Gauss 6/4/3 points by panel
 //! size) toward every end of P whose edge comes within diam P of the
 //! clipped source polygon, and toward the parameters of every source vertex
-//! that comes that close, down to the gap (relative to diam P) or 2^{-16}.
+//! that comes that close, down to ¼ of the gap (relative to diam P) or 2^{-16}.
 //! The clipping plane is the receiver's own plane, so the inner integrand is
 //! the same polygon for every outer point. Verified against Howell's closed
 //! forms to < 1e-8 in tests/quad.rs.
@@ -57,14 +59,16 @@
 //! v* the clamped projection of x onto Q. The first term is exact
 //! (Lambert); the remainder's integrand is O(|v − v*|)·G, integrated on a
 //! quadtree of Q refined toward x (a cell splits while x is closer to it
-//! than its diameter and the cell is larger than half x's distance to Q,
-//! at most 10 levels), (M+1)² Gauss points per cell. The outer rule is the
-//! graded tensor rule above (down to 2^{-11}). Accurate to about 1e-6
+//! than half its diameter and the cell is larger than twice x's distance
+//! to Q and than 1e-3 diam Q, at most 8 levels), (M+1)² Gauss points per cell. The outer rule is the
+//! graded tensor rule above (down to 2^{-8}, Gauss 4/3/2). Accurate to about 1e-6
 //! relative on touching unit squares (tests/quad.rs).
 //!
 //! Kernel evaluations count every G sample and every Lambert evaluation.
 
-use super::geom::{point_polygon, polygon_diameter, polygon_polygon, segment_polygon, QuadGeom, V3};
+use super::geom::{
+    point_polygon, polygon_diameter, polygon_polygon, segment_polygon, QuadGeom, V3,
+};
 use super::kernel::{clip_to_front, g_kernel, lambert};
 use crate::basis::{Basis, Family};
 use crate::hierarchy::{NodeKey, PairCoefficients};
@@ -83,9 +87,18 @@ impl SubBox {
         let [a, b] = self.lo;
         [
             SubBox { lo: [a, b], w: h },
-            SubBox { lo: [a + h, b], w: h },
-            SubBox { lo: [a, b + h], w: h },
-            SubBox { lo: [a + h, b + h], w: h },
+            SubBox {
+                lo: [a + h, b],
+                w: h,
+            },
+            SubBox {
+                lo: [a, b + h],
+                w: h,
+            },
+            SubBox {
+                lo: [a + h, b + h],
+                w: h,
+            },
         ]
     }
     fn at(self, s: f64, t: f64) -> [f64; 2] {
@@ -147,7 +160,11 @@ pub fn link_coefficients(
     };
     let boxes = |key: NodeKey| -> Vec<SubBox> {
         let (lo, w) = key.param_box(2);
-        let per = if basis.family() == Family::Flatlet { m } else { 1 };
+        let per = if basis.family() == Family::Flatlet {
+            m
+        } else {
+            1
+        };
         let h = w / per as f64;
         let mut out = Vec::with_capacity(per * per);
         for i in 0..per {
@@ -177,7 +194,7 @@ pub fn link_coefficients(
 
 /// Points per axis for a separated pair at relative distance ρ ≥ 2.
 fn points_for(rho: f64, p_min: usize) -> usize {
-    let p = (6.5 / (2.0 * rho).ln()).ceil() as usize;
+    let p = (7.5 / (2.0 * rho).ln()).ceil() as usize;
     p.clamp(p_min, 10.max(p_min))
 }
 
@@ -262,7 +279,7 @@ impl Ctx<'_> {
         let (hmin, sizes): (f64, [usize; 3]) = if self.box_inner {
             (0.5f64.powi(16), [6, 4, 3])
         } else {
-            (0.5f64.powi(8), [3, 3, 2])
+            (0.5f64.powi(8), [4, 3, 2])
         };
         let (sp, tp) = singular_points(self.rq, p, pp, &qc);
         let ru = graded_rule(&sp, hmin, sizes);
@@ -349,6 +366,9 @@ impl Ctx<'_> {
     }
 }
 
+/// A singular point on one axis: (local parameter, relative gap).
+type Singular = (f64, f64);
+
 /// Singular points (local parameter, relative gap) per axis of the receiver
 /// sub-box P against the clipped source polygon `qc`.
 fn singular_points(
@@ -356,7 +376,7 @@ fn singular_points(
     p: SubBox,
     pp: &[V3; 4],
     qc: &[V3],
-) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+) -> (Vec<Singular>, Vec<Singular>) {
     let diam = polygon_diameter(pp);
     let mut sp = Vec::new();
     let mut tp = Vec::new();

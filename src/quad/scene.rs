@@ -72,7 +72,12 @@ pub struct Quad {
 
 impl Quad {
     /// A quad after validation; the error is a message naming the field.
-    pub fn new(name: &str, corners: [V3; 4], emission: f64, reflectance: f64) -> Result<Quad, String> {
+    pub fn new(
+        name: &str,
+        corners: [V3; 4],
+        emission: f64,
+        reflectance: f64,
+    ) -> Result<Quad, String> {
         validate_corners(&corners).map_err(|m| format!("quad `{name}`: field `corners`: {m}"))?;
         if !emission.is_finite() || emission < 0.0 {
             return Err(format!(
@@ -98,8 +103,15 @@ fn validate_corners(c: &[V3; 4]) -> Result<(), String> {
         return Err("every coordinate must be a finite number".into());
     }
     let diam = polygon_diameter(c);
-    let area = 0.5 * norm(cross(sub(c[2], c[0]), sub(c[3], c[1])));
-    if diam == 0.0 || area <= 1e-12 * diam * diam {
+    let turns: Vec<V3> = (0..4)
+        .map(|i| {
+            cross(
+                sub(c[(i + 1) % 4], c[i]),
+                sub(c[(i + 2) % 4], c[(i + 1) % 4]),
+            )
+        })
+        .collect();
+    if diam == 0.0 || turns.iter().all(|t| norm(*t) <= 1e-12 * diam * diam) {
         return Err("zero area".into());
     }
     // Newell normal and mean plane.
@@ -113,22 +125,27 @@ fn validate_corners(c: &[V3; 4]) -> Result<(), String> {
     }
     let n = scale(nw, 1.0 / nn);
     let centroid = scale(add(add(c[0], c[1]), add(c[2], c[3])), 0.25);
-    let off = c.iter().map(|&p| dot(n, sub(p, centroid)).abs()).fold(0.0, f64::max);
+    let off = c
+        .iter()
+        .map(|&p| dot(n, sub(p, centroid)).abs())
+        .fold(0.0, f64::max);
     if off > PLANARITY_TOL * diam {
         return Err(format!(
             "non-planar: a corner is {off:.3e} from the mean plane (tolerance {PLANARITY_TOL:e} × diameter = {:.3e})",
             PLANARITY_TOL * diam
         ));
     }
-    for i in 0..4 {
-        let e0 = sub(c[(i + 1) % 4], c[i]);
-        let e1 = sub(c[(i + 2) % 4], c[(i + 1) % 4]);
-        if dot(cross(e0, e1), n) <= 1e-12 * diam * diam {
+    for (i, t) in turns.iter().enumerate() {
+        if dot(*t, n) <= 1e-12 * diam * diam {
             return Err(format!(
                 "non-convex or self-intersecting at corner {}",
                 (i + 1) % 4
             ));
         }
+    }
+    let area = 0.5 * norm(cross(sub(c[2], c[0]), sub(c[3], c[1])));
+    if area <= 1e-12 * diam * diam {
+        return Err("zero area".into());
     }
     Ok(())
 }
@@ -168,13 +185,23 @@ impl Scene {
             "parallel" => vec![
                 quad(
                     "receiver",
-                    [[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]],
+                    [
+                        [-1.0, -1.0, 0.0],
+                        [1.0, -1.0, 0.0],
+                        [1.0, 1.0, 0.0],
+                        [-1.0, 1.0, 0.0],
+                    ],
                     0.0,
                     1.0,
                 ),
                 quad(
                     "emitter",
-                    [[-0.5, -0.5, 0.1], [-0.5, 0.5, 0.1], [0.5, 0.5, 0.1], [0.5, -0.5, 0.1]],
+                    [
+                        [-0.5, -0.5, 0.1],
+                        [-0.5, 0.5, 0.1],
+                        [0.5, 0.5, 0.1],
+                        [0.5, -0.5, 0.1],
+                    ],
                     1.0,
                     0.0,
                 ),
@@ -182,13 +209,23 @@ impl Scene {
             "perpendicular" => vec![
                 quad(
                     "receiver",
-                    [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+                    [
+                        [0.0, 0.0, 0.0],
+                        [1.0, 0.0, 0.0],
+                        [1.0, 1.0, 0.0],
+                        [0.0, 1.0, 0.0],
+                    ],
                     0.0,
                     1.0,
                 ),
                 quad(
                     "emitter",
-                    [[0.25, 0.0, 0.0], [0.25, 0.0, 1.0], [0.75, 0.0, 1.0], [0.75, 0.0, 0.0]],
+                    [
+                        [0.25, 0.0, 0.0],
+                        [0.25, 0.0, 1.0],
+                        [0.75, 0.0, 1.0],
+                        [0.75, 0.0, 0.0],
+                    ],
                     1.0,
                     0.0,
                 ),
@@ -207,12 +244,30 @@ impl Scene {
     /// per face name and one reflectance: `floor, ceiling, x0, x1, y0, y1`.
     pub fn cube_faces(emission: impl Fn(&str) -> f64, reflectance: f64) -> Vec<Quad> {
         let faces: [(&str, [V3; 4]); 6] = [
-            ("floor", [[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]]),
-            ("ceiling", [[0., 0., 1.], [0., 1., 1.], [1., 1., 1.], [1., 0., 1.]]),
-            ("x0", [[0., 0., 0.], [0., 1., 0.], [0., 1., 1.], [0., 0., 1.]]),
-            ("x1", [[1., 0., 0.], [1., 0., 1.], [1., 1., 1.], [1., 1., 0.]]),
-            ("y0", [[0., 0., 0.], [0., 0., 1.], [1., 0., 1.], [1., 0., 0.]]),
-            ("y1", [[0., 1., 0.], [1., 1., 0.], [1., 1., 1.], [0., 1., 1.]]),
+            (
+                "floor",
+                [[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]],
+            ),
+            (
+                "ceiling",
+                [[0., 0., 1.], [0., 1., 1.], [1., 1., 1.], [1., 0., 1.]],
+            ),
+            (
+                "x0",
+                [[0., 0., 0.], [0., 1., 0.], [0., 1., 1.], [0., 0., 1.]],
+            ),
+            (
+                "x1",
+                [[1., 0., 0.], [1., 0., 1.], [1., 1., 1.], [1., 1., 0.]],
+            ),
+            (
+                "y0",
+                [[0., 0., 0.], [0., 0., 1.], [1., 0., 1.], [1., 0., 0.]],
+            ),
+            (
+                "y1",
+                [[0., 1., 0.], [1., 1., 0.], [1., 1., 1.], [0., 1., 1.]],
+            ),
         ];
         faces
             .iter()
@@ -258,7 +313,11 @@ impl Scene {
             }
         };
         if raw.quads.is_empty() {
-            return Err(invalid(usize::MAX, "quads", "field `quads`: no quads".into()));
+            return Err(invalid(
+                usize::MAX,
+                "quads",
+                "field `quads`: no quads".into(),
+            ));
         }
         let mut quads = Vec::with_capacity(raw.quads.len());
         for (i, q) in raw.quads.iter().enumerate() {
@@ -318,8 +377,7 @@ impl Scene {
                 })
             })
             .collect();
-        serde_json::to_string_pretty(&serde_json::json!({ "quads": quads }))
-            .expect("serialisable")
+        serde_json::to_string_pretty(&serde_json::json!({ "quads": quads })).expect("serialisable")
     }
 
     /// Index of the surface called `name`.
@@ -362,7 +420,8 @@ fn locate(text: &str, qi: usize, field: &str) -> (usize, usize) {
             }
             b'{' | b'[' => {
                 depth += 1;
-                if bytes[i] == b'[' && depth == 2 && in_quads_depth.is_none() && last_key_quads > 0 {
+                if bytes[i] == b'[' && depth == 2 && in_quads_depth.is_none() && last_key_quads > 0
+                {
                     in_quads_depth = Some(2);
                 } else if bytes[i] == b'{' && Some(depth - 1) == in_quads_depth {
                     if obj_count == qi {

@@ -52,7 +52,10 @@ pub fn potential_blockers(
 ) -> Vec<usize> {
     let hull: Vec<V3> = recv_poly.iter().chain(src_poly.iter()).copied().collect();
     let hb = Aabb::of(&hull);
-    let scale = (0..3).map(|k| hb.hi[k] - hb.lo[k]).fold(0.0, f64::max).max(1e-300);
+    let scale = (0..3)
+        .map(|k| hb.hi[k] - hb.lo[k])
+        .fold(0.0, f64::max)
+        .max(1e-300);
     let tol = 1e-9 * scale;
     let (nr, ns) = (&quads[recv_surface], &quads[src_surface]);
     let mut out = Vec::new();

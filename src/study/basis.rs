@@ -27,7 +27,12 @@ pub fn filter_rows(basis: &Basis) -> Vec<Vec<String>> {
     let mut rows = Vec::new();
     for (name, mat) in [("S", basis.synthesis()), ("D", basis.dual())] {
         for ((r, c), v) in mat.indexed_iter() {
-            rows.push(vec![name.to_string(), r.to_string(), c.to_string(), fmt_f64(*v)]);
+            rows.push(vec![
+                name.to_string(),
+                r.to_string(),
+                c.to_string(),
+                fmt_f64(*v),
+            ]);
         }
     }
     rows

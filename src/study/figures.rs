@@ -45,7 +45,11 @@ pub fn run(out: &Path, quick: bool) -> anyhow::Result<()> {
         &nb.entries,
     );
     write_atomic(&out.join("index.html"), html.as_bytes())?;
-    eprintln!("wrote {} figures and index.html to {}", nb.entries.len(), out.display());
+    eprintln!(
+        "wrote {} figures and index.html to {}",
+        nb.entries.len(),
+        out.display()
+    );
     Ok(())
 }
 
@@ -112,24 +116,41 @@ fn basis_figures(out: &Path, nb: &mut Notebook) -> anyhow::Result<()> {
         command: "wavrad basis --basis haar --out notebooks_out/basis_haar".into(),
     });
     // Figs 3–4 and extras: basis shapes.
-    for (fig, name) in [("fig03", "m2"), ("fig04", "f2"), ("fig03", "m3"), ("fig04", "f3")] {
+    for (fig, name) in [
+        ("fig03", "m2"),
+        ("fig04", "f2"),
+        ("fig03", "m3"),
+        ("fig04", "f3"),
+    ] {
         let basis = Basis::from_name(name)?;
         let stem = format!("{fig}_{name}_basis");
-        basis_plot(&out.join(format!("{stem}.png")), &basis, &basis_caption(&basis))?;
+        basis_plot(
+            &out.join(format!("{stem}.png")),
+            &basis,
+            &basis_caption(&basis),
+        )?;
         let (header, rows) = shape_rows(&basis, 400);
         write_table(&out.join(format!("{stem}.csv")), &header, rows)?;
         let paper = match name {
-            "m2" => "Fig 3: the M2 construction; the smooth shapes are the first two Legendre \
-                     polynomials, and both detail shapes have two vanishing moments.",
-            "f2" => "Fig 4: the F2 construction; two boxes per node, and two piecewise-constant \
-                     detail shapes, both with two vanishing moments.",
+            "m2" => {
+                "Fig 3: the M2 construction; the smooth shapes are the first two Legendre \
+                     polynomials, and both detail shapes have two vanishing moments."
+            }
+            "f2" => {
+                "Fig 4: the F2 construction; two boxes per node, and two piecewise-constant \
+                     detail shapes, both with two vanishing moments."
+            }
             "m3" => "(extra) M3: three Legendre polynomials and three details (not in the paper).",
             _ => "(extra) F3: three boxes and three details (not in the paper).",
         };
         nb.entries.push(Entry {
             image: format!("{stem}.png"),
             csv: vec![format!("{stem}.csv")],
-            title: format!("{} basis {}", if fig == "fig03" { "Fig 3:" } else { "Fig 4:" }, name.to_uppercase()),
+            title: format!(
+                "{} basis {}",
+                if fig == "fig03" { "Fig 3:" } else { "Fig 4:" },
+                name.to_uppercase()
+            ),
             paper: paper.into(),
             measured: format!(
                 "{} Tests check orthonormality (M_M), vanishing moments and S·Dᵀ = I to 1e-12.",
@@ -185,7 +206,13 @@ fn sparsity_figures(out: &Path, quick: bool, nb: &mut Notebook) -> anyhow::Resul
             _ => ("fig06", "(extra) the kernel in the M4 basis"),
         };
         let stem = format!("{fig}_{name}_dots");
-        let s = |e: f64| pm.sparsity.iter().find(|r| r.eps == e).map(|r| r.significant).unwrap_or(0);
+        let s = |e: f64| {
+            pm.sparsity
+                .iter()
+                .find(|r| r.eps == e)
+                .map(|r| r.significant)
+                .unwrap_or(0)
+        };
         dot_plot_with_blocks(
             &out.join(format!("{stem}.png")),
             &pm.wavelet,
@@ -224,7 +251,12 @@ fn sparsity_figures(out: &Path, quick: bool, nb: &mut Notebook) -> anyhow::Resul
     let mut rows = Vec::new();
     for (name, sp) in &table {
         for r in sp {
-            rows.push(vec![name.clone(), fmt_f64(r.eps), r.significant.to_string(), r.total.to_string()]);
+            rows.push(vec![
+                name.clone(),
+                fmt_f64(r.eps),
+                r.significant.to_string(),
+                r.total.to_string(),
+            ]);
         }
     }
     write_table(
@@ -241,7 +273,9 @@ fn sparsity_figures(out: &Path, quick: bool, nb: &mut Notebook) -> anyhow::Resul
             .map(|r| (r.significant, r.total))
             .unwrap_or((0, 0))
     };
-    let header = ["basis", "total", "eps = 1e-2", "eps = 1e-3", "eps = 1e-4"].map(String::from).to_vec();
+    let header = ["basis", "total", "eps = 1e-2", "eps = 1e-3", "eps = 1e-4"]
+        .map(String::from)
+        .to_vec();
     let trows: Vec<Vec<String>> = table
         .iter()
         .map(|(b, sp)| {
@@ -258,15 +292,29 @@ fn sparsity_figures(out: &Path, quick: bool, nb: &mut Notebook) -> anyhow::Resul
         trows,
     ));
     for b in ["m2", "f2"] {
-        let counts: Vec<(usize, usize)> = [1e-2, 1e-3, 1e-4].iter().map(|&e| (get(b, e).0, get("haar", e).0)).collect();
+        let counts: Vec<(usize, usize)> = [1e-2, 1e-3, 1e-4]
+            .iter()
+            .map(|&e| (get(b, e).0, get("haar", e).0))
+            .collect();
         let holds = counts.iter().all(|(x, h)| x < h);
         nb.claims.rows.push((
-            format!("{} is sparser than Haar (Figs 6–7), n = {n}", b.to_uppercase()),
+            format!(
+                "{} is sparser than Haar (Figs 6–7), n = {n}",
+                b.to_uppercase()
+            ),
             "fewer significant coefficients".into(),
             format!(
                 "at 1e-2/1e-3/1e-4: {} vs Haar {}",
-                counts.iter().map(|c| c.0.to_string()).collect::<Vec<_>>().join("/"),
-                counts.iter().map(|c| c.1.to_string()).collect::<Vec<_>>().join("/")
+                counts
+                    .iter()
+                    .map(|c| c.0.to_string())
+                    .collect::<Vec<_>>()
+                    .join("/"),
+                counts
+                    .iter()
+                    .map(|c| c.1.to_string())
+                    .collect::<Vec<_>>()
+                    .join("/")
             ),
             Some(holds),
         ));

@@ -55,7 +55,9 @@ pub fn render(
     );
     h.push_str(&format!("<h1>{}</h1>\n<p>{}</p>\n", esc(title), esc(intro)));
     if !claims.rows.is_empty() {
-        h.push_str("<h2 id=\"claims\">The paper's claims against wavrad's measurements</h2>\n<table>\n");
+        h.push_str(
+            "<h2 id=\"claims\">The paper's claims against wavrad's measurements</h2>\n<table>\n",
+        );
         h.push_str("<tr><th>claim</th><th>paper</th><th>wavrad measured</th><th>holds</th></tr>\n");
         for (c, p, m, ok) in &claims.rows {
             let (cls, word) = match ok {
@@ -105,7 +107,10 @@ pub fn render(
             esc(&e.title)
         ));
         h.push_str(&format!("<p><b>The paper:</b> {}</p>\n", esc(&e.paper)));
-        h.push_str(&format!("<p><b>wavrad measured:</b> {}</p>\n", esc(&e.measured)));
+        h.push_str(&format!(
+            "<p><b>wavrad measured:</b> {}</p>\n",
+            esc(&e.measured)
+        ));
         let links: Vec<String> = e
             .csv
             .iter()

@@ -15,8 +15,8 @@ pub mod nonstandard;
 pub mod operator;
 pub mod pyramid;
 
-pub use operator::BottomUpOperator;
 pub use nonstandard::{nonstandard_down, nonstandard_up, significant_count, threshold};
+pub use operator::BottomUpOperator;
 pub use pyramid::{pull, push, pyramid_down, pyramid_up, xform_down, xform_up, Pyramid};
 
 use crate::basis::Basis;

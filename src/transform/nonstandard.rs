@@ -21,7 +21,11 @@ use crate::basis::Basis;
 
 fn check_square(a: &Array2<f64>, m: usize) -> usize {
     let n = a.nrows();
-    assert_eq!(n, a.ncols(), "the non-standard transform needs a square matrix");
+    assert_eq!(
+        n,
+        a.ncols(),
+        "the non-standard transform needs a square matrix"
+    );
     assert!(
         n % m == 0 && (n / m).is_power_of_two(),
         "matrix size must be 2^L · M"
@@ -91,7 +95,11 @@ fn row_up(f: &Filters, src: &[f64], dst: &mut [f64]) {
             for o in 0..w {
                 let r = &f.up[o * w..(o + 1) * w];
                 let v: f64 = r.iter().zip(x).map(|(p, q)| p * q).sum();
-                let at = if o < m { j * m + o } else { half + j * m + o - m };
+                let at = if o < m {
+                    j * m + o
+                } else {
+                    half + j * m + o - m
+                };
                 dst[at] = v;
             }
         }
@@ -143,7 +151,11 @@ fn level_up(
     for j in 0..half / m {
         for c in 0..w {
             let r = j * w + c;
-            row_up(f, &data[r * stride..r * stride + size], &mut group[c * size..(c + 1) * size]);
+            row_up(
+                f,
+                &data[r * stride..r * stride + size],
+                &mut group[c * size..(c + 1) * size],
+            );
         }
         for o in 0..w {
             let coefs = &f.up[o * w..(o + 1) * w];

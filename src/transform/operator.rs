@@ -66,7 +66,9 @@ impl Layout {
         let m = self.m;
         match (self.region(r), self.region(c)) {
             (None, None) => (self.phi(0) + r, self.phi(0) + c),
-            (Some(i), Some(j)) if i == j => (self.psi(i) + r - (m << i), self.psi(i) + c - (m << i)),
+            (Some(i), Some(j)) if i == j => {
+                (self.psi(i) + r - (m << i), self.psi(i) + c - (m << i))
+            }
             // ψ_i(s) φ_i(t): kγ.
             (Some(i), _) if self.region(c).is_none_or(|j| j < i) => {
                 (self.psi(i) + r - (m << i), self.phi(i) + c)
@@ -156,7 +158,10 @@ impl BottomUpOperator {
     fn pulled(&self, x: &[f64]) -> Vec<Vec<f64>> {
         let n = self.finest_len();
         (0..self.surfaces)
-            .map(|s| self.layout.flatten(&pull(&self.primal, &x[s * n..(s + 1) * n])))
+            .map(|s| {
+                self.layout
+                    .flatten(&pull(&self.primal, &x[s * n..(s + 1) * n]))
+            })
             .collect()
     }
 

@@ -119,7 +119,10 @@ pub fn push(f: &Filters, mut p: Pyramid) -> Vec<f64> {
     let l = p.levels() as usize;
     for i in 0..l {
         let down = xform_down(f, &p.phi[i], &p.psi[i]);
-        p.phi[i + 1].iter_mut().zip(&down).for_each(|(a, b)| *a += b);
+        p.phi[i + 1]
+            .iter_mut()
+            .zip(&down)
+            .for_each(|(a, b)| *a += b);
     }
     p.phi.pop().unwrap_or_default()
 }

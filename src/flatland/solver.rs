@@ -1,0 +1,234 @@
+//! Flatland solves: one entry point over the three projections.
+//!
+//! * `dense`: the finest-level Galerkin matrix (classical radiosity for Haar);
+//! * `bottom-up`: each pair's dense block → non-standard PyramidUp →
+//!   threshold at `eps · max|c|` → pull/gather/push (§6.1);
+//! * `top-down`: ProjectKernel with the oracle (§6.2, §7.2).
+//!
+//! All three run the same solver over the [`Operator`] interface and return a
+//! [`Solution`] evaluated from the basis functions.
+
+use std::time::Instant;
+
+use super::galerkin::{dense_bytes, dense_galerkin, full_galerkin};
+use super::scene::Scene;
+use super::visibility::Visibility;
+use super::world::FlatlandWorld;
+use crate::basis::Basis;
+use crate::hierarchy::refine::Link;
+use crate::hierarchy::solve::{solve, Sweep};
+use crate::hierarchy::{
+    project_kernel, Counters, DenseOperator, Oracle, RefineParams, Solution, SolveParams, Split,
+};
+use crate::transform::BottomUpOperator;
+
+/// Which kernel projection to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Projection {
+    TopDown,
+    BottomUp,
+    Dense,
+}
+
+/// Everything a flatland solve depends on (recorded in stats.json).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SolveConfig {
+    #[serde(serialize_with = "basis_name")]
+    pub basis: Basis,
+    pub projection: Projection,
+    pub eps: f64,
+    pub max_level: u8,
+    pub tol: f64,
+    pub seed: u64,
+    pub rays: usize,
+    pub split: Split,
+    pub oracle: Oracle,
+    pub sweep: Sweep,
+}
+
+fn basis_name<S: serde::Serializer>(b: &Basis, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(b.name())
+}
+
+impl SolveConfig {
+    pub fn new(basis: Basis) -> SolveConfig {
+        SolveConfig {
+            basis,
+            projection: Projection::TopDown,
+            eps: 1e-4,
+            max_level: 8,
+            tol: 1e-6,
+            seed: 0,
+            rays: 16,
+            split: Split::Both,
+            oracle: Oracle::Kernel,
+            sweep: Sweep::GaussSeidel,
+        }
+    }
+}
+
+/// A solve's result.
+pub struct FlatlandSolve {
+    pub solution: Solution,
+    pub counters: Counters,
+    /// Top-down links (empty for the other projections).
+    pub links: Vec<Link>,
+    /// Retained and total coefficients of the bottom-up operator.
+    pub coefficients: Option<(usize, usize)>,
+    pub converged: bool,
+}
+
+/// Why a solve could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum FlatlandSolveError {
+    #[error("--max-level {level}: the dense {what} would need {bytes} bytes, more than the {budget} allowed")]
+    TooLarge {
+        level: u8,
+        what: &'static str,
+        bytes: u128,
+        budget: u128,
+    },
+}
+
+/// Solves `scene` as `config` says. `memory_budget` bounds dense matrices.
+pub fn solve_scene(
+    scene: &Scene,
+    config: &SolveConfig,
+    memory_budget: u128,
+) -> Result<FlatlandSolve, FlatlandSolveError> {
+    let basis = &config.basis;
+    let vis = Visibility::new(config.rays, config.seed);
+    let sp = SolveParams {
+        tol: config.tol,
+        max_iterations: 100_000,
+        sweep: config.sweep,
+    };
+    let surfaces = scene.segments.len();
+    let emission: Vec<f64> = scene.segments.iter().map(|s| s.emission).collect();
+    let level = config.max_level;
+    match config.projection {
+        Projection::TopDown => {
+            let world = FlatlandWorld::new(scene.clone(), vis);
+            let rp = RefineParams {
+                eps: config.eps,
+                max_level: level,
+                split: config.split,
+                oracle: config.oracle,
+                max_passes: 8,
+            };
+            let r = project_kernel(&world, basis, &rp, &sp);
+            Ok(FlatlandSolve {
+                solution: r.solution,
+                counters: r.counters,
+                links: r.links,
+                coefficients: None,
+                converged: r.converged,
+            })
+        }
+        Projection::Dense => {
+            let n = 1usize << level;
+            let bytes = dense_bytes(n * surfaces, basis.m());
+            if bytes > memory_budget {
+                return Err(FlatlandSolveError::TooLarge {
+                    level,
+                    what: "scene matrix",
+                    bytes,
+                    budget: memory_budget,
+                });
+            }
+            let t0 = Instant::now();
+            let full = full_galerkin(scene, basis, n, &vis);
+            let per = n * basis.m();
+            let op = DenseOperator {
+                matrix: full.k,
+                blocks: (0..surfaces).map(|s| s * per..(s + 1) * per).collect(),
+            };
+            let refine_seconds = t0.elapsed().as_secs_f64();
+            let t1 = Instant::now();
+            let e = full.e.to_vec();
+            let rep = solve(&op, &e, &sp);
+            let solution = Solution::uniform(basis, 1, surfaces, level, emission, &rep.x, &e);
+            let counters = Counters {
+                links: (0..surfaces)
+                    .filter(|&p| scene.segments[p].reflectance > 0.0)
+                    .map(|_| (surfaces as u64 - 1) * (n as u64).pow(2))
+                    .sum(),
+                kernel_evaluations: full.kernel_evaluations as u64,
+                visibility_rays: full.rays as u64,
+                leaves: (surfaces * n) as u64,
+                iterations: rep.iterations as u64,
+                refine_passes: 0,
+                refine_seconds,
+                solve_seconds: t1.elapsed().as_secs_f64(),
+            };
+            Ok(FlatlandSolve {
+                solution,
+                counters,
+                links: Vec::new(),
+                coefficients: None,
+                converged: rep.converged,
+            })
+        }
+        Projection::BottomUp => {
+            let n = 1usize << level;
+            let pairs: Vec<(usize, usize)> = (0..surfaces)
+                .flat_map(|p| (0..surfaces).map(move |q| (p, q)))
+                .filter(|&(p, q)| p != q && scene.segments[p].reflectance > 0.0)
+                .collect();
+            let bytes = dense_bytes(n, basis.m()) * pairs.len().max(1) as u128;
+            if bytes > memory_budget {
+                return Err(FlatlandSolveError::TooLarge {
+                    level,
+                    what: "pair blocks",
+                    bytes,
+                    budget: memory_budget,
+                });
+            }
+            let t0 = Instant::now();
+            let (mut evals, mut rays) = (0u64, 0u64);
+            let blocks: Vec<_> = pairs
+                .iter()
+                .map(|&(p, q)| {
+                    let d = dense_galerkin(scene, basis, p, q, n, &vis);
+                    evals += d.kernel_evaluations as u64;
+                    rays += d.rays as u64;
+                    (p, q, d.matrix * scene.segments[p].reflectance)
+                })
+                .collect();
+            let op = BottomUpOperator::new(basis, level as u32, surfaces, blocks, config.eps);
+            let refine_seconds = t0.elapsed().as_secs_f64();
+            let t1 = Instant::now();
+            let per = n * basis.m();
+            let mut e = vec![0.0; surfaces * per];
+            let means = super::galerkin::phi_means(basis);
+            let w = 1.0 / n as f64;
+            for (s, seg) in scene.segments.iter().enumerate() {
+                for el in 0..n {
+                    for a in 0..basis.m() {
+                        e[s * per + el * basis.m() + a] = seg.emission * w.sqrt() * means[a];
+                    }
+                }
+            }
+            let rep = solve(&op, &e, &sp);
+            let solution = Solution::uniform(basis, 1, surfaces, level, emission, &rep.x, &e);
+            let counters = Counters {
+                links: op.retained as u64,
+                kernel_evaluations: evals,
+                visibility_rays: rays,
+                leaves: (surfaces * n) as u64,
+                iterations: rep.iterations as u64,
+                refine_passes: 0,
+                refine_seconds,
+                solve_seconds: t1.elapsed().as_secs_f64(),
+            };
+            Ok(FlatlandSolve {
+                solution,
+                counters,
+                links: Vec::new(),
+                coefficients: Some((op.retained, op.total)),
+                converged: rep.converged,
+            })
+        }
+    }
+}
