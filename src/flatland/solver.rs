@@ -31,6 +31,17 @@ pub enum Projection {
     Dense,
 }
 
+impl Projection {
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Projection::TopDown => "top-down",
+            Projection::BottomUp => "bottom-up",
+            Projection::Dense => "dense",
+        }
+    }
+}
+
 /// Everything a flatland solve depends on (recorded in stats.json).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SolveConfig {
@@ -107,6 +118,21 @@ pub fn solve_scene(
     let surfaces = scene.segments.len();
     let emission: Vec<f64> = scene.segments.iter().map(|s| s.emission).collect();
     let level = config.max_level;
+    if !scene.has_emitter() {
+        // Nothing emits: B = 0 solves B = E + ρKB exactly; skip the work.
+        let per = basis.m();
+        let zeros = vec![0.0; surfaces * per];
+        return Ok(FlatlandSolve {
+            solution: Solution::uniform(basis, 1, surfaces, 0, emission, &zeros, &zeros),
+            counters: Counters {
+                leaves: surfaces as u64,
+                ..Counters::default()
+            },
+            links: Vec::new(),
+            coefficients: None,
+            converged: true,
+        });
+    }
     match config.projection {
         Projection::TopDown => {
             let world = FlatlandWorld::new(scene.clone(), vis);

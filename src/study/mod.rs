@@ -3,5 +3,8 @@
 
 pub mod basis;
 pub mod figures;
+pub mod flatland_solve;
 pub mod notebook;
 pub mod sparsity;
+pub mod convergence;
+pub mod quad_bench;
