@@ -4,6 +4,8 @@ mod basis;
 mod bench;
 mod figures;
 mod flatland;
+mod solve;
+mod study;
 
 use std::path::PathBuf;
 
@@ -51,6 +53,11 @@ pub enum Command {
     Bench(bench::Command),
     /// Every figure of the paper, with CSVs and an index.html.
     Figures(figures::Args),
+    /// One hierarchical solve of a 3D quad scene: stats.json, samples.csv, render.png.
+    Solve(solve::Args),
+    /// The paper's error studies of the 3D configurations (Figs 9–13).
+    #[command(subcommand)]
+    Study(study::Command),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
@@ -59,6 +66,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Flatland(c) => flatland::run(c),
         Command::Bench(c) => bench::run(c),
         Command::Figures(a) => figures::run(a),
+        Command::Solve(a) => solve::run(a),
+        Command::Study(c) => study::run(c),
     }
 }
 

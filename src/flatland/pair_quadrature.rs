@@ -152,7 +152,10 @@ impl<'a> PolyIntegrator<'a> {
         let (delta, u, v) = closest_points(xa, xb, ya, yb);
         let size = hs.max(ht);
         if delta <= 1e-12 * size {
-            let at_end = |w: f64| w <= 1e-12 || w >= 1.0 - 1e-12;
+            // Local parameters of the contact; closest_points rounds at the
+            // 1e-12 level for small rectangles, so snap within 1e-9 to an end
+            // (a cut that close to an end would only make slivers).
+            let at_end = |w: f64| w <= 1e-9 || w >= 1.0 - 1e-9;
             if (at_end(u) && at_end(v)) || depth > 60 {
                 let cu = if u < 0.5 { 0 } else { 1 };
                 let cv = if v < 0.5 { 0 } else { 1 };
@@ -278,7 +281,7 @@ impl<'a> PolyIntegrator<'a> {
             let mut whole = [0.0; MAX_M * MAX_M];
             self.duffy_panel(&corner, tri, 0.0, 1.0, &mut whole);
             let scale_abs = whole[..mm].iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            let tol = 1e-14 * scale_abs;
+            let tol = 1e-13 * scale_abs;
             let mut out = [0.0; MAX_M * MAX_M];
             self.duffy_adapt(&corner, tri, 0.0, 1.0, &whole, tol, 0, &mut out);
             for k in 0..mm {
@@ -306,7 +309,10 @@ impl<'a> PolyIntegrator<'a> {
         self.duffy_panel(c, tri, e0, em, &mut left);
         self.duffy_panel(c, tri, em, e1, &mut right);
         let err = (0..mm).fold(0.0f64, |a, k| a.max((left[k] + right[k] - est[k]).abs()));
-        if err <= tol || depth >= 40 {
+        // Stop at the tolerance, or where the difference is rounding noise
+        // (halving tol forever would otherwise recurse 2^depth times).
+        let mag = (0..mm).fold(0.0f64, |a, k| a.max((left[k] + right[k]).abs()));
+        if err <= tol || err <= 1024.0 * f64::EPSILON * mag || depth >= 12 {
             for k in 0..mm {
                 out[k] += left[k] + right[k];
             }

@@ -82,7 +82,7 @@ impl World for FlatlandWorld {
         }
     }
 
-    fn near_singular(&self, recv: NodeKey, src: NodeKey) -> bool {
+    fn touching(&self, recv: NodeKey, src: NodeKey) -> bool {
         let (a, b) = (
             &self.scene.segments[recv.surface as usize],
             &self.scene.segments[src.surface as usize],
@@ -92,7 +92,7 @@ impl World for FlatlandWorld {
         let (p0, p1) = (lerp(a.from, a.to, s0), lerp(a.from, a.to, s1));
         let (q0, q1) = (lerp(b.from, b.to, t0), lerp(b.from, b.to, t1));
         let (d, _, _) = closest_points(p0, p1, q0, q1);
-        d < dist(p0, p1).max(dist(q0, q1))
+        d <= 1e-9 * dist(p0, p1).max(dist(q0, q1))
     }
 
     fn link_coefficients(&self, basis: &Basis, recv: NodeKey, src: NodeKey) -> PairCoefficients {

@@ -63,9 +63,11 @@ pub trait World: Sync {
     fn transport(&self, recv: usize, u: [f64; 2], src: usize, v: [f64; 2]) -> f64;
     /// The shared visibility estimator between two nodes.
     fn visibility(&self, recv: NodeKey, src: NodeKey) -> Visibility;
-    /// True when the pair touches or nearly touches (the kernel is singular
-    /// or nearly so there): M_M forces subdivision, quadrature adapts.
-    fn near_singular(&self, recv: NodeKey, src: NodeKey) -> bool;
+    /// True when the two nodes touch (share a point, an edge or a corner):
+    /// the kernel is singular there, so for M_M the oracle forces subdivision
+    /// down to level L. Nearly touching pairs are left to the oracle; the
+    /// world's link quadrature adapts to them.
+    fn touching(&self, recv: NodeKey, src: NodeKey) -> bool;
     /// Accurate ρ-free φφ coefficients of a pair, attenuated by the world's
     /// own (shared, seeded) visibility estimate of the pair, so that links and
     /// dense matrices built from this function agree exactly.

@@ -177,7 +177,7 @@ fn project_kernel_rec<W: World + ?Sized>(
         PairInfo {
             measure,
             vis,
-            near_singular: world.near_singular(p, q),
+            near_singular: world.touching(p, q),
         }
     });
     let link_here = {

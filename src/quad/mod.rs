@@ -133,12 +133,12 @@ impl World for QuadWorld {
             &blockers,
         )
     }
-    /// The pair shares an edge or corner, or its gap is below half the
-    /// larger node's diameter.
-    fn near_singular(&self, recv: NodeKey, src: NodeKey) -> bool {
+    /// The patches share a point (an edge or a corner): their gap is below
+    /// 1e-9 of the larger node's diameter.
+    fn touching(&self, recv: NodeKey, src: NodeKey) -> bool {
         let (pr, ps) = (self.node_polygon(recv), self.node_polygon(src));
         let size = polygon_diameter(&pr).max(polygon_diameter(&ps));
-        polygon_polygon(&pr, &ps) < 0.5 * size
+        polygon_polygon(&pr, &ps) <= 1e-9 * size
     }
     fn link_coefficients(&self, basis: &Basis, recv: NodeKey, src: NodeKey) -> PairCoefficients {
         let visibility = self.visibility(recv, src).fraction;

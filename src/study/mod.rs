@@ -3,8 +3,11 @@
 
 pub mod basis;
 pub mod figures;
+pub mod flatland_figures;
 pub mod flatland_solve;
 pub mod notebook;
 pub mod sparsity;
 pub mod convergence;
 pub mod quad_bench;
+pub mod heightfield;
+pub mod quad_figures;

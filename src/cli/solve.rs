@@ -1,0 +1,205 @@
+//! `wavrad solve`: one hierarchical solve of a quad scene, with stats,
+//! samples and a small render.
+
+use std::path::PathBuf;
+
+use clap::Args as ClapArgs;
+use wavrad::hierarchy::{project_kernel, Oracle, RefineParams, SolveParams, Split};
+use wavrad::io::{fmt_f64, write_atomic, write_csv_atomic};
+use wavrad::plot::{image_plot, ImagePanel, ImagePlot};
+use wavrad::quad::analytic::{exact_receiver, floor_l1_error, relative_l1_error};
+use wavrad::quad::{QuadWorld, Scene};
+
+use super::{
+    ensure_dir, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_positive,
+};
+
+/// Largest accepted `--max-level` (node indices and memory, even for eps > 0).
+pub const MAX_LEVEL: u8 = 12;
+/// Largest accepted `--samples`.
+pub const MAX_SAMPLES: usize = 4096;
+
+#[derive(Debug, ClapArgs)]
+#[command(after_help = "Examples:\n  \
+    wavrad solve --scene parallel --basis m2 --eps 1e-5 --max-level 5 --out out/parallel\n  \
+    wavrad solve --scene cube --basis haar --eps 1e-5 --max-level 6 --out out/cube\n  \
+    wavrad solve --scene my_scene.json --basis f2 --out out/mine\n\n\
+    Writes DIR/stats.json, DIR/samples.csv (surface,u,v,x,y,z,radiosity at the N×N\n\
+    cell centres of every surface) and DIR/render.png (every surface's radiosity).")]
+pub struct Args {
+    /// Built-in scene (parallel, perpendicular, cube) or a .json scene file.
+    #[arg(long)]
+    pub scene: String,
+    /// Basis: haar (= m1 = f1), m2, m3, m4, f2, f3.
+    #[arg(long)]
+    pub basis: String,
+    /// Refinement threshold; 0 links every pair at the finest level (the full matrix).
+    #[arg(long, default_value = "1e-4", allow_hyphen_values = true)]
+    pub eps: String,
+    /// Finest level L (elements of parameter size h = 2^-L).
+    #[arg(long, default_value_t = 4)]
+    pub max_level: u8,
+    /// Samples per axis and surface in samples.csv (cell centres).
+    #[arg(long, default_value_t = 64)]
+    pub samples: usize,
+    /// Seed of the visibility rays.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Relative tolerance of the iterative solver.
+    #[arg(long, default_value = "1e-6", allow_hyphen_values = true)]
+    pub tol: String,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Upper bound of the full matrix's link storage at level L:
+/// surfaces² · 4^(2L) · M⁴ · 8 bytes.
+pub fn full_matrix_bytes(surfaces: usize, level: u8, m: usize) -> u128 {
+    let per = 1u128 << (4 * level as u32);
+    (surfaces as u128).pow(2) * per * (m as u128).pow(4) * 8
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    // Validate everything before creating the output directory; every
+    // message is one line (clap's own errors add usage lines).
+    let basis = parse_basis(&a.basis).map_err(|e| input_error(format!("--basis: {e}")))?;
+    let eps = parse_nonneg(&a.eps).map_err(|e| input_error(format!("--eps: {e}")))?;
+    let tol = parse_positive(&a.tol).map_err(|e| input_error(format!("--tol: {e}")))?;
+    let scene =
+        Scene::by_name_or_path(&a.scene).map_err(|e| input_error(format!("--scene: {e}")))?;
+    if a.max_level > MAX_LEVEL {
+        return Err(input_error(format!(
+            "--max-level {}: at most {MAX_LEVEL} is supported",
+            a.max_level
+        )));
+    }
+    if a.samples == 0 || a.samples > MAX_SAMPLES {
+        return Err(input_error(format!(
+            "--samples {}: expected 1..={MAX_SAMPLES}",
+            a.samples
+        )));
+    }
+    let surfaces = scene.quads.len();
+    let m = basis.m();
+    let need = full_matrix_bytes(surfaces, a.max_level, m);
+    let budget = memory_budget();
+    if need > budget {
+        return Err(input_error(format!(
+            "--max-level {} with {} on {} surfaces: the full matrix (eps = 0) needs up to {} \
+             ({}² · 4^{} · {}⁴ · 8 bytes), more than the {} this machine allows",
+            a.max_level,
+            basis.name(),
+            surfaces,
+            human_bytes(need),
+            surfaces,
+            2 * a.max_level as u32,
+            m,
+            human_bytes(budget)
+        )));
+    }
+    let name = a.scene.clone();
+    let world = QuadWorld::new(scene.clone(), a.seed);
+    let params = RefineParams {
+        eps,
+        max_level: a.max_level,
+        split: Split::Both,
+        oracle: Oracle::Kernel,
+        max_passes: 8,
+    };
+    let solve_params = SolveParams {
+        tol,
+        ..SolveParams::default()
+    };
+    ensure_dir(&a.out)?;
+    let hs = project_kernel(&world, &basis, &params, &solve_params);
+    let c = hs.counters;
+    let mut stats = serde_json::json!({
+        "scene": name,
+        "basis": basis.name(),
+        "eps": eps,
+        "max_level": a.max_level,
+        "seed": a.seed,
+        "tol": tol,
+        "links": c.links,
+        "kernel_evaluations": c.kernel_evaluations,
+        "visibility_rays": c.visibility_rays,
+        "leaves": c.leaves,
+        "iterations": c.iterations,
+        "refine_passes": c.refine_passes,
+        "refine_seconds": c.refine_seconds,
+        "solve_seconds": c.solve_seconds,
+        "converged": hs.converged,
+    });
+    if let Some(exact) = exact_receiver(&name, &scene) {
+        let err = relative_l1_error(|u| hs.solution.eval(0, u), &exact, a.max_level);
+        let floor = floor_l1_error(&basis, &exact, a.max_level);
+        stats["relative_l1_error"] = serde_json::json!(err);
+        stats["floor_l1_error"] = serde_json::json!(floor);
+    }
+    // Samples at the N×N cell centres of every surface (v rows, u across).
+    let n = a.samples;
+    let centre = |i: usize| (i as f64 + 0.5) / n as f64;
+    let mut rows = Vec::with_capacity(surfaces * n * n);
+    let mut panels = Vec::with_capacity(surfaces);
+    for (s, q) in scene.quads.iter().enumerate() {
+        let mut img = vec![0.0; n * n];
+        for j in 0..n {
+            for i in 0..n {
+                let p = [centre(i), centre(j)];
+                let b = hs.solution.eval(s, p);
+                let x = world.point(s, p);
+                rows.push(vec![
+                    q.name.clone(),
+                    fmt_f64(p[0]),
+                    fmt_f64(p[1]),
+                    fmt_f64(x[0]),
+                    fmt_f64(x[1]),
+                    fmt_f64(x[2]),
+                    fmt_f64(b),
+                ]);
+                // Image row 0 at the top: v = 1.
+                img[(n - 1 - j) * n + i] = b;
+            }
+        }
+        panels.push(ImagePanel {
+            label: format!("{} (ρ {}, E {})", q.name, q.reflectance, q.emission),
+            width: n,
+            height: n,
+            values: img,
+        });
+    }
+    write_csv_atomic(
+        &a.out.join("samples.csv"),
+        Some(&["surface", "u", "v", "x", "y", "z", "radiosity"]),
+        rows,
+    )?;
+    let mut subtitle = format!(
+        "{} basis, eps {}, L {}: {} links; u across, v up",
+        basis.name(),
+        fmt_f64(eps),
+        a.max_level,
+        c.links
+    );
+    if let Some(e) = stats.get("relative_l1_error").and_then(|v| v.as_f64()) {
+        subtitle.push_str(&format!("; receiver relative L1 error {e:.3e}"));
+    }
+    image_plot(
+        &a.out.join("render.png"),
+        &ImagePlot {
+            title: format!("wavrad solve: {name}, radiosity per surface"),
+            subtitle,
+            panels,
+        },
+    )?;
+    let text = serde_json::to_string_pretty(&stats)? + "\n";
+    write_atomic(&a.out.join("stats.json"), text.as_bytes())?;
+    eprintln!(
+        "wrote {} (stats.json, samples.csv, render.png): {} links, {} kernel evaluations, {:.3} s",
+        a.out.display(),
+        c.links,
+        c.kernel_evaluations,
+        c.refine_seconds + c.solve_seconds
+    );
+    Ok(())
+}

@@ -1,0 +1,197 @@
+//! `wavrad study convergence|heightfield`: the paper's error studies (Figs 9–13).
+
+use std::path::PathBuf;
+
+use clap::{Args as ClapArgs, Subcommand};
+use wavrad::basis::Basis;
+use wavrad::study::convergence::{self, Budget};
+use wavrad::study::heightfield;
+
+use super::{ensure_dir, input_error};
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Error vs interactions and kernel evaluations for eps sweeps down to
+    /// eps = 0 (Figs 9–11), with fitted slopes.
+    Convergence(ConvergenceArgs),
+    /// Exact and error height fields at about N interactions (Figs 12–13).
+    Heightfield(HeightfieldArgs),
+}
+
+#[derive(Debug, ClapArgs)]
+#[command(after_help = "Example:\n  \
+    wavrad study convergence --config parallel --bases haar,m2,m3,m4 --levels 2,3,4,5 --out out/conv")]
+pub struct ConvergenceArgs {
+    /// Analytic configuration: parallel or perpendicular.
+    #[arg(long, default_value = "parallel")]
+    pub config: String,
+    /// Comma-separated bases (haar = m1, m2, m3, m4, f2, f3).
+    #[arg(long, default_value = "haar,m2,m3,m4")]
+    pub bases: String,
+    /// Comma-separated levels L (h = 2^-L); Fig 9 uses Haar at each, Figs 10–11 the largest.
+    #[arg(long, default_value = "2,3,4,5")]
+    pub levels: String,
+    /// Comma-separated eps values; 0 (the full matrix) is always added.
+    #[arg(
+        long,
+        default_value = "3e-2,1e-2,3e-3,1e-3,3e-4,1e-4,3e-5,1e-5,3e-6,1e-6"
+    )]
+    pub eps: String,
+    /// Largest full-matrix link storage an eps = 0 point may need, MiB.
+    #[arg(long, default_value_t = 1024)]
+    pub budget_mib: u64,
+    /// A point slower than this (seconds) ends the sweep of its basis and level.
+    #[arg(long, default_value_t = 60.0)]
+    pub budget_seconds: f64,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, ClapArgs)]
+#[command(after_help = "Example:\n  \
+    wavrad study heightfield --config perpendicular --bases haar,f2,f3 --interactions 8000 --out out/hf")]
+pub struct HeightfieldArgs {
+    /// Analytic configuration: perpendicular or parallel.
+    #[arg(long, default_value = "perpendicular")]
+    pub config: String,
+    /// Comma-separated bases; the first two also get receiver images (Fig 12).
+    #[arg(long, default_value = "haar,f2,f3")]
+    pub bases: String,
+    /// Target number of links per basis (eps is bisected to land near it).
+    #[arg(long, default_value_t = 8000)]
+    pub interactions: u64,
+    /// Finest level L (h = 2^-L).
+    #[arg(long, default_value_t = 5)]
+    pub level: u8,
+    /// Grid samples per axis of the height fields.
+    #[arg(long, default_value_t = 64)]
+    pub grid: usize,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn run(cmd: Command) -> anyhow::Result<()> {
+    match cmd {
+        Command::Convergence(a) => run_convergence(a),
+        Command::Heightfield(a) => run_heightfield(a),
+    }
+}
+
+fn parse_config(s: &str) -> anyhow::Result<String> {
+    match s {
+        "parallel" | "perpendicular" => Ok(s.to_string()),
+        _ => Err(input_error(format!(
+            "--config `{s}`: expected parallel or perpendicular (the configurations with an analytic solution)"
+        ))),
+    }
+}
+
+fn parse_bases(s: &str) -> anyhow::Result<Vec<Basis>> {
+    let v: Vec<Basis> = s
+        .split(',')
+        .map(|b| Basis::from_name(b.trim()).map_err(|e| input_error(format!("--bases `{s}`: {e}"))))
+        .collect::<anyhow::Result<_>>()?;
+    if v.is_empty() {
+        return Err(input_error("--bases: empty list"));
+    }
+    Ok(v)
+}
+
+fn parse_level(s: &str, opt: &str) -> anyhow::Result<u8> {
+    let l: u8 = s
+        .trim()
+        .parse()
+        .map_err(|_| input_error(format!("{opt} `{s}`: not a level (an integer 0–10)")))?;
+    if l > 10 {
+        return Err(input_error(format!(
+            "{opt} {l}: levels above 10 are not supported"
+        )));
+    }
+    Ok(l)
+}
+
+fn parse_eps_list(s: &str) -> anyhow::Result<Vec<f64>> {
+    s.split(',')
+        .map(|e| {
+            super::parse_nonneg(e.trim()).map_err(|m| input_error(format!("--eps `{s}`: {m}")))
+        })
+        .collect()
+}
+
+fn run_convergence(a: ConvergenceArgs) -> anyhow::Result<()> {
+    let config = parse_config(&a.config)?;
+    let bases = parse_bases(&a.bases)?;
+    let levels: Vec<u8> = a
+        .levels
+        .split(',')
+        .map(|l| parse_level(l, "--levels"))
+        .collect::<anyhow::Result<_>>()?;
+    let mut eps = parse_eps_list(&a.eps)?;
+    eps.push(0.0);
+    if a.budget_seconds.is_nan() || a.budget_seconds <= 0.0 {
+        return Err(input_error("--budget-seconds must be > 0"));
+    }
+    let budget = Budget {
+        bytes: (a.budget_mib as u128) << 20,
+        seconds: a.budget_seconds,
+    };
+    ensure_dir(&a.out)?;
+    let (points, skipped) = convergence::sweep(&config, &bases, &levels, &eps, budget, |p| {
+        eprintln!(
+            "{} L{} eps {:e}: {} links, {} kernel evaluations, error {:.4e} (floor {:.4e}), {:.2} s",
+            p.basis,
+            p.level,
+            p.eps,
+            p.links,
+            p.kernel_evaluations,
+            p.relative_l1_error,
+            p.floor_l1_error,
+            p.seconds
+        )
+    });
+    let summary = convergence::write_outputs(&a.out, &config, &points, &skipped, None)?;
+    for s in &summary.slopes_links {
+        eprintln!(
+            "slope {} L{} vs links: {} over {} points",
+            s.basis,
+            s.level,
+            s.slope.map(|v| format!("{v:.3}")).unwrap_or("none".into()),
+            s.points
+        );
+    }
+    for n in &summary.notes {
+        eprintln!("note: {n}");
+    }
+    eprintln!(
+        "wrote {} (convergence.csv, slopes.csv, fig09_haar_convergence.png, fig10_multiwavelet_convergence.png, fig11_error_vs_work.png)",
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn run_heightfield(a: HeightfieldArgs) -> anyhow::Result<()> {
+    let config = parse_config(&a.config)?;
+    let bases = parse_bases(&a.bases)?;
+    let level = parse_level(&a.level.to_string(), "--level")?;
+    if a.interactions == 0 {
+        return Err(input_error("--interactions must be ≥ 1"));
+    }
+    if a.grid == 0 || a.grid > 1024 {
+        return Err(input_error(format!("--grid {}: expected 1..=1024", a.grid)));
+    }
+    ensure_dir(&a.out)?;
+    let study = heightfield::run(&config, &bases, a.interactions, level, a.grid, |r| {
+        eprintln!(
+            "{}: eps {:e}, {} links, relative L1 {:.4e} (floor {:.4e}); tried {:?}",
+            r.basis, r.eps, r.links, r.relative_l1_error, r.floor_l1_error, r.tried
+        )
+    });
+    heightfield::write_outputs(&a.out, &study)?;
+    eprintln!(
+        "wrote {} (heightfield.csv, heightfield_grid.csv, fig12_perpendicular_images.png, fig13_heightfields.png)",
+        a.out.display()
+    );
+    Ok(())
+}
