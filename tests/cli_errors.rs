@@ -178,3 +178,67 @@ fn good_scene_writes_every_file() {
     assert!(sp.starts_with("eps,significant,total\n"));
     assert_eq!(sp.lines().count(), 7);
 }
+
+#[test]
+fn flatland_solve_is_reproducible_and_validates_options() {
+    let dir = scratch("solve");
+    let run = |out: &Path, extra: &[&str]| {
+        bin()
+            .args(["flatland", "solve", "--scene", "flatland_scenes/occluded.json", "--basis", "f2"])
+            .args(["--seed", "7", "--out"])
+            .arg(out)
+            .args(if extra.contains(&"--eps") { &[][..] } else { &["--eps", "1e-4"][..] })
+            .args(if extra.contains(&"--max-level") { &[][..] } else { &["--max-level", "6"][..] })
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    assert!(run(&a, &[]).status.success());
+    assert!(run(&b, &[]).status.success());
+    let ca = std::fs::read(a.join("solution.csv")).unwrap();
+    assert_eq!(ca, std::fs::read(b.join("solution.csv")).unwrap(), "same seed, same bytes");
+    assert!(String::from_utf8_lossy(&ca).starts_with("segment,s,x,y,radiosity\n"));
+    let stats: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(a.join("stats.json")).unwrap()).unwrap();
+    for k in ["basis", "eps", "max_level", "links", "kernel_evaluations", "visibility_rays", "leaves", "iterations", "refine_seconds", "solve_seconds"] {
+        assert!(stats.get(k).is_some(), "stats.json lacks {k}");
+    }
+    assert!(stats["visibility_rays"].as_u64().unwrap() > 0, "the occluder casts rays");
+    for (extra, needle) in [
+        (&["--eps", "-1"][..], "--eps"),
+        (&["--eps", "NaN"][..], "--eps"),
+        (&["--tol", "0"][..], "--tol"),
+        (&["--max-level", "41"][..], "--max-level"),
+        (&["--projection", "dense", "--max-level", "20"][..], "--max-level 20"),
+    ] {
+        let out = dir.join("bad");
+        let o = run(&out, extra);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.contains(needle), "{extra:?}: {err}");
+        assert!(!out.exists(), "{extra:?} wrote output");
+    }
+}
+
+#[test]
+fn a_scene_without_emitters_warns_and_gives_zero() {
+    let dir = scratch("dark");
+    let file = dir.join("dark.json");
+    std::fs::write(&file, GOOD.replace("\"emission\": 1", "\"emission\": 0")).unwrap();
+    let out = dir.join("out");
+    let o = bin()
+        .args(["flatland", "solve", "--scene"])
+        .arg(&file)
+        .args(["--basis", "m2", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("warning"));
+    let csv = std::fs::read_to_string(out.join("solution.csv")).unwrap();
+    for line in csv.lines().skip(1) {
+        let b: f64 = line.rsplit(',').next().unwrap().parse().unwrap();
+        assert_eq!(b, 0.0);
+    }
+}

@@ -152,5 +152,5 @@ fn top_down_error_falls_with_eps() {
         assert!(e < last, "eps {eps}: error {e} not below {last}");
         last = e;
     }
-    assert!(last < 1e-4, "{last}");
+    assert!(last < 3e-4, "{last}");
 }

@@ -12,9 +12,50 @@ use wavrad::transform::{nonstandard_up, CoeffKind};
 use super::{input_error, parse_basis, parse_pow2};
 
 #[derive(Debug, Subcommand)]
+#[command(after_help = "Examples:\n  \
+    wavrad bench transform --n 2048 --basis haar\n  \
+    wavrad bench assembly --n 1024 --basis m2\n  \
+    wavrad bench refine --scene flatland_scenes/room.json --basis m2 --eps 1e-6 --max-level 7\n  \
+    wavrad bench quad --case parallel-m2")]
 pub enum Command {
     /// The non-standard 2D transform of an (n·M)² kernel matrix alone.
     Transform(TransformArgs),
+    /// Dense Galerkin assembly of the parallel-segments pair plus its transform.
+    Assembly(TransformArgs),
+    /// Flatland top-down refine + solve: prints both phases (refine case).
+    Refine(FlatBenchArgs),
+    /// Flatland top-down refine + solve: prints both phases (solve case).
+    Solve(FlatBenchArgs),
+    /// 3D refine + solve: `parallel-m2` (L = 5) or `cube-haar` (L = 6, eps = 1e-5).
+    Quad(QuadBenchArgs),
+}
+
+#[derive(Debug, ClapArgs)]
+pub struct FlatBenchArgs {
+    #[command(flatten)]
+    pub opts: super::flatland::SolveOptions,
+    /// Level of the fine dense M2 reference for the error column (0: skip).
+    #[arg(long, default_value_t = 0)]
+    pub reference_level: u8,
+    /// Timed repetitions (the median is reported).
+    #[arg(long, default_value_t = 5)]
+    pub repeat: usize,
+}
+
+#[derive(Debug, ClapArgs)]
+pub struct QuadBenchArgs {
+    /// parallel-m2 or cube-haar.
+    #[arg(long)]
+    pub case: String,
+    /// Override the level.
+    #[arg(long)]
+    pub max_level: Option<u8>,
+    /// Override eps.
+    #[arg(long, value_parser = super::parse_nonneg)]
+    pub eps: Option<f64>,
+    /// Timed repetitions (the median is reported).
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
 }
 
 #[derive(Debug, ClapArgs)]
@@ -46,6 +87,30 @@ pub fn median_seconds(repeat: usize, mut f: impl FnMut()) -> f64 {
 
 pub fn run(cmd: Command) -> anyhow::Result<()> {
     match cmd {
+        Command::Assembly(a) => {
+            let need = 3 * wavrad::flatland::dense_bytes(a.n, a.basis.m());
+            if need > super::memory_budget() {
+                return Err(input_error(format!(
+                    "--n {}: the assembly needs {}, more than this machine allows",
+                    a.n,
+                    super::human_bytes(need)
+                )));
+            }
+            let scene = wavrad::flatland::Scene::from_json_str(
+                wavrad::study::figures::PARALLEL_JSON,
+                "flatland_scenes/parallel.json",
+            )?;
+            let vis = wavrad::flatland::Visibility::default();
+            let secs = median_seconds(a.repeat, || {
+                let pm = wavrad::study::sparsity::pair_matrices(&scene, &a.basis, 0, 1, a.n, &vis);
+                std::hint::black_box(&pm);
+            });
+            println!("name,n,basis,seconds");
+            println!("assembly+transform,{},{},{:.6}", a.n, a.basis.name(), secs);
+            Ok(())
+        }
+        Command::Refine(a) | Command::Solve(a) => flat_bench(a),
+        Command::Quad(a) => quad_bench(a),
         Command::Transform(a) => {
             let size = a.n * a.basis.m();
             let bytes = (size as u128).pow(2) * 8 * 2;
@@ -79,4 +144,69 @@ pub fn run(cmd: Command) -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+fn flat_bench(a: FlatBenchArgs) -> anyhow::Result<()> {
+    let scene = super::flatland::load_scene(&a.opts.scene)?;
+    let config = a.opts.config(scene.segments.len())?;
+    let mut runs = Vec::new();
+    for _ in 0..a.repeat.max(1) {
+        let t = Instant::now();
+        let r = wavrad::flatland::solve_scene(&scene, &config, super::memory_budget())
+            .map_err(|e| input_error(e.to_string()))?;
+        runs.push((t.elapsed().as_secs_f64(), r));
+    }
+    runs.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let (secs, r) = &runs[runs.len() / 2];
+    let err = if a.reference_level > 0 {
+        let reference = wavrad::study::flatland_solve::reference_solution(&scene, a.reference_level);
+        wavrad::io::fmt_f64(wavrad::study::flatland_solve::scene_l1(
+            &scene,
+            &r.solution,
+            &reference,
+            a.reference_level.max(config.max_level),
+        ))
+    } else {
+        String::new()
+    };
+    println!("name,scene,basis,eps,max_level,links,refine_seconds,solve_seconds,seconds,relative_l1_error");
+    println!(
+        "flatland,{},{},{},{},{},{:.6},{:.6},{:.6},{}",
+        a.opts.scene.display(),
+        config.basis.name(),
+        wavrad::io::fmt_f64(config.eps),
+        config.max_level,
+        r.counters.links,
+        r.counters.refine_seconds,
+        r.counters.solve_seconds,
+        secs,
+        err
+    );
+    Ok(())
+}
+
+fn quad_bench(a: QuadBenchArgs) -> anyhow::Result<()> {
+    use wavrad::study::quad_bench::{cube_haar, parallel_m2, PARALLEL_M2_EPS};
+    println!("name,level,eps,seconds,relative_l1_error,floor_l1_error");
+    match a.case.as_str() {
+        "parallel-m2" => {
+            let (l, eps) = (a.max_level.unwrap_or(5), a.eps.unwrap_or(PARALLEL_M2_EPS));
+            let mut runs: Vec<(f64, f64, f64)> = (0..a.repeat.max(1)).map(|_| parallel_m2(l, eps)).collect();
+            runs.sort_by(|x, y| x.0.total_cmp(&y.0));
+            let (s, e, f) = runs[runs.len() / 2];
+            println!("parallel-m2,{l},{},{s:.6},{},{}", wavrad::io::fmt_f64(eps), wavrad::io::fmt_f64(e), wavrad::io::fmt_f64(f));
+        }
+        "cube-haar" => {
+            let (l, eps) = (a.max_level.unwrap_or(6), a.eps.unwrap_or(1e-5));
+            let mut runs: Vec<f64> = (0..a.repeat.max(1)).map(|_| cube_haar(l, eps)).collect();
+            runs.sort_by(f64::total_cmp);
+            println!("cube-haar,{l},{},{:.6},,", wavrad::io::fmt_f64(eps), runs[runs.len() / 2]);
+        }
+        other => {
+            return Err(input_error(format!(
+                "--case `{other}`: expected parallel-m2 or cube-haar"
+            )))
+        }
+    }
+    Ok(())
 }

@@ -169,7 +169,7 @@ pub struct SolveOptions {
     pub basis: Basis,
     /// Oracle tolerance: a pair is linked when ρ·max|B|·∫∫|G−Ĝ| ≤ eps·Φ
     /// (top-down), or a coefficient kept when |c| > eps·max|c| (bottom-up).
-    #[arg(long, default_value = "1e-4", value_parser = parse_nonneg)]
+    #[arg(long, default_value = "1e-4", value_parser = parse_nonneg, allow_negative_numbers = true)]
     pub eps: f64,
     /// Finest level L: elements of parameter size 2^-L.
     #[arg(long, default_value_t = 8)]

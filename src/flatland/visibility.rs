@@ -228,21 +228,21 @@ fn meets_interior(hull: &[P2], c0: P2, c1: P2) -> bool {
     }
     let size = hull
         .iter()
-        .flat_map(|a| hull.iter().map(move |b| (a[0] - b[0]).hypot(a[1] - b[1])))
+        .flat_map(|a| hull.iter().map(move |b| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()))
         .fold(0.0f64, f64::max);
     let tol = 1e-9 * size;
     for i in 0..hull.len() {
         let a = hull[i];
         let b = hull[(i + 1) % hull.len()];
         let e = sub(b, a);
-        let l = e[0].hypot(e[1]);
+        let l = (e[0] * e[0] + e[1] * e[1]).sqrt();
         let out = [e[1] / l, -e[0] / l];
         if dot(out, sub(c0, a)) >= -tol && dot(out, sub(c1, a)) >= -tol {
             return false;
         }
     }
     let e = sub(c1, c0);
-    let l = e[0].hypot(e[1]);
+    let l = (e[0] * e[0] + e[1] * e[1]).sqrt();
     if l == 0.0 {
         return true;
     }

@@ -290,10 +290,19 @@ impl Tree {
     /// The deepest existing node whose box contains parameter point `p`.
     pub fn leaf_at(&self, surface: usize, p: [f64; 2]) -> u32 {
         let mut id = self.roots[surface];
+        let (mut lo, mut w) = ([0.0f64, 0.0f64], 1.0f64);
         while let Some(ch) = self.children(id) {
-            let level = self.nodes[id as usize].key.level + 1;
-            let want = NodeKey::containing(surface, level, p, self.dim);
-            id = ch.start + want.child_slot(self.dim) as u32;
+            w *= 0.5;
+            let mut slot = 0;
+            if p[0] >= lo[0] + w {
+                slot |= 1;
+                lo[0] += w;
+            }
+            if self.dim == 2 && p[1] >= lo[1] + w {
+                slot |= 2;
+                lo[1] += w;
+            }
+            id = ch.start + slot;
         }
         id
     }
