@@ -184,11 +184,26 @@ fn flatland_solve_is_reproducible_and_validates_options() {
     let dir = scratch("solve");
     let run = |out: &Path, extra: &[&str]| {
         bin()
-            .args(["flatland", "solve", "--scene", "flatland_scenes/occluded.json", "--basis", "f2"])
+            .args([
+                "flatland",
+                "solve",
+                "--scene",
+                "flatland_scenes/occluded.json",
+                "--basis",
+                "f2",
+            ])
             .args(["--seed", "7", "--out"])
             .arg(out)
-            .args(if extra.contains(&"--eps") { &[][..] } else { &["--eps", "1e-4"][..] })
-            .args(if extra.contains(&"--max-level") { &[][..] } else { &["--max-level", "6"][..] })
+            .args(if extra.contains(&"--eps") {
+                &[][..]
+            } else {
+                &["--eps", "1e-4"][..]
+            })
+            .args(if extra.contains(&"--max-level") {
+                &[][..]
+            } else {
+                &["--max-level", "6"][..]
+            })
             .args(extra)
             .output()
             .unwrap()
@@ -197,20 +212,41 @@ fn flatland_solve_is_reproducible_and_validates_options() {
     assert!(run(&a, &[]).status.success());
     assert!(run(&b, &[]).status.success());
     let ca = std::fs::read(a.join("solution.csv")).unwrap();
-    assert_eq!(ca, std::fs::read(b.join("solution.csv")).unwrap(), "same seed, same bytes");
+    assert_eq!(
+        ca,
+        std::fs::read(b.join("solution.csv")).unwrap(),
+        "same seed, same bytes"
+    );
     assert!(String::from_utf8_lossy(&ca).starts_with("segment,s,x,y,radiosity\n"));
     let stats: serde_json::Value =
         serde_json::from_slice(&std::fs::read(a.join("stats.json")).unwrap()).unwrap();
-    for k in ["basis", "eps", "max_level", "links", "kernel_evaluations", "visibility_rays", "leaves", "iterations", "refine_seconds", "solve_seconds"] {
+    for k in [
+        "basis",
+        "eps",
+        "max_level",
+        "links",
+        "kernel_evaluations",
+        "visibility_rays",
+        "leaves",
+        "iterations",
+        "refine_seconds",
+        "solve_seconds",
+    ] {
         assert!(stats.get(k).is_some(), "stats.json lacks {k}");
     }
-    assert!(stats["visibility_rays"].as_u64().unwrap() > 0, "the occluder casts rays");
+    assert!(
+        stats["visibility_rays"].as_u64().unwrap() > 0,
+        "the occluder casts rays"
+    );
     for (extra, needle) in [
         (&["--eps", "-1"][..], "--eps"),
         (&["--eps", "NaN"][..], "--eps"),
         (&["--tol", "0"][..], "--tol"),
         (&["--max-level", "41"][..], "--max-level"),
-        (&["--projection", "dense", "--max-level", "20"][..], "--max-level 20"),
+        (
+            &["--projection", "dense", "--max-level", "20"][..],
+            "--max-level 20",
+        ),
     ] {
         let out = dir.join("bad");
         let o = run(&out, extra);

@@ -15,12 +15,11 @@ fn lcg(seed: u64) -> impl FnMut() -> f64 {
     }
 }
 
+/// Surface-pair blocks `(receiver, source, K_pq)` and the assembled matrix.
+type System = (Vec<(usize, usize, Array2<f64>)>, Array2<f64>);
+
 /// Random blocks between 3 surfaces (the diagonal empty, as in radiosity).
-fn random_system(
-    basis: &Basis,
-    levels: u32,
-    seed: u64,
-) -> (Vec<(usize, usize, Array2<f64>)>, Array2<f64>) {
+fn random_system(basis: &Basis, levels: u32, seed: u64) -> System {
     let n = basis.m() << levels;
     let s = 3;
     let mut r = lcg(seed);

@@ -159,7 +159,8 @@ fn flat_bench(a: FlatBenchArgs) -> anyhow::Result<()> {
     runs.sort_by(|x, y| x.0.total_cmp(&y.0));
     let (secs, r) = &runs[runs.len() / 2];
     let err = if a.reference_level > 0 {
-        let reference = wavrad::study::flatland_solve::reference_solution(&scene, a.reference_level);
+        let reference =
+            wavrad::study::flatland_solve::reference_solution(&scene, a.reference_level);
         wavrad::io::fmt_f64(wavrad::study::flatland_solve::scene_l1(
             &scene,
             &r.solution,
@@ -191,16 +192,26 @@ fn quad_bench(a: QuadBenchArgs) -> anyhow::Result<()> {
     match a.case.as_str() {
         "parallel-m2" => {
             let (l, eps) = (a.max_level.unwrap_or(5), a.eps.unwrap_or(PARALLEL_M2_EPS));
-            let mut runs: Vec<(f64, f64, f64)> = (0..a.repeat.max(1)).map(|_| parallel_m2(l, eps)).collect();
+            let mut runs: Vec<(f64, f64, f64)> =
+                (0..a.repeat.max(1)).map(|_| parallel_m2(l, eps)).collect();
             runs.sort_by(|x, y| x.0.total_cmp(&y.0));
             let (s, e, f) = runs[runs.len() / 2];
-            println!("parallel-m2,{l},{},{s:.6},{},{}", wavrad::io::fmt_f64(eps), wavrad::io::fmt_f64(e), wavrad::io::fmt_f64(f));
+            println!(
+                "parallel-m2,{l},{},{s:.6},{},{}",
+                wavrad::io::fmt_f64(eps),
+                wavrad::io::fmt_f64(e),
+                wavrad::io::fmt_f64(f)
+            );
         }
         "cube-haar" => {
             let (l, eps) = (a.max_level.unwrap_or(6), a.eps.unwrap_or(1e-5));
             let mut runs: Vec<f64> = (0..a.repeat.max(1)).map(|_| cube_haar(l, eps)).collect();
             runs.sort_by(f64::total_cmp);
-            println!("cube-haar,{l},{},{:.6},,", wavrad::io::fmt_f64(eps), runs[runs.len() / 2]);
+            println!(
+                "cube-haar,{l},{},{:.6},,",
+                wavrad::io::fmt_f64(eps),
+                runs[runs.len() / 2]
+            );
         }
         other => {
             return Err(input_error(format!(

@@ -7,9 +7,9 @@ use wavrad::basis::Basis;
 use wavrad::flatland::{dense_bytes, Projection, Scene, SolveConfig, Visibility};
 use wavrad::hierarchy::solve::Sweep;
 use wavrad::hierarchy::{Oracle, Split};
-use wavrad::study::flatland_solve::{compare_study, write_solve_outputs, CompareConfig};
 use wavrad::io::{fmt_f64, write_csv_atomic, write_matrix_csv_atomic};
 use wavrad::plot::dot_plot_with_blocks;
+use wavrad::study::flatland_solve::{compare_study, write_solve_outputs, CompareConfig};
 use wavrad::study::sparsity::{pair_matrices, tableau_edges};
 
 use super::{
@@ -234,7 +234,9 @@ impl SolveOptions {
         let need = match self.projection {
             Projection::Dense => (s * n * m).pow(2) * 8,
             Projection::BottomUp => s * s.saturating_sub(1) * (n * m).pow(2) * 8 * 2,
-            Projection::TopDown if self.eps == 0.0 => s * s.saturating_sub(1) * n * n * (m * m * 8 + 64),
+            Projection::TopDown if self.eps == 0.0 => {
+                s * s.saturating_sub(1) * n * n * (m * m * 8 + 64)
+            }
             Projection::TopDown => 0,
         };
         let budget = memory_budget();
@@ -330,7 +332,13 @@ fn solve(a: SolveArgs) -> anyhow::Result<()> {
         );
     }
     ensure_dir(&a.out)?;
-    write_solve_outputs(&a.out, &a.opts.scene.display().to_string(), &scene, &config, &result)?;
+    write_solve_outputs(
+        &a.out,
+        &a.opts.scene.display().to_string(),
+        &scene,
+        &config,
+        &result,
+    )?;
     eprintln!(
         "{} links, {} leaves, {} iterations, {:.3} s; wrote {}",
         result.counters.links,
@@ -345,7 +353,10 @@ fn solve(a: SolveArgs) -> anyhow::Result<()> {
 fn compare(a: CompareArgs) -> anyhow::Result<()> {
     let scene = load_scene(&a.scene)?;
     if !scene.has_emitter() {
-        return Err(input_error(format!("{}: no segment emits; nothing to compare", a.scene.display())));
+        return Err(input_error(format!(
+            "{}: no segment emits; nothing to compare",
+            a.scene.display()
+        )));
     }
     let need = dense_bytes((scene.segments.len()) << a.reference_level, 2);
     if need > memory_budget() {

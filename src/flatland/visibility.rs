@@ -228,7 +228,10 @@ fn meets_interior(hull: &[P2], c0: P2, c1: P2) -> bool {
     }
     let size = hull
         .iter()
-        .flat_map(|a| hull.iter().map(move |b| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()))
+        .flat_map(|a| {
+            hull.iter()
+                .map(move |b| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt())
+        })
         .fold(0.0f64, f64::max);
     let tol = 1e-9 * size;
     for i in 0..hull.len() {

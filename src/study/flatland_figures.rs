@@ -121,7 +121,10 @@ pub fn figures(
     });
 
     // The reference and the convergence study.
-    progress(format!("dense M2 reference at n = {} per wall", 1u64 << ref_level));
+    progress(format!(
+        "dense M2 reference at n = {} per wall",
+        1u64 << ref_level
+    ));
     let reference = reference_solution(&scene, ref_level);
     let eps_list: Vec<f64> = if quick {
         vec![1e-2, 1e-3, 1e-4, 1e-5]
@@ -152,7 +155,14 @@ pub fn figures(
     }
     write_csv_atomic(
         &out.join("flatland_convergence.csv"),
-        Some(&["basis", "eps", "links", "kernel_evaluations", "leaves", "relative_l1_error"]),
+        Some(&[
+            "basis",
+            "eps",
+            "links",
+            "kernel_evaluations",
+            "leaves",
+            "relative_l1_error",
+        ]),
         conv_rows,
     )?;
     line_plot(
@@ -243,12 +253,18 @@ pub fn figures(
                 .map(|(i, seg)| {
                     Series::new(
                         seg.name.clone(),
-                        pts.iter().filter(|q| q.0 == i).map(|q| (q.1, q.3)).collect(),
+                        pts.iter()
+                            .filter(|q| q.0 == i)
+                            .map(|q| (q.1, q.3))
+                            .collect(),
                         false,
                     )
                 })
                 .collect(),
-            notes: vec![format!("{} links; relative L1 error {err:.2e}", r.counters.links)],
+            notes: vec![format!(
+                "{} links; relative L1 error {err:.2e}",
+                r.counters.links
+            )],
             ..LinePlot::default()
         },
     )?;
@@ -283,11 +299,25 @@ pub fn figures(
                 .rows
                 .iter()
                 .filter(|r| r.method == m)
-                .map(|r| format!("{}: {} coefficients → {:.2e}", fmt_f64(r.eps), r.coefficients, r.error_vs_reference))
+                .map(|r| {
+                    format!(
+                        "{}: {} coefficients → {:.2e}",
+                        fmt_f64(r.eps),
+                        r.coefficients,
+                        r.error_vs_reference
+                    )
+                })
                 .collect::<Vec<_>>()
                 .join("; ")
         };
-        let evals = |m: &str| study.rows.iter().find(|r| r.method == m).map(|r| r.kernel_evaluations).unwrap_or(0);
+        let evals = |m: &str| {
+            study
+                .rows
+                .iter()
+                .find(|r| r.method == m)
+                .map(|r| r.kernel_evaluations)
+                .unwrap_or(0)
+        };
         entries.push(Entry {
             image: format!("{stem}.png"),
             csv: vec![format!("{stem}.csv")],

@@ -142,7 +142,11 @@ pub fn write_solve_outputs(
         .iter()
         .enumerate()
         .map(|(i, seg)| {
-            let p: Vec<(f64, f64)> = pts.iter().filter(|q| q.0 == i).map(|q| (q.1, q.3)).collect();
+            let p: Vec<(f64, f64)> = pts
+                .iter()
+                .filter(|q| q.0 == i)
+                .map(|q| (q.1, q.3))
+                .collect();
             Series::new(seg.name.clone(), p, false)
         })
         .collect();
@@ -168,8 +172,14 @@ pub fn write_solve_outputs(
         links_plot(
             &out.join("links.png"),
             &LinksPlot {
-                title: format!("Top-down links ({}, eps = {:e})", config.basis.name(), config.eps),
-                subtitle: "each link is a rectangle in the (s, t) square of its receiver ← source pair".into(),
+                title: format!(
+                    "Top-down links ({}, eps = {:e})",
+                    config.basis.name(),
+                    config.eps
+                ),
+                subtitle:
+                    "each link is a rectangle in the (s, t) square of its receiver ← source pair"
+                        .into(),
                 surfaces: scene.segments.iter().map(|s| s.name.clone()).collect(),
                 pairs,
                 links,
@@ -216,7 +226,9 @@ pub fn reference_solution(scene: &Scene, level: u8) -> Solution {
     c.projection = Projection::Dense;
     c.max_level = level;
     c.tol = 1e-10;
-    solve_scene(scene, &c, u128::MAX).expect("reference fits").solution
+    solve_scene(scene, &c, u128::MAX)
+        .expect("reference fits")
+        .solution
 }
 
 /// Relative L1 error of `a` against `b` over every segment.
@@ -237,7 +249,10 @@ pub fn compare_study(
     let reference = match reference {
         Some(r) => r,
         None => {
-            progress(format!("dense M2 reference at n = {} per segment…", 1u64 << cfg.reference_level));
+            progress(format!(
+                "dense M2 reference at n = {} per segment…",
+                1u64 << cfg.reference_level
+            ));
             owned = reference_solution(scene, cfg.reference_level);
             &owned
         }
@@ -334,11 +349,19 @@ impl CompareStudy {
         };
         let dense = self.rows.iter().find(|r| r.method == "dense");
         let mut series = vec![
-            Series::new("bottom-up (dense → PyramidUp → threshold)", series_of("bottom-up"), true),
+            Series::new(
+                "bottom-up (dense → PyramidUp → threshold)",
+                series_of("bottom-up"),
+                true,
+            ),
             Series::new("top-down (oracle)", series_of("top-down"), true),
         ];
         if let Some(d) = dense {
-            series.push(Series::new("dense at the same L", vec![(d.coefficients as f64, d.error_vs_reference)], true));
+            series.push(Series::new(
+                "dense at the same L",
+                vec![(d.coefficients as f64, d.error_vs_reference)],
+                true,
+            ));
         }
         line_plot(
             &out.join(format!("{stem}.png")),
@@ -348,7 +371,10 @@ impl CompareStudy {
                     self.basis, self.max_level
                 ),
                 x_label: "retained kernel coefficients".into(),
-                y_label: format!("relative L1 error vs dense M2 at n = {}", 1u64 << self.reference_level),
+                y_label: format!(
+                    "relative L1 error vs dense M2 at n = {}",
+                    1u64 << self.reference_level
+                ),
                 log_x: true,
                 log_y: true,
                 series,

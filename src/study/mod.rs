@@ -2,12 +2,12 @@
 //! `figures` write them as CSV and plots.
 
 pub mod basis;
+pub mod convergence;
 pub mod figures;
 pub mod flatland_figures;
 pub mod flatland_solve;
-pub mod notebook;
-pub mod sparsity;
-pub mod convergence;
-pub mod quad_bench;
 pub mod heightfield;
+pub mod notebook;
+pub mod quad_bench;
 pub mod quad_figures;
+pub mod sparsity;

@@ -21,6 +21,9 @@ pub struct Entry {
     pub command: String,
 }
 
+/// An extra table: (caption, header, rows).
+pub type Table = (String, Vec<String>, Vec<Vec<String>>);
+
 /// A table of the paper's claims against measured numbers.
 #[derive(Debug, Clone, Default)]
 pub struct ClaimTable {
@@ -40,7 +43,7 @@ pub fn render(
     title: &str,
     intro: &str,
     claims: &ClaimTable,
-    tables: &[(String, Vec<String>, Vec<Vec<String>>)],
+    tables: &[Table],
     entries: &[Entry],
 ) -> String {
     let mut h = String::new();

@@ -27,7 +27,7 @@ fn check_square(a: &Array2<f64>, m: usize) -> usize {
         "the non-standard transform needs a square matrix"
     );
     assert!(
-        n % m == 0 && (n / m).is_power_of_two(),
+        n.is_multiple_of(m) && (n / m).is_power_of_two(),
         "matrix size must be 2^L · M"
     );
     n

@@ -40,7 +40,7 @@ pub fn xform_down(f: &Filters, smooth: &[f64], detail: &[f64]) -> Vec<f64> {
 
 /// Number of levels L of a finest vector of `len = 2^L · M` entries, if valid.
 pub fn levels_of(len: usize, m: usize) -> Option<u32> {
-    if m == 0 || len % m != 0 || !(len / m).is_power_of_two() {
+    if m == 0 || !len.is_multiple_of(m) || !(len / m).is_power_of_two() {
         return None;
     }
     Some((len / m).trailing_zeros())
