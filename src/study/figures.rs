@@ -199,7 +199,8 @@ fn sparsity_figures(out: &Path, quick: bool, nb: &mut Notebook) -> anyhow::Resul
                         Every entry is significant."
                     .into(),
                 measured: format!(
-                    "{n}×{n} exact crossed-strings form factors; {} of {} entries above 1e-3·max.",
+                    "{n}×{n} exact crossed-strings form factors; {} of {} entries above 1e-3·max. The emitter runs \
+                     right to left (its front must face the receiver), so the largest entries lie on the anti-diagonal.",
                     pm.sparsity[2].significant, pm.sparsity[2].total
                 ),
                 command: cmd("haar"),
