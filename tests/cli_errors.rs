@@ -52,10 +52,7 @@ fn expect_matrix_error(name: &str, scene: &str, extra: &[&str], needles: &[&str]
         assert!(err.contains(n), "{name}: `{n}` not in: {err}");
     }
     let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert!(
-        lines.len() == 1 || lines[0].starts_with("error: invalid value"),
-        "{name}: expected one line, got: {err}"
-    );
+    assert_eq!(lines.len(), 1, "{name}: expected one line, got: {err}");
     assert!(
         !out.exists() || is_empty(&out),
         "{name}: output was written"
