@@ -38,7 +38,8 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
         )
     };
     let budget = Budget {
-        bytes: 1 << 30,
+        // M4 at h = 1/32 and eps = 0 needs 2 GiB of links (8.9 GB peak RSS measured).
+        bytes: 4 << 30,
         seconds: if quick { 20.0 } else { 120.0 },
     };
     let config = "parallel";
