@@ -192,9 +192,10 @@ pub fn link_coefficients(
     }
 }
 
-/// Points per axis for a separated pair at relative distance ρ ≥ 2.
-fn points_for(rho: f64, p_min: usize) -> usize {
-    let p = (7.5 / (2.0 * rho).ln()).ceil() as usize;
+/// Points per axis for a separated pair at relative distance ρ: `digits /
+/// ln 2ρ`, the Gauss convergence rate of a kernel analytic out to distance ρ.
+fn points_for(rho: f64, p_min: usize, digits: f64) -> usize {
+    let p = (digits / (2.0 * rho).ln()).ceil() as usize;
     p.clamp(p_min, 10.max(p_min))
 }
 
@@ -207,9 +208,13 @@ impl Ctx<'_> {
         let rho = dist / size;
         let gauss_from = if self.box_inner { 2.0 } else { 1.0 };
         if rho >= gauss_from {
-            let np = points_for(rho, self.p_min);
+            // Boxes keep ~1e-8 (they are checked against closed forms); M_M
+            // pairs that the oracle links away from the singularity need less:
+            // 5/ln 2ρ gives ~1e-6 relative, a quarter of the samples per axis.
+            let digits = if self.box_inner { 7.5 } else { 5.0 };
+            let np = points_for(rho, self.p_min, digits);
             self.gauss(p, q, np);
-        } else if !self.box_inner && rho > 0.25 && depth < 2 {
+        } else if !self.box_inner && rho > 0.1 && depth < 4 {
             for c in p.children() {
                 for d in q.children() {
                     self.pair(c, d, depth + 1);
