@@ -16,7 +16,7 @@ use plotters::element::PointCollection;
 use plotters::prelude::*;
 
 use super::field::{diverging, grid_shape, shade, short, tick_label, ticks, viridis};
-use super::{bold, centered_text, render_png, Area, PlotError, FONT};
+use super::{bold, centered_text, draw_header, render_png, Area, PlotError, FONT};
 
 /// One surface of a [`HeightfieldPlot`].
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -124,13 +124,7 @@ pub fn heightfield_plot(path: &Path, plot: &HeightfieldPlot) -> Result<(), PlotE
     let left = (width as i32 - cols as i32 * CELL_W) / 2;
 
     let draw = |root: &Area| -> Result<(), PlotError> {
-        centered_text(root, &plot.title, 12, &bold(26.0).color(&BLACK))?;
-        centered_text(
-            root,
-            &plot.subtitle,
-            48,
-            &(FONT, 18).into_font().color(&BLACK),
-        )?;
+        draw_header(root, &plot.title, &plot.subtitle, None)?;
         for (k, (p, &range)) in plot.panels.iter().zip(&ranges).enumerate() {
             let (c, r) = ((k % cols) as i32, (k / cols) as i32);
             let cell = root.clone().shrink(

@@ -18,7 +18,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::field::{grid_shape, lighten, viridis};
-use super::{bold, centered_text, render_png, Area, PlotError, FONT};
+use super::{bold, draw_header, render_png, Area, PlotError, FONT};
 
 /// One link: the receiver node `[s0, s1]` on surface `recv` gathers from the
 /// source node `[t0, t1]` on surface `src` (parameter intervals in [0, 1]).
@@ -171,19 +171,7 @@ pub fn links_plot(path: &Path, plot: &LinksPlot) -> Result<(), PlotError> {
     let x_start = (width as i32 - cols as i32 * cell_w) / 2;
 
     let draw = |root: &Area| -> Result<(), PlotError> {
-        centered_text(root, &plot.title, 12, &bold(26.0).color(&BLACK))?;
-        centered_text(
-            root,
-            &plot.subtitle,
-            48,
-            &(FONT, 18).into_font().color(&BLACK),
-        )?;
-        centered_text(
-            root,
-            &info,
-            80,
-            &(FONT, 15).into_font().color(&RGBColor(90, 90, 90)),
-        )?;
+        draw_header(root, &plot.title, &plot.subtitle, Some(&info))?;
         for (k, (&(r, s), links)) in plot.pairs.iter().zip(&per_panel).enumerate() {
             let (col, row) = ((k % cols) as i32, (k / cols) as i32);
             let x0 = x_start + col * cell_w;

@@ -142,6 +142,28 @@ pub(crate) fn render_png<T>(
     })
 }
 
+/// The common header of the multi-panel plots: a bold title, a subtitle and
+/// an optional grey information line, centred at rows 12, 48 and 80.
+pub(crate) fn draw_header(
+    area: &Area,
+    title: &str,
+    subtitle: &str,
+    info: Option<&str>,
+) -> Result<(), PlotError> {
+    use plotters::style::{IntoFont, RGBColor, BLACK};
+    centered_text(area, title, 12, &bold(26.0).color(&BLACK))?;
+    centered_text(area, subtitle, 48, &(FONT, 18).into_font().color(&BLACK))?;
+    if let Some(info) = info {
+        centered_text(
+            area,
+            info,
+            80,
+            &(FONT, 15).into_font().color(&RGBColor(90, 90, 90)),
+        )?;
+    }
+    Ok(())
+}
+
 /// Draws a line of text centred horizontally at pixel row `y` of `area`.
 pub(crate) fn centered_text(
     area: &Area,

@@ -15,7 +15,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::field::{short, srgb_byte, tick_label, ticks};
-use super::{bold, centered_text, render_png, Area, PlotError, FONT};
+use super::{bold, draw_header, render_png, Area, PlotError, FONT};
 
 /// One image of an [`ImagePlot`].
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -195,19 +195,7 @@ pub fn image_plot(path: &Path, plot: &ImagePlot) -> Result<(), PlotError> {
     };
 
     let draw = |root: &Area| -> Result<(), PlotError> {
-        centered_text(root, &plot.title, 12, &bold(26.0).color(&BLACK))?;
-        centered_text(
-            root,
-            &plot.subtitle,
-            48,
-            &(FONT, 18).into_font().color(&BLACK),
-        )?;
-        centered_text(
-            root,
-            &info,
-            80,
-            &(FONT, 15).into_font().color(&RGBColor(90, 90, 90)),
-        )?;
+        draw_header(root, &plot.title, &plot.subtitle, Some(&info))?;
         let centre_top = |x: i32, y: i32, text: &str, style: TextStyle| {
             root.draw_text(
                 text,
