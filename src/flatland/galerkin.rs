@@ -331,16 +331,7 @@ pub fn full_galerkin(scene: &Scene, basis: &Basis, n: usize, vis: &Visibility) -
             tot
         })
         .reduce(|| (0, 0), |x, y| (x.0 + y.0, x.1 + y.1));
-    let means = phi_means(basis);
-    let w = 1.0 / n as f64;
-    let mut e = Array1::zeros(side);
-    for (seg, s) in scene.segments.iter().enumerate() {
-        for elem in 0..n {
-            for a in 0..m {
-                e[(seg * n + elem) * m + a] = s.emission * w.sqrt() * means[a];
-            }
-        }
-    }
+    let e = Array1::from(emission_vector(scene, basis, n));
     FullGalerkin {
         k: Array2::from_shape_vec((side, side), data).expect("shape matches"),
         e,
@@ -349,6 +340,23 @@ pub fn full_galerkin(scene: &Scene, basis: &Basis, n: usize, vis: &Visibility) -
         kernel_evaluations: evals,
         rays,
     }
+}
+
+/// The finest-level emission coefficients of every segment at `n` elements
+/// per segment (segment-major, element-major): `e · √w · ∫₀¹ φ_a`.
+pub fn emission_vector(scene: &Scene, basis: &Basis, n: usize) -> Vec<f64> {
+    let m = basis.m();
+    let means = phi_means(basis);
+    let w = 1.0 / n as f64;
+    let mut e = vec![0.0; scene.segments.len() * n * m];
+    for (seg, s) in scene.segments.iter().enumerate() {
+        for elem in 0..n {
+            for a in 0..m {
+                e[(seg * n + elem) * m + a] = s.emission * w.sqrt() * means[a];
+            }
+        }
+    }
+    e
 }
 
 /// `∫₀¹ φ_a` for each smooth function (1, 0, 0, … for M_M; 1/√M per box).

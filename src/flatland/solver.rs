@@ -225,17 +225,7 @@ pub fn solve_scene(
             let op = BottomUpOperator::new(basis, level as u32, surfaces, blocks, config.eps);
             let refine_seconds = t0.elapsed().as_secs_f64();
             let t1 = Instant::now();
-            let per = n * basis.m();
-            let mut e = vec![0.0; surfaces * per];
-            let means = super::galerkin::phi_means(basis);
-            let w = 1.0 / n as f64;
-            for (s, seg) in scene.segments.iter().enumerate() {
-                for el in 0..n {
-                    for a in 0..basis.m() {
-                        e[s * per + el * basis.m() + a] = seg.emission * w.sqrt() * means[a];
-                    }
-                }
-            }
+            let e = super::galerkin::emission_vector(scene, basis, n);
             let rep = solve(&op, &e, &sp);
             let solution = Solution::uniform(basis, 1, surfaces, level, emission, &rep.x, &e);
             let counters = Counters {

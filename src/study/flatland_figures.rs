@@ -5,7 +5,8 @@
 use std::path::Path;
 
 use super::flatland_solve::{
-    compare_study, link_rects, reference_solution, samples, scene_l1, CompareConfig,
+    compare_study, link_rects, reference_solution, samples, scene_l1, write_samples_csv,
+    CompareConfig,
 };
 use super::notebook::Entry;
 use crate::basis::Basis;
@@ -225,19 +226,7 @@ pub fn figures(
     // Solution plot.
     let r = top_down(&scene, "m2", 1e-6, level)?;
     let pts = samples(&scene, &r.solution);
-    write_csv_atomic(
-        &out.join("flatland_room_solution.csv"),
-        Some(&["segment", "s", "x", "y", "radiosity"]),
-        pts.iter().map(|(i, s, p, b)| {
-            vec![
-                scene.segments[*i].name.clone(),
-                fmt_f64(*s),
-                fmt_f64(p[0]),
-                fmt_f64(p[1]),
-                fmt_f64(*b),
-            ]
-        }),
-    )?;
+    write_samples_csv(&out.join("flatland_room_solution.csv"), &scene, &pts)?;
     let err = scene_l1(&scene, &r.solution, &reference, ref_level);
     line_plot(
         &out.join("flatland_room_solution.png"),

@@ -44,6 +44,27 @@ pub fn samples(scene: &Scene, sol: &Solution) -> Vec<(usize, f64, [f64; 2], f64)
     out
 }
 
+/// Writes [`samples`] as `segment,s,x,y,radiosity`.
+pub fn write_samples_csv(
+    path: &Path,
+    scene: &Scene,
+    pts: &[(usize, f64, [f64; 2], f64)],
+) -> std::io::Result<()> {
+    write_csv_atomic(
+        path,
+        Some(&["segment", "s", "x", "y", "radiosity"]),
+        pts.iter().map(|(i, s, p, b)| {
+            vec![
+                scene.segments[*i].name.clone(),
+                fmt_f64(*s),
+                fmt_f64(p[0]),
+                fmt_f64(p[1]),
+                fmt_f64(*b),
+            ]
+        }),
+    )
+}
+
 /// stats.json (DESIGN's fields, plus the configuration).
 #[derive(Debug, serde::Serialize)]
 pub struct Stats<'a> {
@@ -104,19 +125,7 @@ pub fn write_solve_outputs(
     r: &FlatlandSolve,
 ) -> anyhow::Result<()> {
     let pts = samples(scene, &r.solution);
-    write_csv_atomic(
-        &out.join("solution.csv"),
-        Some(&["segment", "s", "x", "y", "radiosity"]),
-        pts.iter().map(|(i, s, p, b)| {
-            vec![
-                scene.segments[*i].name.clone(),
-                fmt_f64(*s),
-                fmt_f64(p[0]),
-                fmt_f64(p[1]),
-                fmt_f64(*b),
-            ]
-        }),
-    )?;
+    write_samples_csv(&out.join("solution.csv"), scene, &pts)?;
     let c = &r.counters;
     let stats = Stats {
         scene: scene_name.to_string(),
