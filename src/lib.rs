@@ -11,11 +11,13 @@
 //! The library never prints; it returns values and typed errors.
 
 pub mod basis;
+pub mod colour;
 pub mod flatland;
 pub mod hierarchy;
 pub mod io;
 pub mod plot;
 pub mod quad;
 pub mod quadrature;
+pub mod render;
 pub mod study;
 pub mod transform;

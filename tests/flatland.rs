@@ -143,12 +143,12 @@ fn closed_room_rows_sum_to_one_and_reciprocity() {
     let ns = scene.segments.len();
     let len = |i: usize| scene.segments[i / n].length() / n as f64;
     for i in 0..ns * n {
-        let rho = scene.segments[i / n].reflectance;
+        let rho = scene.segments[i / n].reflectance.max();
         let row: f64 = full.k.row(i).iter().sum::<f64>() / rho;
         assert!((row - 1.0).abs() < 1e-12, "row {i}: {row}");
         for j in 0..ns * n {
             let fij = full.k[[i, j]] / rho;
-            let fji = full.k[[j, i]] / scene.segments[j / n].reflectance;
+            let fji = full.k[[j, i]] / scene.segments[j / n].reflectance.max();
             assert!((len(i) * fij - len(j) * fji).abs() < 1e-14, "{i},{j}");
         }
     }
@@ -527,8 +527,16 @@ fn bad_scenes_name_file_and_line() {
         ("unknown_field.json", 4, "colour"),
         ("missing_field.json", 4, "reflectance"),
         ("zero_length.json", 6, "zero-length"),
-        ("reflectance.json", 5, "reflectance 1.5 is outside [0, 1]"),
-        ("negative_emission.json", 5, "emission -1 is negative"),
+        (
+            "reflectance.json",
+            5,
+            "reflectance must lie in [0, 1], got 1.5",
+        ),
+        (
+            "negative_emission.json",
+            5,
+            "emission must be finite and ≥ 0, got -1",
+        ),
         ("nan.json", 4, "NaN"),
         ("empty.json", 2, "no segments"),
     ];

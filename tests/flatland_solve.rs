@@ -54,7 +54,7 @@ macro_rules! equal_to_dense {
             // eps = 0 links every interacting pair at the finest level.
             let interacting: u64 = (0..n)
                 .flat_map(|p| (0..n).map(move |q| (p, q)))
-                .filter(|&(p, q)| p != q && sc.segments[p].reflectance > 0.0)
+                .filter(|&(p, q)| p != q && sc.segments[p].reflectance.max() > 0.0)
                 .count() as u64;
             assert!(top.counters.links <= interacting << (2 * level));
         }
@@ -76,8 +76,8 @@ equal_to_dense! {
 fn furnace(basis: &str, projection: Projection, eps: f64, tol: f64) {
     let mut sc = scene("room");
     for s in &mut sc.segments {
-        s.emission = 1.0;
-        s.reflectance = 0.5;
+        s.emission = 1.0.into();
+        s.reflectance = 0.5.into();
     }
     let r = run(&sc, basis, projection, eps, 4);
     for s in 0..sc.segments.len() {
@@ -125,11 +125,12 @@ fn energy_balance_in_a_closed_room() {
             let mut integral = 0.0;
             for c in 0..cells {
                 for (u, w) in g.mapped(c as f64 / cells as f64, (c + 1) as f64 / cells as f64) {
-                    integral += w * (r.solution.eval(s, [u, 0.0]) - seg.emission);
+                    integral += w * (r.solution.eval(s, [u, 0.0]) - seg.emission.max());
                 }
             }
-            emitted += seg.emission * seg.length();
-            absorbed += (1.0 - seg.reflectance) / seg.reflectance * integral * seg.length();
+            emitted += seg.emission.max() * seg.length();
+            absorbed +=
+                (1.0 - seg.reflectance.max()) / seg.reflectance.max() * integral * seg.length();
         }
         assert!(
             (emitted - absorbed).abs() < 1e-3 * emitted,

@@ -387,7 +387,8 @@ fn eps_zero_equals_dense_galerkin_with_interreflection() {
             1.0
         } else {
             0.2
-        };
+        }
+        .into();
     }
     let world = QuadWorld::new(scene, 5);
     compare_with_dense(&world, "haar", 2);
@@ -555,10 +556,10 @@ fn builtin_scenes_have_the_paper_geometry() {
         // Inward: the cube centre is in front of every face.
         assert!(quad.geom.height([0.5, 0.5, 0.5]) > 0.0, "{}", quad.name);
         assert_eq!(
-            quad.emission,
+            quad.emission.max(),
             if quad.name == "ceiling" { 1.0 } else { 0.0 }
         );
-        assert_eq!(quad.reflectance, 0.5);
+        assert_eq!(quad.reflectance.max(), 0.5);
     }
 }
 

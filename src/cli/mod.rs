@@ -4,6 +4,8 @@ mod basis;
 mod bench;
 mod figures;
 mod flatland;
+mod render;
+mod scene;
 mod solve;
 mod study;
 
@@ -58,6 +60,11 @@ pub enum Command {
     /// The paper's error studies of the 3D configurations (Figs 9–13).
     #[command(subcommand)]
     Study(study::Command),
+    /// A picture of a solved quad scene, evaluated from the basis functions.
+    Render(render::Args),
+    /// Built-in scenes as files (`wavrad scene export office --out office.json`).
+    #[command(subcommand)]
+    Scene(scene::Command),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
@@ -68,6 +75,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Figures(a) => figures::run(a),
         Command::Solve(a) => solve::run(a),
         Command::Study(c) => study::run(c),
+        Command::Render(a) => render::run(a),
+        Command::Scene(c) => scene::run(c),
     }
 }
 

@@ -299,7 +299,7 @@ pub fn full_galerkin(scene: &Scene, basis: &Basis, n: usize, vis: &Visibility) -
         .enumerate()
         .map(|(row_block, rows)| {
             let (seg, elem) = (row_block / n, row_block % n);
-            let rho = scene.segments[seg].reflectance;
+            let rho = scene.segments[seg].reflectance.max();
             if rho == 0.0 {
                 return (0, 0);
             }
@@ -352,7 +352,7 @@ pub fn emission_vector(scene: &Scene, basis: &Basis, n: usize) -> Vec<f64> {
     for (seg, s) in scene.segments.iter().enumerate() {
         for elem in 0..n {
             for a in 0..m {
-                e[(seg * n + elem) * m + a] = s.emission * w.sqrt() * means[a];
+                e[(seg * n + elem) * m + a] = s.emission.max() * w.sqrt() * means[a];
             }
         }
     }

@@ -30,7 +30,7 @@ pub use galerkin::{
 };
 pub use kernel::{exchange, form_factor, point_kernel, point_to_segment};
 pub use node::NodeRef;
-pub use scene::{Channel, Scene, SceneError, Segment};
+pub use scene::{Scene, SceneError, Segment};
 pub use solver::{solve_scene, FlatlandSolve, Projection, SolveConfig};
 pub use visibility::{Visibility, VisibilityEstimate};
 pub use world::FlatlandWorld;

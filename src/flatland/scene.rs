@@ -20,11 +20,11 @@
 //! an `[r, g, b]` triple can be added there (issue 5) without touching the
 //! rest of the file format.
 
-use std::fmt;
 use std::path::Path;
 
-use serde::de::{self, Deserializer, Visitor};
 use serde::Deserialize;
+
+use crate::colour::Colour;
 
 use super::geom::{dist, front_normal, lerp, P2};
 use super::locate::{line_col, offset_of, scan, SceneSpans};
@@ -67,44 +67,6 @@ impl SceneError {
     }
 }
 
-/// A per-channel scene quantity as written in the file. Today a single
-/// number (grey); issue 5 adds an `[r, g, b]` variant here.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Channel {
-    Gray(f64),
-}
-
-impl Channel {
-    /// The grey value.
-    pub fn gray(self) -> f64 {
-        match self {
-            Channel::Gray(v) => v,
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for Channel {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl Visitor<'_> for V {
-            type Value = Channel;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a number")
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Channel, E> {
-                Ok(Channel::Gray(v))
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Channel, E> {
-                Ok(Channel::Gray(v as f64))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Channel, E> {
-                Ok(Channel::Gray(v as f64))
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawScene {
@@ -120,8 +82,8 @@ struct RawSegment {
     name: String,
     from: [f64; 2],
     to: [f64; 2],
-    emission: Channel,
-    reflectance: Channel,
+    emission: Colour,
+    reflectance: Colour,
 }
 
 /// One directed segment of a flatland scene.
@@ -130,10 +92,10 @@ pub struct Segment {
     pub name: String,
     pub from: [f64; 2],
     pub to: [f64; 2],
-    /// Emitted radiosity E (constant along the segment), ≥ 0.
-    pub emission: f64,
-    /// Reflectance ρ ∈ [0, 1].
-    pub reflectance: f64,
+    /// Emitted radiosity E (constant along the segment), ≥ 0 per channel.
+    pub emission: Colour,
+    /// Reflectance ρ ∈ [0, 1] per channel.
+    pub reflectance: Colour,
 }
 
 impl Segment {
@@ -199,30 +161,14 @@ impl Scene {
                     return Err(invalid(at(key), format!("{who}: {key} must be finite")));
                 }
             }
-            let emission = r.emission.gray();
-            let reflectance = r.reflectance.gray();
-            if !emission.is_finite() {
-                return Err(invalid(
-                    at("emission"),
-                    format!("{who}: emission must be finite"),
-                ));
+            let (emission, reflectance) = (r.emission, r.reflectance);
+            if let Err(m) = emission.check(0.0, f64::INFINITY) {
+                return Err(invalid(at("emission"), format!("{who}: emission {m}")));
             }
-            if !reflectance.is_finite() {
+            if let Err(m) = reflectance.check(0.0, 1.0) {
                 return Err(invalid(
                     at("reflectance"),
-                    format!("{who}: reflectance must be finite"),
-                ));
-            }
-            if emission < 0.0 {
-                return Err(invalid(
-                    at("emission"),
-                    format!("{who}: emission {emission} is negative (must be ≥ 0)"),
-                ));
-            }
-            if !(0.0..=1.0).contains(&reflectance) {
-                return Err(invalid(
-                    at("reflectance"),
-                    format!("{who}: reflectance {reflectance} is outside [0, 1]"),
+                    format!("{who}: reflectance {m}"),
                 ));
             }
             let len = dist(r.from, r.to);
@@ -253,12 +199,15 @@ impl Scene {
 
     /// Total emitted power Φ = Σ E_i L_i (DESIGN: the scale of top-down eps).
     pub fn total_power(&self) -> f64 {
-        self.segments.iter().map(|s| s.emission * s.length()).sum()
+        self.segments
+            .iter()
+            .map(|s| s.emission.max() * s.length())
+            .sum()
     }
 
     /// Whether any segment emits.
     pub fn has_emitter(&self) -> bool {
-        self.segments.iter().any(|s| s.emission > 0.0)
+        self.segments.iter().any(|s| s.emission.max() > 0.0)
     }
 
     /// The index of the segment called `name` (the first, if repeated).

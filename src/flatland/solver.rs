@@ -116,7 +116,7 @@ pub fn solve_scene(
         sweep: config.sweep,
     };
     let surfaces = scene.segments.len();
-    let emission: Vec<f64> = scene.segments.iter().map(|s| s.emission).collect();
+    let emission: Vec<f64> = scene.segments.iter().map(|s| s.emission.max()).collect();
     let level = config.max_level;
     if !scene.has_emitter() {
         // Nothing emits: B = 0 solves B = E + ρKB exactly; skip the work.
@@ -177,7 +177,7 @@ pub fn solve_scene(
             let solution = Solution::uniform(basis, 1, surfaces, level, emission, &rep.x, &e);
             let counters = Counters {
                 links: (0..surfaces)
-                    .filter(|&p| scene.segments[p].reflectance > 0.0)
+                    .filter(|&p| scene.segments[p].reflectance.max() > 0.0)
                     .map(|_| (surfaces as u64 - 1) * (n as u64).pow(2))
                     .sum(),
                 kernel_evaluations: full.kernel_evaluations as u64,
@@ -200,7 +200,7 @@ pub fn solve_scene(
             let n = 1usize << level;
             let pairs: Vec<(usize, usize)> = (0..surfaces)
                 .flat_map(|p| (0..surfaces).map(move |q| (p, q)))
-                .filter(|&(p, q)| p != q && scene.segments[p].reflectance > 0.0)
+                .filter(|&(p, q)| p != q && scene.segments[p].reflectance.max() > 0.0)
                 .collect();
             let bytes = dense_bytes(n, basis.m()) * pairs.len().max(1) as u128;
             if bytes > memory_budget {
@@ -219,7 +219,7 @@ pub fn solve_scene(
                     let d = dense_galerkin(scene, basis, p, q, n, &vis);
                     evals += d.kernel_evaluations as u64;
                     rays += d.rays as u64;
-                    (p, q, d.matrix * scene.segments[p].reflectance)
+                    (p, q, d.matrix * scene.segments[p].reflectance.max())
                 })
                 .collect();
             let op = BottomUpOperator::new(basis, level as u32, surfaces, blocks, config.eps);

@@ -45,11 +45,11 @@ impl World for FlatlandWorld {
     }
 
     fn reflectance(&self, surface: usize) -> f64 {
-        self.scene.segments[surface].reflectance
+        self.scene.segments[surface].reflectance.max()
     }
 
     fn emission(&self, surface: usize) -> f64 {
-        self.scene.segments[surface].emission
+        self.scene.segments[surface].emission.max()
     }
 
     fn area(&self, surface: usize) -> f64 {

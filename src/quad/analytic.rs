@@ -35,7 +35,7 @@ pub fn one_bounce(
 ) -> impl Fn([f64; 2]) -> f64 + Sync + '_ {
     let r = &scene.quads[receiver];
     let e = &scene.quads[emitter];
-    let c = r.reflectance * e.emission;
+    let c = r.reflectance.max() * e.emission.max();
     move |u| {
         c * point_polygon_ff(
             r.geom.point(u),

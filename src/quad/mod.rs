@@ -14,6 +14,8 @@ pub mod analytic;
 pub mod bvh;
 pub mod geom;
 pub mod kernel;
+pub mod obj;
+pub mod office;
 pub mod quadrature;
 pub mod scene;
 pub mod visibility;
@@ -87,10 +89,10 @@ impl World for QuadWorld {
         self.geoms.len()
     }
     fn reflectance(&self, surface: usize) -> f64 {
-        self.scene.quads[surface].reflectance
+        self.scene.quads[surface].reflectance.max()
     }
     fn emission(&self, surface: usize) -> f64 {
-        self.scene.quads[surface].emission
+        self.scene.quads[surface].emission.max()
     }
     fn area(&self, surface: usize) -> f64 {
         self.geoms[surface].area()

@@ -20,6 +20,8 @@ use std::path::Path;
 
 use serde::Deserialize;
 
+use crate::colour::Colour;
+
 use super::geom::{add, cross, dot, norm, polygon_diameter, scale, sub, QuadGeom, V3};
 
 /// Relative planarity tolerance: corner distance from the mean plane over the diameter.
@@ -66,8 +68,8 @@ impl SceneError {
 pub struct Quad {
     pub name: String,
     pub geom: QuadGeom,
-    pub emission: f64,
-    pub reflectance: f64,
+    pub emission: Colour,
+    pub reflectance: Colour,
 }
 
 impl Quad {
@@ -75,20 +77,17 @@ impl Quad {
     pub fn new(
         name: &str,
         corners: [V3; 4],
-        emission: f64,
-        reflectance: f64,
+        emission: impl Into<Colour>,
+        reflectance: impl Into<Colour>,
     ) -> Result<Quad, String> {
+        let (emission, reflectance) = (emission.into(), reflectance.into());
         validate_corners(&corners).map_err(|m| format!("quad `{name}`: field `corners`: {m}"))?;
-        if !emission.is_finite() || emission < 0.0 {
-            return Err(format!(
-                "quad `{name}`: field `emission`: must be finite and ≥ 0, got {emission}"
-            ));
-        }
-        if !reflectance.is_finite() || !(0.0..=1.0).contains(&reflectance) {
-            return Err(format!(
-                "quad `{name}`: field `reflectance`: must lie in [0, 1], got {reflectance}"
-            ));
-        }
+        emission
+            .check(0.0, f64::INFINITY)
+            .map_err(|m| format!("quad `{name}`: field `emission`: {m}"))?;
+        reflectance
+            .check(0.0, 1.0)
+            .map_err(|m| format!("quad `{name}`: field `reflectance`: {m}"))?;
         Ok(Quad {
             name: name.to_string(),
             geom: QuadGeom::new(corners),
@@ -170,8 +169,8 @@ struct RawScene {
 struct RawQuad {
     name: String,
     corners: Vec<Vec<f64>>,
-    emission: f64,
-    reflectance: f64,
+    emission: Colour,
+    reflectance: Colour,
 }
 
 fn quad(name: &str, c: [V3; 4], e: f64, r: f64) -> Quad {

@@ -1,0 +1,174 @@
+//! Per-channel scene quantities: emission and reflectance are either one grey
+//! number or an `[r, g, b]` triple, in flatland and 3D scenes alike.
+//!
+//! The links and kernel coefficients do not depend on colour; only gather,
+//! push and pull run per channel (issue 5). A scene whose every quantity is
+//! grey is solved with one channel, exactly as before colour existed; a
+//! scene with any triple is solved with three.
+
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize, Serializer};
+use std::fmt;
+
+/// Names of the colour channels, in order.
+pub const CHANNEL_NAMES: [&str; 3] = ["r", "g", "b"];
+
+/// A grey value or an RGB triple.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Colour {
+    Grey(f64),
+    Rgb([f64; 3]),
+}
+
+impl Default for Colour {
+    fn default() -> Self {
+        Colour::Grey(0.0)
+    }
+}
+
+impl From<f64> for Colour {
+    fn from(v: f64) -> Colour {
+        Colour::Grey(v)
+    }
+}
+
+impl From<[f64; 3]> for Colour {
+    fn from(v: [f64; 3]) -> Colour {
+        Colour::Rgb(v)
+    }
+}
+
+impl Colour {
+    /// The value in channel `c` of a `channels`-channel solve: a grey value
+    /// is the same in every channel.
+    pub fn channel(self, c: usize) -> f64 {
+        match self {
+            Colour::Grey(v) => v,
+            Colour::Rgb(v) => v[c.min(2)],
+        }
+    }
+
+    /// The three channels (a grey value repeated).
+    pub fn rgb(self) -> [f64; 3] {
+        [self.channel(0), self.channel(1), self.channel(2)]
+    }
+
+    /// The largest channel: what the oracle weights brightness by.
+    pub fn max(self) -> f64 {
+        match self {
+            Colour::Grey(v) => v,
+            Colour::Rgb(v) => v[0].max(v[1]).max(v[2]),
+        }
+    }
+
+    pub fn is_grey(self) -> bool {
+        matches!(self, Colour::Grey(_))
+    }
+
+    /// Every component, for validation.
+    pub fn components(self) -> Vec<f64> {
+        match self {
+            Colour::Grey(v) => vec![v],
+            Colour::Rgb(v) => v.to_vec(),
+        }
+    }
+
+    /// `Err(message)` unless every component is finite and lies in `lo..=hi`.
+    pub fn check(self, lo: f64, hi: f64) -> Result<(), String> {
+        for v in self.components() {
+            if !v.is_finite() || v < lo || v > hi {
+                let range = if hi.is_infinite() {
+                    format!("be finite and ≥ {lo}")
+                } else {
+                    format!("lie in [{lo}, {hi}]")
+                };
+                return Err(format!("must {range}, got {self}"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// How many channels a solve of these quantities needs: 1 when all are grey,
+/// else 3.
+pub fn channel_count<I: IntoIterator<Item = Colour>>(values: I) -> usize {
+    if values.into_iter().all(Colour::is_grey) {
+        1
+    } else {
+        3
+    }
+}
+
+impl fmt::Display for Colour {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Colour::Grey(v) => write!(f, "{v}"),
+            Colour::Rgb([r, g, b]) => write!(f, "[{r}, {g}, {b}]"),
+        }
+    }
+}
+
+impl Serialize for Colour {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Colour::Grey(v) => s.serialize_f64(*v),
+            Colour::Rgb(v) => v.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Colour {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Colour;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or an [r, g, b] triple of numbers")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Colour, E> {
+                Ok(Colour::Grey(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Colour, E> {
+                Ok(Colour::Grey(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Colour, E> {
+                Ok(Colour::Grey(v as f64))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Colour, A::Error> {
+                let mut v = [0.0; 3];
+                for (i, slot) in v.iter_mut().enumerate() {
+                    *slot = seq
+                        .next_element::<f64>()?
+                        .ok_or_else(|| de::Error::invalid_length(i, &self))?;
+                }
+                if seq.next_element::<f64>()?.is_some() {
+                    return Err(de::Error::invalid_length(4, &self));
+                }
+                Ok(Colour::Rgb(v))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_numbers_and_triples() {
+        let g: Colour = serde_json::from_str("0.5").unwrap();
+        assert_eq!(g, Colour::Grey(0.5));
+        let c: Colour = serde_json::from_str("[0.1, 0.2, 0.3]").unwrap();
+        assert_eq!(c, Colour::Rgb([0.1, 0.2, 0.3]));
+        assert_eq!(c.max(), 0.3);
+        assert!(serde_json::from_str::<Colour>("[0.1, 0.2]").is_err());
+        assert!(serde_json::from_str::<Colour>("[0.1, 0.2, 0.3, 0.4]").is_err());
+        assert!(serde_json::from_str::<Colour>("\"red\"").is_err());
+        assert_eq!(serde_json::to_string(&c).unwrap(), "[0.1,0.2,0.3]");
+        assert_eq!(serde_json::to_string(&g).unwrap(), "0.5");
+        assert_eq!(channel_count([g, g]), 1);
+        assert_eq!(channel_count([g, c]), 3);
+        assert!(Colour::Rgb([0.1, 1.2, 0.0]).check(0.0, 1.0).is_err());
+    }
+}

@@ -1,0 +1,1 @@
+//! OBJ/MTL import (tobj): quads as they are, triangles as degenerate quads.

@@ -1,0 +1,1 @@
+//! The built-in `office` scene (Fig 14), generated in code.
