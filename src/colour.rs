@@ -61,6 +61,22 @@ impl Colour {
         }
     }
 
+    /// `channel(c) / max()`: what a solve in channel `c` scales the grey
+    /// (largest-channel) quantity by; 1 for grey values, 0 where all are 0.
+    pub fn ratio(self, c: usize) -> f64 {
+        match self {
+            Colour::Grey(_) => 1.0,
+            Colour::Rgb(_) => {
+                let m = self.max();
+                if m == 0.0 {
+                    0.0
+                } else {
+                    self.channel(c) / m
+                }
+            }
+        }
+    }
+
     pub fn is_grey(self) -> bool {
         matches!(self, Colour::Grey(_))
     }

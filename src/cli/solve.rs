@@ -25,7 +25,8 @@ pub const MAX_SAMPLES: usize = 4096;
     wavrad solve --scene cube --basis haar --eps 1e-5 --max-level 6 --out out/cube\n  \
     wavrad solve --scene my_scene.json --basis f2 --out out/mine\n\n\
     Writes DIR/stats.json, DIR/samples.csv (surface,u,v,x,y,z,radiosity at the N×N\n\
-    cell centres of every surface) and DIR/render.png (every surface's radiosity).")]
+    cell centres of every surface; radiosity_r,radiosity_g,radiosity_b for colour\n\
+    scenes) and DIR/render.png (every surface's radiosity, largest channel).")]
 pub struct Args {
     /// Built-in scene (parallel, perpendicular, cube) or a .json scene file.
     #[arg(long)]
@@ -147,17 +148,19 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         for j in 0..n {
             for i in 0..n {
                 let p = [centre(i), centre(j)];
-                let b = hs.solution.eval(s, p);
+                let values: Vec<f64> = hs.channels.iter().map(|sol| sol.eval(s, p)).collect();
+                let b = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 let x = world.point(s, p);
-                rows.push(vec![
+                let mut row = vec![
                     q.name.clone(),
                     fmt_f64(p[0]),
                     fmt_f64(p[1]),
                     fmt_f64(x[0]),
                     fmt_f64(x[1]),
                     fmt_f64(x[2]),
-                    fmt_f64(b),
-                ]);
+                ];
+                row.extend(values.iter().map(|&v| fmt_f64(v)));
+                rows.push(row);
                 // Image row 0 at the top: v = 1.
                 img[(n - 1 - j) * n + i] = b;
             }
@@ -169,11 +172,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             values: img,
         });
     }
-    write_csv_atomic(
-        &a.out.join("samples.csv"),
-        Some(&["surface", "u", "v", "x", "y", "z", "radiosity"]),
-        rows,
-    )?;
+    let mut header = vec!["surface", "u", "v", "x", "y", "z"];
+    if hs.channels.len() == 1 {
+        header.push("radiosity");
+    } else {
+        header.extend(["radiosity_r", "radiosity_g", "radiosity_b"]);
+    }
+    write_csv_atomic(&a.out.join("samples.csv"), Some(&header), rows)?;
     let mut subtitle = format!(
         "{} basis, eps {}, L {}: {} links; u across, v up",
         basis.name(),

@@ -205,6 +205,15 @@ impl Scene {
             .sum()
     }
 
+    /// Colour channels a solve needs: 1 when every quantity is grey, else 3.
+    pub fn channels(&self) -> usize {
+        crate::colour::channel_count(
+            self.segments
+                .iter()
+                .flat_map(|s| [s.emission, s.reflectance]),
+        )
+    }
+
     /// Whether any segment emits.
     pub fn has_emitter(&self) -> bool {
         self.segments.iter().any(|s| s.emission.max() > 0.0)

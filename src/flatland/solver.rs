@@ -16,7 +16,7 @@ use super::visibility::Visibility;
 use super::world::FlatlandWorld;
 use crate::basis::Basis;
 use crate::hierarchy::refine::Link;
-use crate::hierarchy::solve::{solve, Sweep};
+use crate::hierarchy::solve::{scale_blocks, solve, Operator, ScaledOperator, SolveReport, Sweep};
 use crate::hierarchy::{
     project_kernel, Counters, DenseOperator, Oracle, RefineParams, Solution, SolveParams, Split,
 };
@@ -81,7 +81,10 @@ impl SolveConfig {
 
 /// A solve's result.
 pub struct FlatlandSolve {
+    /// Channel 0 (the whole solution of a grey scene).
     pub solution: Solution,
+    /// One solution per colour channel (1 for grey scenes, 3 for colour).
+    pub channels: Vec<Solution>,
     pub counters: Counters,
     /// Top-down links (empty for the other projections).
     pub links: Vec<Link>,
@@ -116,14 +119,25 @@ pub fn solve_scene(
         sweep: config.sweep,
     };
     let surfaces = scene.segments.len();
-    let emission: Vec<f64> = scene.segments.iter().map(|s| s.emission.max()).collect();
+    let channels = scene.channels();
+    let emission_of = |c: usize| -> Vec<f64> {
+        scene
+            .segments
+            .iter()
+            .map(|s| s.emission.channel(c))
+            .collect()
+    };
     let level = config.max_level;
     if !scene.has_emitter() {
         // Nothing emits: B = 0 solves B = E + ρKB exactly; skip the work.
         let per = basis.m();
         let zeros = vec![0.0; surfaces * per];
+        let channels: Vec<Solution> = (0..channels)
+            .map(|c| Solution::uniform(basis, 1, surfaces, 0, emission_of(c), &zeros, &zeros))
+            .collect();
         return Ok(FlatlandSolve {
-            solution: Solution::uniform(basis, 1, surfaces, 0, emission, &zeros, &zeros),
+            solution: channels[0].clone(),
+            channels,
             counters: Counters {
                 leaves: surfaces as u64,
                 ..Counters::default()
@@ -146,6 +160,7 @@ pub fn solve_scene(
             let r = project_kernel(&world, basis, &rp, &sp);
             Ok(FlatlandSolve {
                 solution: r.solution,
+                channels: r.channels,
                 counters: r.counters,
                 links: r.links,
                 coefficients: None,
@@ -173,8 +188,9 @@ pub fn solve_scene(
             let refine_seconds = t0.elapsed().as_secs_f64();
             let t1 = Instant::now();
             let e = full.e.to_vec();
-            let rep = solve(&op, &e, &sp);
-            let solution = Solution::uniform(basis, 1, surfaces, level, emission, &rep.x, &e);
+            let (solutions, rep) = solve_channels(scene, &op, &e, &sp, |c, x, e| {
+                Solution::uniform(basis, 1, surfaces, level, emission_of(c), x, e)
+            });
             let counters = Counters {
                 links: (0..surfaces)
                     .filter(|&p| scene.segments[p].reflectance.max() > 0.0)
@@ -189,7 +205,8 @@ pub fn solve_scene(
                 solve_seconds: t1.elapsed().as_secs_f64(),
             };
             Ok(FlatlandSolve {
-                solution,
+                solution: solutions[0].clone(),
+                channels: solutions,
                 counters,
                 links: Vec::new(),
                 coefficients: None,
@@ -226,8 +243,9 @@ pub fn solve_scene(
             let refine_seconds = t0.elapsed().as_secs_f64();
             let t1 = Instant::now();
             let e = super::galerkin::emission_vector(scene, basis, n);
-            let rep = solve(&op, &e, &sp);
-            let solution = Solution::uniform(basis, 1, surfaces, level, emission, &rep.x, &e);
+            let (solutions, rep) = solve_channels(scene, &op, &e, &sp, |c, x, e| {
+                Solution::uniform(basis, 1, surfaces, level, emission_of(c), x, e)
+            });
             let counters = Counters {
                 links: op.retained as u64,
                 kernel_evaluations: evals,
@@ -239,7 +257,8 @@ pub fn solve_scene(
                 solve_seconds: t1.elapsed().as_secs_f64(),
             };
             Ok(FlatlandSolve {
-                solution,
+                solution: solutions[0].clone(),
+                channels: solutions,
                 counters,
                 links: Vec::new(),
                 coefficients: Some((op.retained, op.total)),
@@ -247,4 +266,44 @@ pub fn solve_scene(
             })
         }
     }
+}
+
+/// Solves every colour channel of a finest-level operator built with the
+/// largest-channel reflectance and emission `e_max`: channel `c` scales
+/// receiver `s` by `ρ_c/ρ_max` and its emission by `E_c/E_max`. Returns the
+/// solutions and a report whose iterations are summed over the channels.
+fn solve_channels(
+    scene: &Scene,
+    op: &dyn Operator,
+    e_max: &[f64],
+    sp: &SolveParams,
+    make: impl Fn(usize, &[f64], &[f64]) -> Solution,
+) -> (Vec<Solution>, SolveReport) {
+    let blocks = op.blocks();
+    let mut total: Option<SolveReport> = None;
+    let mut solutions = Vec::new();
+    for c in 0..scene.channels() {
+        let op_c = ScaledOperator {
+            inner: op,
+            scale: scene
+                .segments
+                .iter()
+                .map(|s| s.reflectance.ratio(c))
+                .collect(),
+        };
+        let e_scale: Vec<f64> = scene.segments.iter().map(|s| s.emission.ratio(c)).collect();
+        let e = scale_blocks(&blocks, e_max, &e_scale);
+        let rep = solve(&op_c, &e, sp);
+        solutions.push(make(c, &rep.x, &e));
+        total = Some(match total {
+            None => rep,
+            Some(t) => SolveReport {
+                x: t.x,
+                iterations: t.iterations + rep.iterations,
+                converged: t.converged && rep.converged,
+                last_change: t.last_change.max(rep.last_change),
+            },
+        });
+    }
+    (solutions, total.expect("at least one channel"))
 }

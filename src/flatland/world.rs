@@ -52,6 +52,14 @@ impl World for FlatlandWorld {
         self.scene.segments[surface].emission.max()
     }
 
+    fn reflectance_colour(&self, surface: usize) -> crate::colour::Colour {
+        self.scene.segments[surface].reflectance
+    }
+
+    fn emission_colour(&self, surface: usize) -> crate::colour::Colour {
+        self.scene.segments[surface].emission
+    }
+
     fn area(&self, surface: usize) -> f64 {
         self.scene.segments[surface].length()
     }

@@ -25,6 +25,7 @@ pub use solve::{gauss_seidel, jacobi, DenseOperator, Operator, SolveParams, Solv
 pub use tree::{NodeKey, Tree};
 
 use crate::basis::Basis;
+use crate::colour::{channel_count, Colour};
 
 /// The visible fraction between two nodes and what it cost.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,8 +54,25 @@ pub trait World: Sync {
     /// The domain dimension D (1 for segments, 2 for quadrilaterals).
     fn dim(&self) -> usize;
     fn surface_count(&self) -> usize;
+    /// The reflectance the oracle uses: the largest channel.
     fn reflectance(&self, surface: usize) -> f64;
+    /// The emission the oracle and eps · Φ use: the largest channel.
     fn emission(&self, surface: usize) -> f64;
+    /// Reflectance per channel (grey unless the world has colour).
+    fn reflectance_colour(&self, surface: usize) -> Colour {
+        Colour::Grey(self.reflectance(surface))
+    }
+    /// Emission per channel (grey unless the world has colour).
+    fn emission_colour(&self, surface: usize) -> Colour {
+        Colour::Grey(self.emission(surface))
+    }
+    /// Channels a solve needs: 1 when every quantity is grey, else 3.
+    fn channels(&self) -> usize {
+        channel_count(
+            (0..self.surface_count())
+                .flat_map(|s| [self.reflectance_colour(s), self.emission_colour(s)]),
+        )
+    }
     /// Physical measure (length or area) of a surface.
     fn area(&self, surface: usize) -> f64;
     /// False when G ≡ 0 between the two surfaces (back-facing, coplanar, same).

@@ -26,7 +26,7 @@ use rayon::prelude::*;
 
 use super::oracle::{ask_geometric, ask_oracle, OracleMeasure, OracleRule};
 use super::solution::{constant_coefficients, Solution};
-use super::solve::{solve_from, Operator, SolveParams};
+use super::solve::{scale_blocks, solve_from, Operator, ScaledOperator, SolveParams};
 use super::tree::{ChildBlocks, NodeKey, Tree};
 use super::{coeffs_per_node, Counters, Visibility, World};
 use crate::basis::{Basis, Family};
@@ -106,14 +106,18 @@ struct Ctx<'a, W: World + ?Sized> {
     rule: &'a OracleRule,
     params: &'a RefineParams,
     phi_total: f64,
-    previous: Option<&'a Solution>,
+    /// The previous pass's solution, one per colour channel.
+    previous: Option<&'a [Solution]>,
 }
 
 impl<W: World + ?Sized> Ctx<'_, W> {
     fn brightness(&self, q: NodeKey) -> f64 {
         match self.previous {
             None => self.world.emission(q.surface as usize).abs(),
-            Some(sol) => sol.max_abs_over(q, &self.rule.samples),
+            Some(sols) => sols
+                .iter()
+                .map(|sol| sol.max_abs_over(q, &self.rule.samples))
+                .fold(0.0, f64::max),
         }
     }
 
@@ -473,13 +477,21 @@ impl Operator for HierarchicalOperator {
 
 /// The outcome of refine + solve.
 pub struct HierarchicalSolve {
+    /// Channel 0 (the whole solution of a grey scene).
     pub solution: Solution,
+    /// One solution per colour channel: 1 for grey scenes, 3 (r, g, b) for
+    /// colour scenes. The links are shared by the channels.
+    pub channels: Vec<Solution>,
     pub links: Vec<Link>,
     pub counters: Counters,
     pub converged: bool,
 }
 
 /// Top-down projection with brightness refinement, then a final solve.
+///
+/// The links carry the largest-channel reflectance; each colour channel
+/// solves with them scaled per receiver by `ρ_c / ρ_max` and its own
+/// emission. The oracle weights brightness by the largest channel.
 pub fn project_kernel<W: World>(
     world: &W,
     basis: &Basis,
@@ -488,13 +500,14 @@ pub fn project_kernel<W: World>(
 ) -> HierarchicalSolve {
     let dim = world.dim();
     let surfaces = world.surface_count();
+    let channels = world.channels();
     let rule = OracleRule::new(basis);
     let phi_total: f64 = (0..surfaces)
         .map(|s| world.emission(s) * world.area(s))
         .sum();
     let mut caches: Vec<SurfaceCache> = (0..surfaces).map(|_| SurfaceCache::default()).collect();
     let mut counters = Counters::default();
-    let mut previous: Option<Solution> = None;
+    let mut previous: Option<Vec<Solution>> = None;
     let mut previous_keys: Option<Vec<(NodeKey, NodeKey)>> = None;
     let mut result = None;
     for _pass in 0..params.max_passes.max(1) {
@@ -505,7 +518,7 @@ pub fn project_kernel<W: World>(
             rule: &rule,
             params,
             phi_total,
-            previous: previous.as_ref(),
+            previous: previous.as_deref(),
         };
         let links = refine_pass(&ctx, &mut caches);
         let keys: Vec<(NodeKey, NodeKey)> =
@@ -514,37 +527,59 @@ pub fn project_kernel<W: World>(
         counters.refine_seconds += t0.elapsed().as_secs_f64();
         counters.refine_passes += 1;
         let t1 = Instant::now();
-        let e = op.emission(basis, world);
-        let x0 = previous.as_ref().map(|prev| op.project(basis, prev));
-        let report = solve_from(&op, &e, x0.as_deref(), solve_params);
-        counters.solve_seconds += t1.elapsed().as_secs_f64();
-        counters.iterations += report.iterations as u64;
-        let b_nodes = op.pull(&report.x);
+        let e_max = op.emission(basis, world);
+        let blocks = op.blocks();
         let n = coeffs_per_node(basis, dim);
-        let mut g_nodes = vec![0.0; op.tree.len() * n];
-        for s in 0..surfaces {
-            let g = op.gathered(s, &b_nodes);
-            for &id in &op.order[s] {
-                let r = id as usize * n..(id as usize + 1) * n;
-                g_nodes[r.clone()].copy_from_slice(&g[r]);
+        let mut solutions = Vec::with_capacity(channels);
+        let mut converged = true;
+        for c in 0..channels {
+            let rho_scale: Vec<f64> = (0..surfaces)
+                .map(|s| world.reflectance_colour(s).ratio(c))
+                .collect();
+            let e_scale: Vec<f64> = (0..surfaces)
+                .map(|s| world.emission_colour(s).ratio(c))
+                .collect();
+            let op_c = ScaledOperator {
+                inner: &op,
+                scale: rho_scale,
+            };
+            let e = scale_blocks(&blocks, &e_max, &e_scale);
+            let x0 = previous
+                .as_ref()
+                .map(|prev| op.project(basis, &prev[c.min(prev.len() - 1)]));
+            let report = solve_from(&op_c, &e, x0.as_deref(), solve_params);
+            counters.iterations += report.iterations as u64;
+            converged &= report.converged;
+            let b_nodes = op.pull(&report.x);
+            let mut g_nodes = vec![0.0; op.tree.len() * n];
+            for s in 0..surfaces {
+                let g = op.gathered(s, &b_nodes);
+                let f = op_c.scale[s];
+                for &id in &op.order[s] {
+                    let r = id as usize * n..(id as usize + 1) * n;
+                    g_nodes[r.clone()].copy_from_slice(&g[r.clone()]);
+                    if f != 1.0 {
+                        g_nodes[r].iter_mut().for_each(|v| *v *= f);
+                    }
+                }
             }
+            solutions.push(Solution::new(
+                basis.clone(),
+                op.tree.clone(),
+                params.max_level,
+                (0..surfaces)
+                    .map(|s| world.emission_colour(s).channel(c))
+                    .collect(),
+                b_nodes,
+                g_nodes,
+            ));
         }
-        let solution = Solution::new(
-            basis.clone(),
-            op.tree.clone(),
-            params.max_level,
-            (0..surfaces).map(|s| world.emission(s)).collect(),
-            b_nodes,
-            g_nodes,
-        );
+        counters.solve_seconds += t1.elapsed().as_secs_f64();
         let unchanged = previous_keys.as_ref() == Some(&keys);
         counters.links = keys.len() as u64;
         counters.leaves = op.leaves.iter().map(|l| l.len() as u64).sum();
-        result = Some((
-            links.into_iter().flatten().collect::<Vec<_>>(),
-            report.converged,
-        ));
-        previous = Some(solution);
+        result = Some((links.into_iter().flatten().collect::<Vec<_>>(), converged));
+        previous = Some(solutions);
         previous_keys = Some(keys);
         if unchanged {
             break;
@@ -553,8 +588,10 @@ pub fn project_kernel<W: World>(
     counters.kernel_evaluations = caches.iter().map(|c| c.kernel_evaluations).sum();
     counters.visibility_rays = caches.iter().map(|c| c.rays).sum();
     let (links, converged) = result.expect("at least one pass");
+    let channels = previous.expect("at least one pass");
     HierarchicalSolve {
-        solution: previous.expect("at least one pass"),
+        solution: channels[0].clone(),
+        channels,
         links,
         counters,
         converged,

@@ -78,6 +78,56 @@ impl Default for SolveParams {
     }
 }
 
+/// An operator whose output is scaled per block (receiver surface): colour
+/// channel `c` of an operator built with the largest-channel reflectance
+/// ρ_max scales receiver `s` by `ρ_c(s) / ρ_max(s)`. Links and kernel
+/// coefficients are shared by the channels; a scale of exactly 1 (grey)
+/// leaves the output untouched, so grey scenes solve exactly as before.
+pub struct ScaledOperator<'a> {
+    pub inner: &'a dyn Operator,
+    /// One factor per block.
+    pub scale: Vec<f64>,
+}
+
+impl ScaledOperator<'_> {
+    fn scale_block(&self, block: usize, out: &mut [f64]) {
+        let f = self.scale[block];
+        if f != 1.0 {
+            out.iter_mut().for_each(|v| *v *= f);
+        }
+    }
+}
+
+impl Operator for ScaledOperator<'_> {
+    fn len(&self) -> usize {
+        self.inner.len()
+    }
+    fn blocks(&self) -> Vec<Range<usize>> {
+        self.inner.blocks()
+    }
+    fn apply_block(&self, block: usize, x: &[f64], out: &mut [f64]) {
+        self.inner.apply_block(block, x, out);
+        self.scale_block(block, out);
+    }
+    fn apply(&self, x: &[f64], out: &mut [f64]) {
+        self.inner.apply(x, out);
+        for (b, r) in self.inner.blocks().into_iter().enumerate() {
+            self.scale_block(b, &mut out[r]);
+        }
+    }
+}
+
+/// Scales the blocks of a largest-channel vector (emission) to channel `c`.
+pub fn scale_blocks(blocks: &[Range<usize>], v: &[f64], scale: &[f64]) -> Vec<f64> {
+    let mut out = v.to_vec();
+    for (r, &f) in blocks.iter().zip(scale) {
+        if f != 1.0 {
+            out[r.clone()].iter_mut().for_each(|x| *x *= f);
+        }
+    }
+    out
+}
+
 /// The solution and how it was reached.
 #[derive(Debug, Clone)]
 pub struct SolveReport {

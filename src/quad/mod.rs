@@ -94,6 +94,12 @@ impl World for QuadWorld {
     fn emission(&self, surface: usize) -> f64 {
         self.scene.quads[surface].emission.max()
     }
+    fn reflectance_colour(&self, surface: usize) -> crate::colour::Colour {
+        self.scene.quads[surface].reflectance
+    }
+    fn emission_colour(&self, surface: usize) -> crate::colour::Colour {
+        self.scene.quads[surface].emission
+    }
     fn area(&self, surface: usize) -> f64 {
         self.geoms[surface].area()
     }

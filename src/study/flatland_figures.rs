@@ -226,7 +226,7 @@ pub fn figures(
     // Solution plot.
     let r = top_down(&scene, "m2", 1e-6, level)?;
     let pts = samples(&scene, &r.solution);
-    write_samples_csv(&out.join("flatland_room_solution.csv"), &scene, &pts)?;
+    write_samples_csv(&out.join("flatland_room_solution.csv"), &scene, &r.channels)?;
     let err = scene_l1(&scene, &r.solution, &reference, ref_level);
     line_plot(
         &out.join("flatland_room_solution.png"),

@@ -44,23 +44,30 @@ pub fn samples(scene: &Scene, sol: &Solution) -> Vec<(usize, f64, [f64; 2], f64)
     out
 }
 
-/// Writes [`samples`] as `segment,s,x,y,radiosity`.
-pub fn write_samples_csv(
-    path: &Path,
-    scene: &Scene,
-    pts: &[(usize, f64, [f64; 2], f64)],
-) -> std::io::Result<()> {
+/// Writes [`samples`] as `segment,s,x,y,radiosity`, or for colour solves
+/// (one solution per channel, sharing one tree) as
+/// `segment,s,x,y,radiosity_r,radiosity_g,radiosity_b`.
+pub fn write_samples_csv(path: &Path, scene: &Scene, channels: &[Solution]) -> std::io::Result<()> {
+    let pts: Vec<_> = channels.iter().map(|sol| samples(scene, sol)).collect();
+    let mut header = vec!["segment", "s", "x", "y"];
+    if channels.len() == 1 {
+        header.push("radiosity");
+    } else {
+        header.extend(["radiosity_r", "radiosity_g", "radiosity_b"]);
+    }
     write_csv_atomic(
         path,
-        Some(&["segment", "s", "x", "y", "radiosity"]),
-        pts.iter().map(|(i, s, p, b)| {
-            vec![
-                scene.segments[*i].name.clone(),
-                fmt_f64(*s),
+        Some(&header),
+        (0..pts[0].len()).map(|k| {
+            let (i, s, p, _) = pts[0][k];
+            let mut row = vec![
+                scene.segments[i].name.clone(),
+                fmt_f64(s),
                 fmt_f64(p[0]),
                 fmt_f64(p[1]),
-                fmt_f64(*b),
-            ]
+            ];
+            row.extend(pts.iter().map(|c| fmt_f64(c[k].3)));
+            row
         }),
     )
 }
@@ -125,7 +132,7 @@ pub fn write_solve_outputs(
     r: &FlatlandSolve,
 ) -> anyhow::Result<()> {
     let pts = samples(scene, &r.solution);
-    write_samples_csv(&out.join("solution.csv"), scene, &pts)?;
+    write_samples_csv(&out.join("solution.csv"), scene, &r.channels)?;
     let c = &r.counters;
     let stats = Stats {
         scene: scene_name.to_string(),
