@@ -105,6 +105,30 @@ impl Colour {
     }
 }
 
+/// Rec. 709 luminance of linear RGB.
+pub fn luminance(rgb: [f64; 3]) -> f64 {
+    0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]
+}
+
+/// The columns a sample file gets for `values` (one per channel): the grey
+/// radiosity, or the Rec. 709 luminance followed by r, g, b (DESIGN.md).
+pub fn radiosity_columns(values: &[f64]) -> Vec<f64> {
+    match values {
+        [v] => vec![*v],
+        [r, g, b] => vec![luminance([*r, *g, *b]), *r, *g, *b],
+        _ => values.to_vec(),
+    }
+}
+
+/// The header names that go with [`radiosity_columns`].
+pub fn radiosity_header(channels: usize) -> Vec<&'static str> {
+    if channels == 1 {
+        vec!["radiosity"]
+    } else {
+        vec!["radiosity", "r", "g", "b"]
+    }
+}
+
 /// How many channels a solve of these quantities needs: 1 when all are grey,
 /// else 3.
 pub fn channel_count<I: IntoIterator<Item = Colour>>(values: I) -> usize {

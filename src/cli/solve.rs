@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use clap::Args as ClapArgs;
+use wavrad::colour::{radiosity_columns, radiosity_header};
 use wavrad::hierarchy::{project_kernel, Oracle, RefineParams, SolveParams, Split};
 use wavrad::io::{fmt_f64, write_atomic, write_csv_atomic};
 use wavrad::plot::{image_plot, ImagePanel, ImagePlot};
@@ -25,8 +26,8 @@ pub const MAX_SAMPLES: usize = 4096;
     wavrad solve --scene cube --basis haar --eps 1e-5 --max-level 6 --out out/cube\n  \
     wavrad solve --scene my_scene.json --basis f2 --out out/mine\n\n\
     Writes DIR/stats.json, DIR/samples.csv (surface,u,v,x,y,z,radiosity at the N×N\n\
-    cell centres of every surface; radiosity_r,radiosity_g,radiosity_b for colour\n\
-    scenes) and DIR/render.png (every surface's radiosity, largest channel).")]
+    cell centres of every surface; colour scenes add r,g,b and radiosity is the\n\
+    Rec. 709 luminance) and DIR/render.png (every surface's radiosity).")]
 pub struct Args {
     /// Built-in scene (parallel, perpendicular, cube) or a .json scene file.
     #[arg(long)]
@@ -149,7 +150,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             for i in 0..n {
                 let p = [centre(i), centre(j)];
                 let values: Vec<f64> = hs.channels.iter().map(|sol| sol.eval(s, p)).collect();
-                let b = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let b = radiosity_columns(&values)[0];
                 let x = world.point(s, p);
                 let mut row = vec![
                     q.name.clone(),
@@ -159,7 +160,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                     fmt_f64(x[1]),
                     fmt_f64(x[2]),
                 ];
-                row.extend(values.iter().map(|&v| fmt_f64(v)));
+                row.extend(radiosity_columns(&values).into_iter().map(fmt_f64));
                 rows.push(row);
                 // Image row 0 at the top: v = 1.
                 img[(n - 1 - j) * n + i] = b;
@@ -173,11 +174,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         });
     }
     let mut header = vec!["surface", "u", "v", "x", "y", "z"];
-    if hs.channels.len() == 1 {
-        header.push("radiosity");
-    } else {
-        header.extend(["radiosity_r", "radiosity_g", "radiosity_b"]);
-    }
+    header.extend(radiosity_header(hs.channels.len()));
     write_csv_atomic(&a.out.join("samples.csv"), Some(&header), rows)?;
     let mut subtitle = format!(
         "{} basis, eps {}, L {}: {} links; u across, v up",

@@ -8,6 +8,7 @@
 use std::path::Path;
 use std::time::Instant;
 
+use crate::colour::{radiosity_columns, radiosity_header};
 use crate::flatland::{solve_scene, FlatlandSolve, Projection, Scene, SolveConfig};
 use crate::hierarchy::{NodeKey, Solution};
 use crate::io::{fmt_f64, write_atomic, write_csv_atomic};
@@ -46,15 +47,11 @@ pub fn samples(scene: &Scene, sol: &Solution) -> Vec<(usize, f64, [f64; 2], f64)
 
 /// Writes [`samples`] as `segment,s,x,y,radiosity`, or for colour solves
 /// (one solution per channel, sharing one tree) as
-/// `segment,s,x,y,radiosity_r,radiosity_g,radiosity_b`.
+/// `segment,s,x,y,radiosity,r,g,b` with `radiosity` the Rec. 709 luminance.
 pub fn write_samples_csv(path: &Path, scene: &Scene, channels: &[Solution]) -> std::io::Result<()> {
     let pts: Vec<_> = channels.iter().map(|sol| samples(scene, sol)).collect();
     let mut header = vec!["segment", "s", "x", "y"];
-    if channels.len() == 1 {
-        header.push("radiosity");
-    } else {
-        header.extend(["radiosity_r", "radiosity_g", "radiosity_b"]);
-    }
+    header.extend(radiosity_header(channels.len()));
     write_csv_atomic(
         path,
         Some(&header),
@@ -66,7 +63,8 @@ pub fn write_samples_csv(path: &Path, scene: &Scene, channels: &[Solution]) -> s
                 fmt_f64(p[0]),
                 fmt_f64(p[1]),
             ];
-            row.extend(pts.iter().map(|c| fmt_f64(c[k].3)));
+            let values: Vec<f64> = pts.iter().map(|c| c[k].3).collect();
+            row.extend(radiosity_columns(&values).into_iter().map(fmt_f64));
             row
         }),
     )
