@@ -1,0 +1,487 @@
+//! The notebook's `index.html` in a real headless Chromium: every `<img>`
+//! loads (complete, naturalWidth > 0), every relative `href`/`src` exists and
+//! loads, and every `#anchor` names an element of the page.
+//!
+//! The notebook is the directory in `WAVRAD_NOTEBOOK` if set, else the
+//! committed `notebooks_out/`. A tiny HTTP server on 127.0.0.1 serves it
+//! together with a checker page that loads `index.html` in a same-origin
+//! iframe and writes its verdict (JSON) into its own DOM; Chromium runs with
+//! `--dump-dom` and the test parses the verdict.
+//!
+//! Where chromium is not installed the tests print a line and return (CI
+//! installs it: see `.ci/run`). `WAVRAD_CHROMIUM` names another binary.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::{TcpListener, TcpStream};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// The checker page, served at [`CHECK_PATH`] beside the notebook's files.
+const CHECK_PAGE: &str = r#"<!DOCTYPE html>
+<html><head><meta charset="utf-8"><title>notebook check</title></head>
+<body>
+<pre id="verdict">pending</pre>
+<iframe id="page" src="index.html" style="width:1100px;height:900px"></iframe>
+<script>
+// Only printable ASCII in the verdict, so that --dump-dom escapes nothing.
+function ascii(s) {
+  return s.replace(/[^\x20-\x7e]|[<>&]/g,
+    c => '\\u' + c.charCodeAt(0).toString(16).padStart(4, '0'));
+}
+async function check() {
+  const r = { index_status: 0, images: 0, links: 0, broken_images: [],
+              broken_links: [], missing_anchors: [], external: [] };
+  try {
+    const res = await fetch('index.html', { cache: 'no-store' });
+    r.index_status = res.status;
+  } catch (e) { r.index_status = -1; }
+  const doc = document.getElementById('page').contentDocument;
+  const imgs = Array.from(doc.images);
+  await Promise.all(imgs.map(img => img.complete ? null : new Promise(ok => {
+    img.addEventListener('load', ok); img.addEventListener('error', ok); })));
+  for (const img of imgs) {
+    r.images++;
+    if (!(img.complete && img.naturalWidth > 0)) r.broken_images.push(img.getAttribute('src'));
+  }
+  const seen = new Set();
+  for (const el of doc.querySelectorAll('[href],[src]')) {
+    for (const attr of ['href', 'src']) {
+      const v = el.getAttribute(attr);
+      if (v === null) continue;
+      if (v.startsWith('#')) {
+        const id = decodeURIComponent(v.slice(1));
+        if (id !== '' && !doc.getElementById(id)) r.missing_anchors.push(v);
+        continue;
+      }
+      if (/^[a-zA-Z][a-zA-Z0-9+.-]*:/.test(v) || v.startsWith('//')) { r.external.push(v); continue; }
+      const url = new URL(v, doc.baseURI);
+      url.hash = '';
+      if (seen.has(url.href)) continue;
+      seen.add(url.href);
+      r.links++;
+      try {
+        const res = await fetch(url.href, { cache: 'no-store' });
+        await res.arrayBuffer();
+        if (!res.ok) r.broken_links.push({ link: v, status: res.status });
+      } catch (e) { r.broken_links.push({ link: v, status: -1, error: String(e) }); }
+    }
+  }
+  return r;
+}
+window.addEventListener('load', () => {
+  check().then(r => r, e => ({ error: String(e) })).then(r => {
+    document.getElementById('verdict').textContent = 'VERDICT' + ascii(JSON.stringify(r)) + 'ENDVERDICT';
+  });
+});
+</script>
+</body></html>
+"#;
+
+const CHECK_PATH: &str = "/__wavrad_check.html";
+
+/// One Chromium at a time: the two tests would otherwise share 2 cores.
+static CHROMIUM: Mutex<()> = Mutex::new(());
+
+fn chromium() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("WAVRAD_CHROMIUM") {
+        return Some(PathBuf::from(p));
+    }
+    for p in ["/usr/bin/chromium", "/usr/bin/chromium-browser"] {
+        if Path::new(p).exists() {
+            return Some(PathBuf::from(p));
+        }
+    }
+    None
+}
+
+fn notebook_dir() -> PathBuf {
+    match std::env::var_os("WAVRAD_NOTEBOOK") {
+        Some(d) => {
+            let d = PathBuf::from(d);
+            if d.is_absolute() {
+                d
+            } else {
+                Path::new(env!("CARGO_MANIFEST_DIR")).join(d)
+            }
+        }
+        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("notebooks_out"),
+    }
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("wavrad_browser_{}_{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("create scratch dir");
+    d
+}
+
+/// A static file server for `root` on 127.0.0.1, plus the checker page.
+struct Server {
+    port: u16,
+    stop: Arc<AtomicBool>,
+    handle: Option<JoinHandle<()>>,
+}
+
+impl Server {
+    fn start(root: &Path) -> Server {
+        let listener = TcpListener::bind("127.0.0.1:0").expect("bind 127.0.0.1");
+        let port = listener.local_addr().expect("local addr").port();
+        let stop = Arc::new(AtomicBool::new(false));
+        let (root, flag) = (root.to_path_buf(), stop.clone());
+        let handle = std::thread::spawn(move || {
+            for stream in listener.incoming() {
+                if flag.load(Ordering::SeqCst) {
+                    break;
+                }
+                if let Ok(s) = stream {
+                    let root = root.clone();
+                    std::thread::spawn(move || {
+                        let _ = serve(s, &root);
+                    });
+                }
+            }
+        });
+        Server {
+            port,
+            stop,
+            handle: Some(handle),
+        }
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::SeqCst);
+        let _ = TcpStream::connect(("127.0.0.1", self.port));
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+fn percent_decode(s: &str) -> Option<String> {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%' {
+            let hex = std::str::from_utf8(b.get(i + 1..i + 3)?).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+fn content_type(path: &Path) -> &'static str {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("html") => "text/html; charset=utf-8",
+        Some("png") => "image/png",
+        Some("csv") => "text/csv; charset=utf-8",
+        Some("json") => "application/json",
+        Some("md") | Some("txt") => "text/plain; charset=utf-8",
+        _ => "application/octet-stream",
+    }
+}
+
+fn serve(stream: TcpStream, root: &Path) -> std::io::Result<()> {
+    stream.set_read_timeout(Some(Duration::from_secs(30)))?;
+    let mut reader = BufReader::new(stream.try_clone()?);
+    let mut request = String::new();
+    reader.read_line(&mut request)?;
+    loop {
+        let mut line = String::new();
+        if reader.read_line(&mut line)? == 0 || line == "\r\n" || line == "\n" {
+            break;
+        }
+    }
+    let mut parts = request.split_whitespace();
+    let method = parts.next().unwrap_or("");
+    let target = parts.next().unwrap_or("/");
+    let path = target.split(['?', '#']).next().unwrap_or("/");
+    let body: Option<(Vec<u8>, &str)> = if path == CHECK_PATH {
+        Some((CHECK_PAGE.as_bytes().to_vec(), "text/html; charset=utf-8"))
+    } else {
+        percent_decode(path.trim_start_matches('/')).and_then(|rel| {
+            let rel = Path::new(&rel);
+            let safe = rel
+                .components()
+                .all(|c| matches!(c, std::path::Component::Normal(_)));
+            let file = root.join(rel);
+            (safe && file.is_file())
+                .then(|| std::fs::read(&file).ok().map(|b| (b, content_type(&file))))
+                .flatten()
+        })
+    };
+    let mut s = stream;
+    match body {
+        Some((b, ct)) => {
+            write!(
+                s,
+                "HTTP/1.1 200 OK\r\nContent-Type: {ct}\r\nContent-Length: {}\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n",
+                b.len()
+            )?;
+            if method != "HEAD" {
+                s.write_all(&b)?;
+            }
+        }
+        None => {
+            let msg = b"not found";
+            write!(
+                s,
+                "HTTP/1.1 404 Not Found\r\nContent-Type: text/plain\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+                msg.len()
+            )?;
+            if method != "HEAD" {
+                s.write_all(msg)?;
+            }
+        }
+    }
+    s.flush()
+}
+
+/// What the checker page found.
+#[derive(Debug)]
+struct Verdict {
+    index_status: i64,
+    images: usize,
+    links: usize,
+    broken_images: Vec<String>,
+    /// (link as written, HTTP status or -1)
+    broken_links: Vec<(String, i64)>,
+    missing_anchors: Vec<String>,
+    external: Vec<String>,
+}
+
+fn strings(v: &serde_json::Value, key: &str) -> Vec<String> {
+    v[key]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .map(|x| x.as_str().unwrap_or_default().to_string())
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Runs the checker against `dir` in headless Chromium.
+fn check_in_chromium(chromium: &Path, dir: &Path) -> Verdict {
+    let _one = CHROMIUM.lock().unwrap_or_else(|e| e.into_inner());
+    let server = Server::start(dir);
+    let profile = scratch(&format!("profile_{}", server.port));
+    let mut child = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--disable-dev-shm-usage",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg("--virtual-time-budget=20000")
+        .arg("--dump-dom")
+        .arg(format!("http://127.0.0.1:{}{CHECK_PATH}", server.port))
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start chromium");
+    // Read both pipes in threads so that neither fills up.
+    let mut out_pipe = child.stdout.take().expect("stdout");
+    let mut err_pipe = child.stderr.take().expect("stderr");
+    let out_thread = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = out_pipe.read_to_string(&mut s);
+        s
+    });
+    let err_thread = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = err_pipe.read_to_string(&mut s);
+        s
+    });
+    let deadline = Instant::now() + Duration::from_secs(120);
+    let status = loop {
+        if let Some(st) = child.try_wait().expect("wait for chromium") {
+            break Some(st);
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    let dom = out_thread.join().unwrap_or_default();
+    let err = err_thread.join().unwrap_or_default();
+    drop(server);
+    let _ = std::fs::remove_dir_all(&profile);
+    let tail: String = err
+        .lines()
+        .rev()
+        .take(15)
+        .collect::<Vec<_>>()
+        .into_iter()
+        .rev()
+        .collect::<Vec<_>>()
+        .join("\n");
+    let Some(status) = status else {
+        panic!("chromium did not finish within 120 s; stderr ends:\n{tail}");
+    };
+    let json = dom
+        .split_once("VERDICT")
+        .and_then(|(_, rest)| rest.split_once("ENDVERDICT"))
+        .map(|(j, _)| j)
+        .unwrap_or_else(|| {
+            panic!(
+                "no verdict in chromium's DOM (exit {status}); DOM starts:\n{}\nstderr ends:\n{tail}",
+                dom.chars().take(2000).collect::<String>()
+            )
+        });
+    let v: serde_json::Value =
+        serde_json::from_str(json).unwrap_or_else(|e| panic!("verdict {json:?}: {e}"));
+    assert!(v.get("error").is_none(), "checker page failed: {v}");
+    Verdict {
+        index_status: v["index_status"].as_i64().unwrap_or(0),
+        images: v["images"].as_u64().unwrap_or(0) as usize,
+        links: v["links"].as_u64().unwrap_or(0) as usize,
+        broken_images: strings(&v, "broken_images"),
+        broken_links: v["broken_links"]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .map(|x| {
+                        (
+                            x["link"].as_str().unwrap_or_default().to_string(),
+                            x["status"].as_i64().unwrap_or(0),
+                        )
+                    })
+                    .collect()
+            })
+            .unwrap_or_default(),
+        missing_anchors: strings(&v, "missing_anchors"),
+        external: strings(&v, "external"),
+    }
+}
+
+/// The chromium binary, or None after printing why the test is skipped.
+fn chromium_or_skip() -> Option<PathBuf> {
+    let c = chromium();
+    if c.is_none() {
+        println!("chromium not installed: browser test skipped");
+    }
+    c
+}
+
+/// `src` values of the `<img>` tags and `href` values of the links in `html`.
+fn attr_values(html: &str, attr: &str) -> Vec<String> {
+    let key = format!("{attr}=\"");
+    html.match_indices(&key)
+        .filter_map(|(i, _)| {
+            let rest = &html[i + key.len()..];
+            rest.find('"').map(|e| rest[..e].to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn notebook_page_loads_in_chromium() {
+    let Some(chromium) = chromium_or_skip() else {
+        return;
+    };
+    let dir = notebook_dir();
+    assert!(
+        dir.join("index.html").is_file(),
+        "{} has no index.html (set WAVRAD_NOTEBOOK or run `wavrad figures`)",
+        dir.display()
+    );
+    let v = check_in_chromium(&chromium, &dir);
+    println!(
+        "{}: {} images, {} relative links checked in chromium",
+        dir.display(),
+        v.images,
+        v.links
+    );
+    if !v.external.is_empty() {
+        println!("external links (not fetched): {:?}", v.external);
+    }
+    assert_eq!(v.index_status, 200, "index.html did not load");
+    let html = std::fs::read_to_string(dir.join("index.html")).expect("read index.html");
+    let tags = html.matches("<img ").count();
+    assert!(tags > 0, "the notebook has no images");
+    assert_eq!(v.images, tags, "chromium saw a different number of <img>");
+    assert!(
+        v.broken_images.is_empty(),
+        "images that did not load: {:?}",
+        v.broken_images
+    );
+    assert!(
+        v.broken_links.is_empty(),
+        "broken links: {:?}",
+        v.broken_links
+    );
+    assert!(
+        v.missing_anchors.is_empty(),
+        "anchors with no target: {:?}",
+        v.missing_anchors
+    );
+}
+
+#[test]
+fn checker_reports_a_missing_png_and_a_broken_link() {
+    let Some(chromium) = chromium_or_skip() else {
+        return;
+    };
+    let src = notebook_dir();
+    let html = std::fs::read_to_string(src.join("index.html"))
+        .unwrap_or_else(|e| panic!("{}/index.html: {e}", src.display()));
+    let broken = scratch("broken");
+    for e in std::fs::read_dir(&src).expect("read notebook dir") {
+        let e = e.expect("dir entry");
+        if e.file_type().map(|t| t.is_file()).unwrap_or(false) {
+            std::fs::copy(e.path(), broken.join(e.file_name())).expect("copy");
+        }
+    }
+    // One PNG of an <img> deleted, one linked CSV deleted, one anchor broken.
+    let png = attr_values(&html, "src")
+        .into_iter()
+        .find(|s| s.ends_with(".png"))
+        .expect("an <img> with a PNG");
+    let csv = attr_values(&html, "href")
+        .into_iter()
+        .find(|s| s.ends_with(".csv"))
+        .expect("a link to a CSV");
+    std::fs::remove_file(broken.join(&png)).expect("delete the PNG");
+    std::fs::remove_file(broken.join(&csv)).expect("delete the CSV");
+    let anchor = attr_values(&html, "href")
+        .into_iter()
+        .find(|s| s.starts_with('#') && s.len() > 1)
+        .expect("an in-page link");
+    let bad = html.replacen(
+        &format!("href=\"{anchor}\""),
+        "href=\"#no-such-section\"",
+        1,
+    );
+    std::fs::write(broken.join("index.html"), bad).expect("write index.html");
+
+    let v = check_in_chromium(&chromium, &broken);
+    let _ = std::fs::remove_dir_all(&broken);
+    assert_eq!(v.index_status, 200);
+    assert_eq!(v.broken_images, vec![png.clone()], "{v:?}");
+    let links: Vec<&str> = v.broken_links.iter().map(|l| l.0.as_str()).collect();
+    assert!(links.contains(&png.as_str()), "{v:?}");
+    assert!(links.contains(&csv.as_str()), "{v:?}");
+    assert_eq!(links.len(), 2, "{v:?}");
+    assert!(v.broken_links.iter().all(|l| l.1 == 404), "{v:?}");
+    assert_eq!(v.missing_anchors, vec!["#no-such-section".to_string()]);
+}
