@@ -16,7 +16,8 @@ use super::{input_error, parse_basis, parse_pow2};
     wavrad bench transform --n 2048 --basis haar\n  \
     wavrad bench assembly --n 1024 --basis m2\n  \
     wavrad bench refine --scene flatland_scenes/room.json --basis m2 --eps 1e-6 --max-level 7\n  \
-    wavrad bench quad --case parallel-m2")]
+    wavrad bench quad --case parallel-m2\n  \
+    wavrad bench render --scene cube --width 800 --height 600 --spp 4")]
 pub enum Command {
     /// The non-standard 2D transform of an (n·M)² kernel matrix alone.
     Transform(TransformArgs),
@@ -28,6 +29,8 @@ pub enum Command {
     Solve(FlatBenchArgs),
     /// 3D refine + solve: `parallel-m2` (L = 5) or `cube-haar` (L = 6, eps = 1e-5).
     Quad(QuadBenchArgs),
+    /// Render phase alone (solve once, untimed): `--scene S --width 800 --height 600 --spp 4`.
+    Render(super::render::BenchArgs),
 }
 
 #[derive(Debug, ClapArgs)]
@@ -111,6 +114,7 @@ pub fn run(cmd: Command) -> anyhow::Result<()> {
         }
         Command::Refine(a) | Command::Solve(a) => flat_bench(a),
         Command::Quad(a) => quad_bench(a),
+        Command::Render(a) => super::render::bench(a),
         Command::Transform(a) => {
             let size = a.n * a.basis.m();
             let bytes = (size as u128).pow(2) * 8 * 2;

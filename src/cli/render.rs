@@ -1,11 +1,352 @@
-//! `wavrad render`: a picture of a solved quad scene, evaluated from the
-//! basis functions. (Filled in by the renderer work of issue 5.)
+//! `wavrad render`: solve a quad scene, then ray-cast a picture of it
+//! evaluated from the basis functions (see `wavrad::render`), and the
+//! `render` case of `wavrad bench`.
+
+use std::path::PathBuf;
+use std::time::Instant;
 
 use clap::Args as ClapArgs;
+use wavrad::basis::Basis;
+use wavrad::hierarchy::{
+    project_kernel, HierarchicalSolve, Oracle, RefineParams, SolveParams, Split,
+};
+use wavrad::io::write_atomic;
+use wavrad::quad::{QuadWorld, Scene};
+use wavrad::render::{self, ply, tone, Camera, RenderParams, Tracer};
+
+use super::solve::{full_matrix_bytes, MAX_LEVEL};
+use super::{
+    ensure_dir, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_positive,
+};
+
+/// Largest accepted `--width` and `--height`.
+pub const MAX_SIDE: usize = 16384;
+/// Largest accepted `--spp`.
+pub const MAX_SPP: usize = 4096;
+/// Bytes held per pixel while rendering: linear RGB (3 f64), the exposure
+/// mask, 8-bit RGB and the PNG's worst case.
+const BYTES_PER_PIXEL: u128 = 24 + 1 + 3 + 4;
 
 #[derive(Debug, ClapArgs)]
-pub struct Args {}
+#[command(after_help = "Examples:\n  \
+    wavrad render --scene cube --basis m2 --eps 1e-4 --max-level 4 --out out/cube\n  \
+    wavrad render --scene office --basis m2 --out out/office --export-ply out/office.ply\n  \
+    wavrad render --scene cube --basis haar --camera 0.1,0.1,0.5,0.9,0.9,0.4,0,0,1,70 --out out/c\n\n\
+    Writes DIR/render.png and DIR/stats.json. --camera is eye, target, up (z is up in the\n\
+    built-in scenes) and the vertical field of view in degrees. Without it, a room is seen\n\
+    from one corner at eye height across the room, an open scene from outside its\n\
+    bounding box. --exposure auto maps the 95th percentile of the luminance of the lit\n\
+    (non-emitting) surfaces to 0.6 before the sRGB gamma; lights come out white.")]
+pub struct Args {
+    /// Built-in scene (parallel, perpendicular, cube, office) or a scene file.
+    #[arg(long)]
+    pub scene: String,
+    /// Basis: haar (= m1 = f1), m2, m3, m4, f2, f3.
+    #[arg(long)]
+    pub basis: String,
+    /// Refinement threshold; 0 links every pair at the finest level.
+    #[arg(long, default_value = "1e-4", allow_hyphen_values = true)]
+    pub eps: String,
+    /// Finest level L (elements of parameter size h = 2^-L).
+    #[arg(long, default_value_t = 4)]
+    pub max_level: u8,
+    /// Relative tolerance of the iterative solver.
+    #[arg(long, default_value = "1e-6", allow_hyphen_values = true)]
+    pub tol: String,
+    /// Camera ex,ey,ez,tx,ty,tz,ux,uy,uz,fov (fov vertical, degrees).
+    #[arg(long, allow_hyphen_values = true)]
+    pub camera: Option<String>,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 800)]
+    pub width: usize,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 600)]
+    pub height: usize,
+    /// Jittered samples per pixel (stratified when a perfect square).
+    #[arg(long, default_value_t = 4)]
+    pub spp: usize,
+    /// Exposure (a factor > 0 on the radiosity) or `auto`.
+    #[arg(long, default_value = "auto", allow_hyphen_values = true)]
+    pub exposure: String,
+    /// Seed of the visibility rays and of the pixel jitter.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also write the leaf mesh with per-vertex colours as (binary) PLY.
+    #[arg(long)]
+    pub export_ply: Option<PathBuf>,
+}
 
-pub fn run(_a: Args) -> anyhow::Result<()> {
-    Err(super::input_error("render: not built yet"))
+/// Checks `--width`, `--height` and `--spp` (one-line errors).
+pub fn image_size(width: usize, height: usize, spp: usize) -> anyhow::Result<()> {
+    for (name, v) in [("--width", width), ("--height", height)] {
+        if v == 0 || v > MAX_SIDE {
+            return Err(input_error(format!("{name} {v}: expected 1..={MAX_SIDE}")));
+        }
+    }
+    if spp == 0 || spp > MAX_SPP {
+        return Err(input_error(format!("--spp {spp}: expected 1..={MAX_SPP}")));
+    }
+    let need = width as u128 * height as u128 * BYTES_PER_PIXEL;
+    let budget = memory_budget();
+    if need > budget {
+        return Err(input_error(format!(
+            "--width {width} --height {height}: the image needs {}, more than the {} this machine allows",
+            human_bytes(need),
+            human_bytes(budget)
+        )));
+    }
+    Ok(())
+}
+
+/// A validated solve of a scene, shared by `render` and `bench render`.
+pub struct Setup {
+    pub scene: Scene,
+    pub basis: Basis,
+    pub params: RefineParams,
+    pub solve_params: SolveParams,
+}
+
+/// Validates the solve options as `wavrad solve` does (one-line errors).
+pub fn setup(
+    scene: &str,
+    basis: &str,
+    eps: &str,
+    max_level: u8,
+    tol: &str,
+) -> anyhow::Result<Setup> {
+    let basis = parse_basis(basis).map_err(|e| input_error(format!("--basis: {e}")))?;
+    let eps = parse_nonneg(eps).map_err(|e| input_error(format!("--eps: {e}")))?;
+    let tol = parse_positive(tol).map_err(|e| input_error(format!("--tol: {e}")))?;
+    let scene = Scene::by_name_or_path(scene).map_err(|e| input_error(format!("--scene: {e}")))?;
+    if max_level > MAX_LEVEL {
+        return Err(input_error(format!(
+            "--max-level {max_level}: at most {MAX_LEVEL} is supported"
+        )));
+    }
+    // As in `wavrad flatland solve`: the worst case, every pair linked at
+    // the finest level, is certain only for eps = 0.
+    let surfaces = scene.quads.len();
+    let m = basis.m();
+    let need = full_matrix_bytes(surfaces, max_level, m);
+    let budget = memory_budget();
+    if eps == 0.0 && need > budget {
+        return Err(input_error(format!(
+            "--max-level {max_level} with {} on {surfaces} surfaces: the full matrix (eps = 0) \
+             needs up to {} ({surfaces}² · 4^{} · {m}⁴ · 8 bytes), more than the {} this machine allows",
+            basis.name(),
+            human_bytes(need),
+            2 * max_level as u32,
+            human_bytes(budget)
+        )));
+    }
+    Ok(Setup {
+        scene,
+        basis,
+        params: RefineParams {
+            eps,
+            max_level,
+            split: Split::Both,
+            oracle: Oracle::Kernel,
+            max_passes: 8,
+            ..RefineParams::default()
+        },
+        solve_params: SolveParams {
+            tol,
+            ..SolveParams::default()
+        },
+    })
+}
+
+impl Setup {
+    pub fn solve(&self, seed: u64) -> HierarchicalSolve {
+        let world = QuadWorld::new(self.scene.clone(), seed);
+        project_kernel(&world, &self.basis, &self.params, &self.solve_params)
+    }
+}
+
+/// `--camera`, if given (one-line error).
+fn parse_camera(s: Option<&str>) -> anyhow::Result<Option<Camera>> {
+    s.map(Camera::parse)
+        .transpose()
+        .map_err(|e| input_error(format!("--camera: {e}")))
+}
+
+/// `--exposure`: `auto` (None) or a finite factor > 0.
+fn parse_exposure(s: &str) -> anyhow::Result<Option<f64>> {
+    if s == "auto" {
+        return Ok(None);
+    }
+    parse_positive(s)
+        .map(Some)
+        .map_err(|e| input_error(format!("--exposure: {e} (or `auto`)")))
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    // Everything is validated before the output directory is created.
+    let setup = setup(&a.scene, &a.basis, &a.eps, a.max_level, &a.tol)?;
+    image_size(a.width, a.height, a.spp)?;
+    let camera = parse_camera(a.camera.as_deref())?;
+    let exposure = parse_exposure(&a.exposure)?;
+    if let Some(p) = &a.export_ply {
+        if p.file_name().is_none() || p.is_dir() {
+            return Err(input_error(format!(
+                "--export-ply {}: expected a file path",
+                p.display()
+            )));
+        }
+    }
+    ensure_dir(&a.out)?;
+
+    let hs = setup.solve(a.seed);
+    let c = hs.counters;
+    let tracer = Tracer::new(&setup.scene);
+    let camera = camera.unwrap_or_else(|| render::default_camera(tracer.geoms(), tracer.bvh()));
+    let frame = camera
+        .frame()
+        .map_err(|e| input_error(format!("--camera: {e}")))?;
+    let params = RenderParams {
+        width: a.width,
+        height: a.height,
+        spp: a.spp,
+        seed: a.seed,
+    };
+    let t0 = Instant::now();
+    let img = render::render(&tracer, &frame, &hs.channels, &params);
+    let x = exposure.unwrap_or_else(|| tone::auto_exposure(&img));
+    let rgb8 = tone::to_rgb8(&img, x);
+    let render_seconds = t0.elapsed().as_secs_f64();
+    let png = tone::png_bytes(a.width, a.height, &rgb8)?;
+    let png_path = a.out.join("render.png");
+    write_atomic(&png_path, &png)?;
+
+    let mut stats = serde_json::json!({
+        "scene": a.scene,
+        "basis": setup.basis.name(),
+        "eps": setup.params.eps,
+        "max_level": setup.params.max_level,
+        "seed": a.seed,
+        "tol": setup.solve_params.tol,
+        "converged": hs.converged,
+        "channels": hs.channels.len(),
+        "width": a.width,
+        "height": a.height,
+        "spp": a.spp,
+        "camera": camera.to_arg(),
+        "exposure": x,
+        "exposure_mode": if exposure.is_some() { "given" } else { "auto" },
+        "render_seconds": render_seconds,
+    });
+    // The solve's work counters, under the names `wavrad solve` uses.
+    if let (Some(obj), serde_json::Value::Object(counters)) =
+        (stats.as_object_mut(), serde_json::to_value(c)?)
+    {
+        obj.extend(counters);
+    }
+    if let Some(p) = &a.export_ply {
+        let cells = ply::default_cells(setup.basis.m());
+        let (nv, nf) = ply::mesh_size(&hs.channels, cells);
+        let comment = format!(
+            "wavrad leaf mesh: scene {}, basis {}, eps {}, max level {}, exposure {}",
+            a.scene,
+            setup.basis.name(),
+            setup.params.eps,
+            setup.params.max_level,
+            x
+        );
+        write_atomic(
+            p,
+            &ply::ply_bytes(tracer.geoms(), &hs.channels, x, cells, &comment),
+        )?;
+        stats["ply"] = serde_json::json!({
+            "path": p.display().to_string(),
+            "vertices": nv,
+            "faces": nf,
+            "cells_per_leaf": cells,
+        });
+    }
+    let text = serde_json::to_string_pretty(&stats)? + "\n";
+    write_atomic(&a.out.join("stats.json"), text.as_bytes())?;
+    let solve_seconds = c.refine_seconds + c.solve_seconds;
+    eprintln!(
+        "wrote {}{}: {} links, solve {solve_seconds:.3} s, render {render_seconds:.3} s",
+        png_path.display(),
+        a.export_ply
+            .as_ref()
+            .map(|p| format!(" and {}", p.display()))
+            .unwrap_or_default(),
+        c.links
+    );
+    Ok(())
+}
+
+#[derive(Debug, ClapArgs)]
+pub struct BenchArgs {
+    /// Built-in scene or a scene file.
+    #[arg(long)]
+    pub scene: String,
+    #[arg(long, default_value = "m2")]
+    pub basis: String,
+    #[arg(long, default_value = "1e-4", allow_hyphen_values = true)]
+    pub eps: String,
+    #[arg(long, default_value_t = 4)]
+    pub max_level: u8,
+    #[arg(long, default_value = "1e-6", allow_hyphen_values = true)]
+    pub tol: String,
+    /// Camera as for `wavrad render` (default: the scene's default view).
+    #[arg(long, allow_hyphen_values = true)]
+    pub camera: Option<String>,
+    #[arg(long, default_value_t = 800)]
+    pub width: usize,
+    #[arg(long, default_value_t = 600)]
+    pub height: usize,
+    #[arg(long, default_value_t = 4)]
+    pub spp: usize,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Timed repetitions (the median is reported).
+    #[arg(long, default_value_t = 5)]
+    pub repeat: usize,
+}
+
+/// `wavrad bench render`: the solve once, untimed; then the median seconds
+/// of ray casting, radiosity evaluation and tone mapping (no PNG, no I/O).
+pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
+    let setup = setup(&a.scene, &a.basis, &a.eps, a.max_level, &a.tol)?;
+    image_size(a.width, a.height, a.spp)?;
+    let camera = parse_camera(a.camera.as_deref())?;
+    let hs = setup.solve(a.seed);
+    let tracer = Tracer::new(&setup.scene);
+    let camera = camera.unwrap_or_else(|| render::default_camera(tracer.geoms(), tracer.bvh()));
+    let frame = camera
+        .frame()
+        .map_err(|e| input_error(format!("--camera: {e}")))?;
+    let params = RenderParams {
+        width: a.width,
+        height: a.height,
+        spp: a.spp,
+        seed: a.seed,
+    };
+    let secs = super::bench::median_seconds(a.repeat, || {
+        let img = render::render(&tracer, &frame, &hs.channels, &params);
+        let rgb8 = tone::to_rgb8(&img, tone::auto_exposure(&img));
+        std::hint::black_box(rgb8);
+    });
+    println!("name,scene,basis,eps,max_level,quads,links,width,height,spp,threads,seconds");
+    println!(
+        "render,{},{},{},{},{},{},{},{},{},{},{secs:.6}",
+        a.scene,
+        setup.basis.name(),
+        wavrad::io::fmt_f64(setup.params.eps),
+        setup.params.max_level,
+        setup.scene.quads.len(),
+        hs.counters.links,
+        a.width,
+        a.height,
+        a.spp,
+        rayon::current_num_threads()
+    );
+    Ok(())
 }

@@ -166,3 +166,128 @@ pub fn segment_hits_quad(q: &QuadGeom, x: V3, d: V3) -> bool {
         dot(cross(sub(b, a), sub(p, a)), n) >= 0.0
     })
 }
+
+/// The nearest quad along a ray: its index, the ray parameter `t` (distance
+/// in units of `|dir|`) and whether the ray meets its front side.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RayHit {
+    pub quad: usize,
+    pub t: f64,
+    pub front: bool,
+}
+
+impl Bvh {
+    /// The closest quad hit by the ray `origin + t·dir`, `t ∈ (t_min, ∞)`,
+    /// seen from either side. Equal `t` is broken by the lower quad index,
+    /// so the answer does not depend on traversal order. Edges are closed
+    /// (a relative 1e-9 of the edge length), so rays through the shared edge
+    /// of two quads never fall through a crack.
+    pub fn closest_hit(&self, origin: V3, dir: V3, t_min: f64) -> Option<RayHit> {
+        let root = self.root.as_ref()?;
+        let inv = [1.0 / dir[0], 1.0 / dir[1], 1.0 / dir[2]];
+        let mut best: Option<RayHit> = None;
+        let mut t_best = f64::INFINITY;
+        // A fixed stack: it holds at most depth + 1 nodes (each level leaves
+        // at most one sibling behind), and the median split's depth is
+        // ceil(log2(quads / 2)), so 64 cannot overflow.
+        fn push<'a>(stack: &mut [(&'a Node, f64); 64], top: &mut usize, n: &'a Node, t: f64) {
+            stack[*top] = (n, t);
+            *top += 1;
+        }
+        let mut stack: [(&Node, f64); 64] = [(root, 0.0); 64];
+        let mut top = 0usize;
+        if let Some(t0) = ray_slab(root.bounds(), origin, inv, t_best) {
+            push(&mut stack, &mut top, root, t0);
+        }
+        while top > 0 {
+            top -= 1;
+            let (n, t_enter) = stack[top];
+            if t_enter > t_best {
+                continue;
+            }
+            match n {
+                Node::Leaf { items, .. } => {
+                    for &i in items {
+                        let i = i as usize;
+                        let Some((t, front)) = ray_hits_quad(&self.quads[i], origin, dir, t_min)
+                        else {
+                            continue;
+                        };
+                        let better = match best {
+                            None => true,
+                            Some(b) => t < b.t || (t == b.t && i < b.quad),
+                        };
+                        if better {
+                            best = Some(RayHit { quad: i, t, front });
+                            t_best = t;
+                        }
+                    }
+                }
+                Node::Inner { left, right, .. } => {
+                    let l = ray_slab(left.bounds(), origin, inv, t_best);
+                    let r = ray_slab(right.bounds(), origin, inv, t_best);
+                    // Push the farther child first so the nearer one is popped first.
+                    match (l, r) {
+                        (Some(tl), Some(tr)) if tl <= tr => {
+                            push(&mut stack, &mut top, right, tr);
+                            push(&mut stack, &mut top, left, tl);
+                        }
+                        (Some(tl), Some(tr)) => {
+                            push(&mut stack, &mut top, left, tl);
+                            push(&mut stack, &mut top, right, tr);
+                        }
+                        (Some(tl), None) => push(&mut stack, &mut top, left, tl),
+                        (None, Some(tr)) => push(&mut stack, &mut top, right, tr),
+                        (None, None) => {}
+                    }
+                }
+            }
+        }
+        best
+    }
+}
+
+/// Entry parameter of the ray `x + t·d`, `t ∈ [0, t_max]`, into a box
+/// (slab test with `inv = 1/d`), or None when it misses. Boxes are padded
+/// by a relative 1e-9 so that flat boxes (one quad) are never missed.
+fn ray_slab(b: &Aabb, x: V3, inv: V3, t_max: f64) -> Option<f64> {
+    let (mut t0, mut t1) = (0.0f64, t_max);
+    for k in 0..3 {
+        let pad = 1e-9 * (b.hi[k] - b.lo[k]).abs().max(1e-300) + 1e-12;
+        let mut a = (b.lo[k] - pad - x[k]) * inv[k];
+        let mut c = (b.hi[k] + pad - x[k]) * inv[k];
+        if a.is_nan() || c.is_nan() {
+            continue;
+        }
+        if a > c {
+            std::mem::swap(&mut a, &mut c);
+        }
+        t0 = t0.max(a);
+        t1 = t1.min(c);
+        if t0 > t1 {
+            return None;
+        }
+    }
+    Some(t0)
+}
+
+/// Where the ray `x + t·d`, `t > t_min`, meets the convex quad: `(t, front)`,
+/// with `front` true when the ray comes from the side the normal points to.
+pub fn ray_hits_quad(q: &QuadGeom, x: V3, d: V3, t_min: f64) -> Option<(f64, bool)> {
+    let n = q.normal;
+    let denom = dot(n, d);
+    if denom == 0.0 || !denom.is_finite() {
+        return None;
+    }
+    let t = dot(n, sub(q.corners[0], x)) / denom;
+    if t.is_nan() || t <= t_min {
+        return None;
+    }
+    let p = [x[0] + t * d[0], x[1] + t * d[1], x[2] + t * d[2]];
+    let inside = (0..4).all(|i| {
+        let a = q.corners[i];
+        let e = sub(q.corners[(i + 1) % 4], a);
+        dot(cross(e, sub(p, a)), n) >= -1e-9 * dot(e, e)
+    });
+    inside.then_some((t, denom < 0.0))
+}
