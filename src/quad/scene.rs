@@ -50,7 +50,7 @@ pub enum SceneError {
         column: usize,
         message: String,
     },
-    #[error("unknown scene `{name}` (expected parallel, perpendicular, cube, or a .json file)")]
+    #[error("unknown scene `{name}` (expected parallel, perpendicular, cube, office, or a .json file)")]
     UnknownName { name: String },
 }
 
@@ -178,7 +178,8 @@ fn quad(name: &str, c: [V3; 4], e: f64, r: f64) -> Quad {
 }
 
 impl Scene {
-    /// The built-in configurations: `parallel`, `perpendicular`, `cube`.
+    /// The built-in configurations: `parallel`, `perpendicular`, `cube`,
+    /// and the `office` of Fig 14 ([`super::office`]).
     pub fn builtin(name: &str) -> Result<Scene, SceneError> {
         let quads = match name {
             "parallel" => vec![
@@ -230,6 +231,7 @@ impl Scene {
                 ),
             ],
             "cube" => Self::cube_faces(|name| if name == "ceiling" { 1.0 } else { 0.0 }, 0.5),
+            "office" => return Ok(super::office::office()),
             _ => {
                 return Err(SceneError::UnknownName {
                     name: name.to_string(),
