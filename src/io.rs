@@ -134,6 +134,14 @@ pub fn write_matrix_csv_atomic(path: &Path, matrix: &ndarray::Array2<f64>) -> io
     write_csv_atomic(path, None, rows)
 }
 
+/// Peak resident memory of this process in bytes (Linux `VmHWM`), if known.
+pub fn peak_resident_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -12,6 +12,7 @@ use wavrad::plot::dot_plot_with_blocks;
 use wavrad::study::flatland_solve::{compare_study, write_solve_outputs, CompareConfig};
 use wavrad::study::sparsity::{pair_matrices, tableau_edges};
 
+use super::progress::{say, warn};
 use super::{
     ensure_dir, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_positive,
     parse_pow2,
@@ -195,6 +196,10 @@ pub struct SolveOptions {
     /// Block Gauss–Seidel or Jacobi sweeps.
     #[arg(long, value_enum, default_value = "gauss-seidel")]
     pub sweep: SweepArg,
+    /// Top-down only: cap on the links (memory); refinement stops cleanly
+    /// with a warning, refining the pairs of largest δ first.
+    #[arg(long)]
+    pub max_links: Option<usize>,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -235,7 +240,9 @@ impl SolveOptions {
             Projection::Dense => (s * n * m).pow(2) * 8,
             Projection::BottomUp => s * s.saturating_sub(1) * (n * m).pow(2) * 8 * 2,
             Projection::TopDown if self.eps == 0.0 => {
-                s * s.saturating_sub(1) * n * n * (m * m * 8 + 64)
+                let links = s * s.saturating_sub(1) * n * n;
+                let links = self.max_links.map_or(links, |c| links.min(c as u128));
+                links * (m * m * 8 + 64)
             }
             Projection::TopDown => 0,
         };
@@ -254,7 +261,17 @@ impl SolveOptions {
                 human_bytes(budget)
             )));
         }
+        if self.max_links == Some(0) {
+            return Err(input_error("--max-links 0: expected at least 1"));
+        }
+        if self.max_links.is_some() && self.projection != Projection::TopDown {
+            return Err(input_error(format!(
+                "--max-links: only the top-down projection has links (got --projection {})",
+                self.projection.name()
+            )));
+        }
         let mut c = SolveConfig::new(self.basis.clone());
+        c.max_links = self.max_links;
         c.projection = self.projection;
         c.eps = self.eps;
         c.max_level = self.max_level;
@@ -331,6 +348,13 @@ fn solve(a: SolveArgs) -> anyhow::Result<()> {
             config.tol
         );
     }
+    if result.budget_cut {
+        warn(format!(
+            "--max-links {}: refinement stopped at the budget ({} links); coarser than eps asks",
+            config.max_links.unwrap_or(0),
+            result.links.len()
+        ));
+    }
     ensure_dir(&a.out)?;
     write_solve_outputs(
         &a.out,
@@ -339,14 +363,14 @@ fn solve(a: SolveArgs) -> anyhow::Result<()> {
         &config,
         &result,
     )?;
-    eprintln!(
-        "{} links, {} leaves, {} iterations, {:.3} s; wrote {}",
+    say(format!(
+        "flatland solve: {} links, {} leaves, {} iterations, {:.3} s -> {}",
         result.counters.links,
         result.counters.leaves,
         result.counters.iterations,
         t0.elapsed().as_secs_f64(),
         a.out.display()
-    );
+    ));
     Ok(())
 }
 

@@ -4,6 +4,7 @@ mod basis;
 mod bench;
 mod figures;
 mod flatland;
+pub mod progress;
 mod render;
 mod scene;
 mod solve;
@@ -39,6 +40,9 @@ pub fn input_error(msg: impl Into<String>) -> anyhow::Error {
         wavrad bench transform --n 2048 --basis haar"
 )]
 pub struct Cli {
+    /// No progress bars or summaries on stderr (errors and warnings remain).
+    #[arg(long, global = true)]
+    pub quiet: bool,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -68,6 +72,7 @@ pub enum Command {
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
+    progress::set_quiet(cli.quiet);
     match cli.command {
         Command::Basis(a) => basis::run(a),
         Command::Flatland(c) => flatland::run(c),

@@ -5,18 +5,21 @@ use std::path::PathBuf;
 
 use clap::Args as ClapArgs;
 use wavrad::colour::{radiosity_columns, radiosity_header};
-use wavrad::hierarchy::{project_kernel, Oracle, RefineParams, SolveParams, Split};
-use wavrad::io::{fmt_f64, write_atomic, write_csv_atomic};
+use wavrad::hierarchy::{project_kernel_observed, Oracle, RefineParams, SolveParams, Split};
+use wavrad::io::{fmt_f64, peak_resident_bytes, write_atomic, write_csv_atomic};
 use wavrad::plot::{image_plot, ImagePanel, ImagePlot};
 use wavrad::quad::analytic::{exact_receiver, floor_l1_error, relative_l1_error};
 use wavrad::quad::{QuadWorld, Scene};
 
+use super::progress::{say, warn, RefineBar};
 use super::{
     ensure_dir, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_positive,
 };
 
 /// Largest accepted `--max-level` (node indices and memory, even for eps > 0).
 pub const MAX_LEVEL: u8 = 12;
+/// Surfaces shown in render.png at most.
+const MAX_PANELS: usize = 36;
 /// Largest accepted `--samples`.
 pub const MAX_SAMPLES: usize = 4096;
 
@@ -41,9 +44,13 @@ pub struct Args {
     /// Finest level L (elements of parameter size h = 2^-L).
     #[arg(long, default_value_t = 4)]
     pub max_level: u8,
-    /// Samples per axis and surface in samples.csv (cell centres).
-    #[arg(long, default_value_t = 64)]
-    pub samples: usize,
+    /// Samples per axis and surface in samples.csv (cell centres); default 64,
+    /// or 8 for scenes of more than 16 surfaces.
+    #[arg(long)]
+    pub samples: Option<usize>,
+    /// Cap on the links (memory): refinement stops cleanly, with a warning.
+    #[arg(long)]
+    pub max_links: Option<usize>,
     /// Seed of the visibility rays.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -76,10 +83,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             a.max_level
         )));
     }
-    if a.samples == 0 || a.samples > MAX_SAMPLES {
+    let samples = a
+        .samples
+        .unwrap_or(if scene.quads.len() > 16 { 8 } else { 64 });
+    if samples == 0 || samples > MAX_SAMPLES {
         return Err(input_error(format!(
-            "--samples {}: expected 1..={MAX_SAMPLES}",
-            a.samples
+            "--samples {samples}: expected 1..={MAX_SAMPLES}",
         )));
     }
     let surfaces = scene.quads.len();
@@ -108,13 +117,27 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         split: Split::Both,
         oracle: Oracle::Kernel,
         max_passes: 8,
+        max_links: a.max_links,
     };
     let solve_params = SolveParams {
         tol,
         ..SolveParams::default()
     };
     ensure_dir(&a.out)?;
-    let hs = project_kernel(&world, &basis, &params, &solve_params);
+    if a.max_links == Some(0) {
+        return Err(input_error("--max-links 0: expected at least 1"));
+    }
+    let bar = RefineBar::new();
+    let hs = project_kernel_observed(&world, &basis, &params, &solve_params, &bar);
+    bar.finish();
+    if hs.budget_cut {
+        warn(format!(
+            "--max-links {}: refinement stopped at the budget ({} links); coarser than eps asks",
+            a.max_links.unwrap_or(0),
+            hs.links.len()
+        ));
+    }
+    let memory = hs.memory();
     let c = hs.counters;
     let mut stats = serde_json::json!({
         "scene": name,
@@ -132,6 +155,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         "refine_seconds": c.refine_seconds,
         "solve_seconds": c.solve_seconds,
         "converged": hs.converged,
+        "channels": hs.channels.len(),
+        "max_links": a.max_links,
+        "budget_cut": hs.budget_cut,
+        "node_bytes": memory.node_bytes,
+        "link_bytes": memory.link_bytes,
+        "peak_resident_bytes": peak_resident_bytes(),
     });
     if let Some(exact) = exact_receiver(&name, &scene) {
         let err = relative_l1_error(|u| hs.solution.eval(0, u), &exact, a.max_level);
@@ -140,7 +169,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         stats["floor_l1_error"] = serde_json::json!(floor);
     }
     // Samples at the N×N cell centres of every surface (v rows, u across).
-    let n = a.samples;
+    let n = samples;
     let centre = |i: usize| (i as f64 + 0.5) / n as f64;
     let mut rows = Vec::with_capacity(surfaces * n * n);
     let mut panels = Vec::with_capacity(surfaces);
@@ -186,6 +215,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(e) = stats.get("relative_l1_error").and_then(|v| v.as_f64()) {
         subtitle.push_str(&format!("; receiver relative L1 error {e:.3e}"));
     }
+    if panels.len() > MAX_PANELS {
+        subtitle.push_str(&format!(
+            "; first {MAX_PANELS} of {} surfaces (see `wavrad render`)",
+            panels.len()
+        ));
+        panels.truncate(MAX_PANELS);
+    }
     image_plot(
         &a.out.join("render.png"),
         &ImagePlot {
@@ -196,12 +232,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     )?;
     let text = serde_json::to_string_pretty(&stats)? + "\n";
     write_atomic(&a.out.join("stats.json"), text.as_bytes())?;
-    eprintln!(
-        "wrote {} (stats.json, samples.csv, render.png): {} links, {} kernel evaluations, {:.3} s",
-        a.out.display(),
+    let error = stats
+        .get("relative_l1_error")
+        .and_then(|v| v.as_f64())
+        .map(|e| format!(", relative L1 error {e:.3e}"))
+        .unwrap_or_default();
+    say(format!(
+        "solve: {} links{error}, {:.3} s -> {} (stats.json, samples.csv, render.png)",
         c.links,
-        c.kernel_evaluations,
-        c.refine_seconds + c.solve_seconds
-    );
+        c.refine_seconds + c.solve_seconds,
+        a.out.display(),
+    ));
     Ok(())
 }

@@ -56,6 +56,8 @@ pub struct SolveConfig {
     pub split: Split,
     pub oracle: Oracle,
     pub sweep: Sweep,
+    /// Top-down only: a cap on the links (see [`RefineParams::max_links`]).
+    pub max_links: Option<usize>,
 }
 
 fn basis_name<S: serde::Serializer>(b: &Basis, s: S) -> Result<S::Ok, S::Error> {
@@ -75,6 +77,7 @@ impl SolveConfig {
             split: Split::Both,
             oracle: Oracle::Kernel,
             sweep: Sweep::GaussSeidel,
+            max_links: None,
         }
     }
 }
@@ -91,6 +94,8 @@ pub struct FlatlandSolve {
     /// Retained and total coefficients of the bottom-up operator.
     pub coefficients: Option<(usize, usize)>,
     pub converged: bool,
+    /// True when `max_links` cut refinement short.
+    pub budget_cut: bool,
 }
 
 /// Why a solve could not run.
@@ -145,6 +150,7 @@ pub fn solve_scene(
             links: Vec::new(),
             coefficients: None,
             converged: true,
+            budget_cut: false,
         });
     }
     match config.projection {
@@ -156,6 +162,7 @@ pub fn solve_scene(
                 split: config.split,
                 oracle: config.oracle,
                 max_passes: 8,
+                max_links: config.max_links,
             };
             let r = project_kernel(&world, basis, &rp, &sp);
             Ok(FlatlandSolve {
@@ -165,6 +172,7 @@ pub fn solve_scene(
                 links: r.links,
                 coefficients: None,
                 converged: r.converged,
+                budget_cut: r.budget_cut,
             })
         }
         Projection::Dense => {
@@ -211,6 +219,7 @@ pub fn solve_scene(
                 links: Vec::new(),
                 coefficients: None,
                 converged: rep.converged,
+                budget_cut: false,
             })
         }
         Projection::BottomUp => {
@@ -263,6 +272,7 @@ pub fn solve_scene(
                 links: Vec::new(),
                 coefficients: Some((op.retained, op.total)),
                 converged: rep.converged,
+                budget_cut: false,
             })
         }
     }

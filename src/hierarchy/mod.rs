@@ -19,7 +19,10 @@ pub mod solution;
 pub mod solve;
 pub mod tree;
 
-pub use refine::{project_kernel, HierarchicalSolve, Oracle, RefineParams, Split};
+pub use refine::{
+    project_kernel, project_kernel_observed, HierarchicalSolve, MemoryUse, Observer, Oracle,
+    RefineParams, Silent, Split,
+};
 pub use solution::Solution;
 pub use solve::{gauss_seidel, jacobi, DenseOperator, Operator, SolveParams, SolveReport};
 pub use tree::{NodeKey, Tree};

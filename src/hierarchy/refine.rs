@@ -60,6 +60,9 @@ pub struct RefineParams {
     pub oracle: Oracle,
     /// Refine–solve passes at most (brightness refinement).
     pub max_passes: usize,
+    /// A cap on the links (memory): refinement then runs from one queue
+    /// ordered by δ and stops cleanly when the next split would exceed it.
+    pub max_links: Option<usize>,
 }
 
 impl Default for RefineParams {
@@ -70,9 +73,25 @@ impl Default for RefineParams {
             split: Split::Both,
             oracle: Oracle::Kernel,
             max_passes: 8,
+            max_links: None,
         }
     }
 }
+
+/// Progress of a long refine + solve, for progress bars. Methods are called
+/// from worker threads; the default does nothing.
+pub trait Observer: Sync {
+    /// A refinement pass begins over `surfaces` receiver surfaces.
+    fn pass_started(&self, _pass: usize, _surfaces: usize) {}
+    /// One receiver surface of the current pass is refined.
+    fn surface_refined(&self) {}
+    /// The pass's links are built; channel `channel` of `channels` is solving.
+    fn solving(&self, _pass: usize, _links: usize, _channel: usize, _channels: usize) {}
+}
+
+/// An observer that ignores everything.
+pub struct Silent;
+impl Observer for Silent {}
 
 /// A link: receiver, source and its n×n φφ coefficients (ρ_p included).
 #[derive(Debug, Clone, PartialEq)]
@@ -155,21 +174,34 @@ fn link<W: World + ?Sized>(
     }
 }
 
-/// ProjectKernel(p, q): appends the links of the pair to `out`.
-fn project_kernel_rec<W: World + ?Sized>(
+/// What ProjectKernel does with a pair.
+#[derive(Debug, Clone, Copy)]
+enum Decision {
+    /// Link the pair here.
+    Link,
+    /// Subdivide the receiver and/or the source. `priority` is the pair's
+    /// δ (or, where it is forced or eps = 0, the energy it carries): the
+    /// order in which a link budget refines.
+    Split {
+        split_p: bool,
+        split_q: bool,
+        priority: f64,
+    },
+}
+
+/// The oracle's verdict on (p, q), cached per receiver surface.
+fn decide<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     cache: &mut SurfaceCache,
     p: NodeKey,
     q: NodeKey,
-    out: &mut Vec<Link>,
-) {
+) -> Decision {
     let world = ctx.world;
     let l = ctx.params.max_level;
-    let rho = world.reflectance(p.surface as usize);
     if p.level >= l && q.level >= l {
-        link(ctx, cache, p, q, rho, out);
-        return;
+        return Decision::Link;
     }
+    let rho = world.reflectance(p.surface as usize);
     let info = *cache.info.entry((p, q)).or_insert_with(|| {
         let vis = world.visibility(p, q);
         let measure = match ctx.params.oracle {
@@ -184,59 +216,205 @@ fn project_kernel_rec<W: World + ?Sized>(
             near_singular: world.touching(p, q),
         }
     });
-    let link_here = {
-        let forced =
-            ctx.basis.family() == Family::Multiwavelet && ctx.basis.m() > 1 && info.near_singular;
-        let bq = ctx.brightness(q);
-        let budget = ctx.params.eps * ctx.phi_total;
-        let delta = rho * bq * info.measure.misfit * info.vis.fraction;
-        let partial = if info.vis.exact {
-            0.0
-        } else {
-            rho * bq * info.measure.transport.abs()
-        };
-        // eps = 0 links every pair that carries light at the finest level,
-        // even where the oracle's samples happen to see no kernel at all.
-        let smooth = if ctx.params.eps == 0.0 {
-            bq == 0.0
-        } else {
-            delta <= budget && partial <= budget
-        };
-        !forced && smooth
+    let forced =
+        ctx.basis.family() == Family::Multiwavelet && ctx.basis.m() > 1 && info.near_singular;
+    let bq = ctx.brightness(q);
+    let budget = ctx.params.eps * ctx.phi_total;
+    let delta = rho * bq * info.measure.misfit * info.vis.fraction;
+    let energy = rho * bq * info.measure.transport.abs();
+    let partial = if info.vis.exact { 0.0 } else { energy };
+    // eps = 0 links every pair that carries light at the finest level,
+    // even where the oracle's samples happen to see no kernel at all.
+    let smooth = if ctx.params.eps == 0.0 {
+        bq == 0.0
+    } else {
+        delta <= budget && partial <= budget
     };
-    if link_here {
-        link(ctx, cache, p, q, rho, out);
-        return;
+    if !forced && smooth {
+        return Decision::Link;
     }
-    let dim = world.dim();
     let split_p = p.level < l
         && (q.level >= l || ctx.params.split == Split::Both || ctx.area(p) >= ctx.area(q));
     let split_q = q.level < l && (p.level >= l || ctx.params.split == Split::Both || !split_p);
+    let priority = if forced || ctx.params.eps == 0.0 {
+        energy.max(delta)
+    } else {
+        delta.max(partial)
+    };
+    Decision::Split {
+        split_p,
+        split_q,
+        priority,
+    }
+}
+
+/// The child pairs of a split.
+fn child_pairs(
+    dim: usize,
+    p: NodeKey,
+    q: NodeKey,
+    split_p: bool,
+    split_q: bool,
+) -> Vec<(NodeKey, NodeKey)> {
     match (split_p, split_q) {
-        (true, true) => {
-            for c in p.children(dim) {
-                for d in q.children(dim) {
-                    project_kernel_rec(ctx, cache, c, d, out);
-                }
-            }
-        }
-        (true, false) => {
-            for c in p.children(dim) {
-                project_kernel_rec(ctx, cache, c, q, out);
-            }
-        }
-        (false, true) => {
-            for d in q.children(dim) {
-                project_kernel_rec(ctx, cache, p, d, out);
-            }
-        }
+        (true, true) => p
+            .children(dim)
+            .flat_map(|c| q.children(dim).map(move |d| (c, d)))
+            .collect(),
+        (true, false) => p.children(dim).map(|c| (c, q)).collect(),
+        (false, true) => q.children(dim).map(|d| (p, d)).collect(),
         (false, false) => unreachable!("a pair below level L is always split"),
     }
 }
 
+/// ProjectKernel(p, q): appends the links of the pair to `out`.
+fn project_kernel_rec<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    p: NodeKey,
+    q: NodeKey,
+    out: &mut Vec<Link>,
+) {
+    match decide(ctx, cache, p, q) {
+        Decision::Link => {
+            let rho = ctx.world.reflectance(p.surface as usize);
+            link(ctx, cache, p, q, rho, out);
+        }
+        Decision::Split {
+            split_p, split_q, ..
+        } => {
+            for (c, d) in child_pairs(ctx.world.dim(), p, q, split_p, split_q) {
+                project_kernel_rec(ctx, cache, c, d, out);
+            }
+        }
+    }
+}
+
+/// A pair waiting in the budgeted refinement queue: largest δ first, ties
+/// broken by the node keys (deterministic).
+#[derive(Debug, Clone, Copy)]
+struct Queued {
+    priority: f64,
+    p: NodeKey,
+    q: NodeKey,
+    split_p: bool,
+    split_q: bool,
+}
+
+impl PartialEq for Queued {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == std::cmp::Ordering::Equal
+    }
+}
+impl Eq for Queued {}
+impl PartialOrd for Queued {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Queued {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.priority
+            .total_cmp(&other.priority)
+            .then_with(|| (other.p, other.q).cmp(&(self.p, self.q)))
+    }
+}
+
+/// Refinement under a link budget: pairs are refined in order of δ from
+/// one global queue; when splitting the next pair would take the number of
+/// links (linked pairs plus queued ones) past `max_links`, every queued pair
+/// is linked where it stands. Returns the links per receiver surface and
+/// whether the budget cut refinement short.
+fn refine_pass_budgeted<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    caches: &mut [SurfaceCache],
+    max_links: usize,
+) -> (Vec<Vec<Link>>, bool) {
+    let world = ctx.world;
+    let dim = world.dim();
+    let mut linked: Vec<Vec<(NodeKey, NodeKey)>> = vec![Vec::new(); caches.len()];
+    let mut heap = std::collections::BinaryHeap::new();
+    let consider = |p: NodeKey,
+                    q: NodeKey,
+                    caches: &mut [SurfaceCache],
+                    linked: &mut Vec<Vec<(NodeKey, NodeKey)>>,
+                    heap: &mut std::collections::BinaryHeap<Queued>| {
+        match decide(ctx, &mut caches[p.surface as usize], p, q) {
+            Decision::Link => linked[p.surface as usize].push((p, q)),
+            Decision::Split {
+                split_p,
+                split_q,
+                priority,
+            } => heap.push(Queued {
+                priority,
+                p,
+                q,
+                split_p,
+                split_q,
+            }),
+        }
+    };
+    for c in caches.iter_mut() {
+        c.brightness.clear();
+    }
+    for p in 0..world.surface_count() {
+        if world.reflectance(p) == 0.0 {
+            continue;
+        }
+        for q in 0..world.surface_count() {
+            if q != p && world.can_interact(p, q) {
+                consider(
+                    NodeKey::root(p),
+                    NodeKey::root(q),
+                    caches,
+                    &mut linked,
+                    &mut heap,
+                );
+            }
+        }
+    }
+    let mut count: usize = linked.iter().map(Vec::len).sum::<usize>() + heap.len();
+    let mut cut = count > max_links;
+    while !cut {
+        let Some(item) = heap.pop() else { break };
+        let children = child_pairs(dim, item.p, item.q, item.split_p, item.split_q);
+        if count - 1 + children.len() > max_links {
+            heap.push(item);
+            cut = true;
+            break;
+        }
+        // Each child is either linked or queued: one pair becomes n.
+        count = count - 1 + children.len();
+        for (c, d) in children {
+            consider(c, d, caches, &mut linked, &mut heap);
+        }
+    }
+    for item in heap.into_vec() {
+        linked[item.p.surface as usize].push((item.p, item.q));
+    }
+    let links = caches
+        .par_iter_mut()
+        .zip(linked.par_iter_mut())
+        .map(|(cache, pairs)| {
+            pairs.sort();
+            let mut out = Vec::with_capacity(pairs.len());
+            for &(p, q) in pairs.iter() {
+                let rho = world.reflectance(p.surface as usize);
+                link(ctx, cache, p, q, rho, &mut out);
+            }
+            out
+        })
+        .collect();
+    (links, cut)
+}
+
 /// One refinement pass over every interacting surface pair, in parallel per
 /// receiver surface. Returns the links sorted by (receiver, source).
-fn refine_pass<W: World + ?Sized>(ctx: &Ctx<'_, W>, caches: &mut [SurfaceCache]) -> Vec<Vec<Link>> {
+fn refine_pass<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    caches: &mut [SurfaceCache],
+    observer: &dyn Observer,
+) -> Vec<Vec<Link>> {
     let world = ctx.world;
     caches
         .par_iter_mut()
@@ -253,6 +431,7 @@ fn refine_pass<W: World + ?Sized>(ctx: &Ctx<'_, W>, caches: &mut [SurfaceCache])
                 }
             }
             links.sort_by_key(|a| (a.recv, a.src));
+            observer.surface_refined();
             links
         })
         .collect()
@@ -485,6 +664,43 @@ pub struct HierarchicalSolve {
     pub links: Vec<Link>,
     pub counters: Counters,
     pub converged: bool,
+    /// True when `max_links` cut refinement short (in the last pass).
+    pub budget_cut: bool,
+}
+
+/// Bytes held by a solve's nodes and links (stats.json).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct MemoryUse {
+    /// Node arenas and index, and every channel's B and G coefficients.
+    pub node_bytes: u64,
+    /// Links and their coefficients.
+    pub link_bytes: u64,
+}
+
+impl HierarchicalSolve {
+    /// What the nodes and links hold (the trees are counted once per channel
+    /// solution, as they are stored).
+    pub fn memory(&self) -> MemoryUse {
+        use std::mem::size_of;
+        let node_bytes = self
+            .channels
+            .iter()
+            .map(|sol| {
+                let nodes = sol.tree.len() as u64;
+                nodes * (size_of::<super::tree::Node>() + 2 * size_of::<(NodeKey, u32)>()) as u64
+                    + 8 * (sol.b.len() + sol.g.len()) as u64
+            })
+            .sum();
+        let link_bytes = self
+            .links
+            .iter()
+            .map(|l| (size_of::<Link>() + 8 * l.k.len()) as u64)
+            .sum();
+        MemoryUse {
+            node_bytes,
+            link_bytes,
+        }
+    }
 }
 
 /// Top-down projection with brightness refinement, then a final solve.
@@ -498,6 +714,17 @@ pub fn project_kernel<W: World>(
     params: &RefineParams,
     solve_params: &SolveParams,
 ) -> HierarchicalSolve {
+    project_kernel_observed(world, basis, params, solve_params, &Silent)
+}
+
+/// [`project_kernel`], reporting progress to `observer`.
+pub fn project_kernel_observed<W: World>(
+    world: &W,
+    basis: &Basis,
+    params: &RefineParams,
+    solve_params: &SolveParams,
+    observer: &dyn Observer,
+) -> HierarchicalSolve {
     let dim = world.dim();
     let surfaces = world.surface_count();
     let channels = world.channels();
@@ -510,8 +737,10 @@ pub fn project_kernel<W: World>(
     let mut previous: Option<Vec<Solution>> = None;
     let mut previous_keys: Option<Vec<(NodeKey, NodeKey)>> = None;
     let mut result = None;
-    for _pass in 0..params.max_passes.max(1) {
+    let mut budget_cut = false;
+    for pass in 0..params.max_passes.max(1) {
         let t0 = Instant::now();
+        observer.pass_started(pass, surfaces);
         let ctx = Ctx {
             world,
             basis,
@@ -520,7 +749,14 @@ pub fn project_kernel<W: World>(
             phi_total,
             previous: previous.as_deref(),
         };
-        let links = refine_pass(&ctx, &mut caches);
+        let links = match params.max_links {
+            None => refine_pass(&ctx, &mut caches, observer),
+            Some(max) => {
+                let (links, cut) = refine_pass_budgeted(&ctx, &mut caches, max);
+                budget_cut = cut;
+                links
+            }
+        };
         let keys: Vec<(NodeKey, NodeKey)> =
             links.iter().flatten().map(|l| (l.recv, l.src)).collect();
         let op = HierarchicalOperator::new(basis, dim, surfaces, &links);
@@ -533,6 +769,7 @@ pub fn project_kernel<W: World>(
         let mut solutions = Vec::with_capacity(channels);
         let mut converged = true;
         for c in 0..channels {
+            observer.solving(pass, keys.len(), c, channels);
             let rho_scale: Vec<f64> = (0..surfaces)
                 .map(|s| world.reflectance_colour(s).ratio(c))
                 .collect();
@@ -595,5 +832,6 @@ pub fn project_kernel<W: World>(
         links,
         counters,
         converged,
+        budget_cut,
     }
 }

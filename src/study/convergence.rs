@@ -83,6 +83,7 @@ pub fn refine_params(eps: f64, level: u8) -> RefineParams {
         split: Split::Both,
         oracle: Oracle::Kernel,
         max_passes: 8,
+        max_links: None,
     }
 }
 
@@ -371,10 +372,11 @@ fn note_for(p: &Point, skipped: &[Skipped], finest: bool) -> String {
     }
 }
 
-/// Writes `convergence.csv`, `slopes.csv` and Figs 9–11
-/// (`fig09_haar_convergence.png`: Haar at every level;
-/// `fig10_multiwavelet_convergence.png` and `fig11_error_vs_work.png`: every
-/// basis at `level`, the largest level swept when None) into `out`.
+/// Writes Figs 9–11, each PNG with the CSV of its points named after it
+/// (`fig10_multiwavelet_slopes.csv` and `fig11_error_vs_work_slopes.csv`
+/// hold the fitted slopes): `fig09_haar_convergence.png`, Haar at every level;
+/// `fig10_multiwavelet_convergence.png` and `fig11_error_vs_work.png`, every
+/// basis at `level` (the largest level swept when None).
 pub fn write_outputs(
     out: &std::path::Path,
     config: &str,
@@ -407,22 +409,30 @@ pub fn write_outputs(
             ]);
         }
     }
-    write_csv_atomic(
-        &out.join("convergence.csv"),
-        Some(&[
-            "basis",
-            "level",
-            "eps",
-            "links",
-            "kernel_evaluations",
-            "relative_l1_error",
-            "floor_l1_error",
-            "seconds",
-            "note",
-        ]),
-        rows,
-    )?;
     let level = level.unwrap_or_else(|| points.iter().map(|p| p.level).max().unwrap_or(0));
+    // Each figure's CSV: Fig 9 Haar at every level, Figs 10–11 every basis at `level`.
+    let level_s = level.to_string();
+    for (file, column, value) in [
+        ("fig09_haar_convergence.csv", 0, "haar"),
+        ("fig10_multiwavelet_convergence.csv", 1, level_s.as_str()),
+        ("fig11_error_vs_work.csv", 1, level_s.as_str()),
+    ] {
+        write_csv_atomic(
+            &out.join(file),
+            Some(&[
+                "basis",
+                "level",
+                "eps",
+                "links",
+                "kernel_evaluations",
+                "relative_l1_error",
+                "floor_l1_error",
+                "seconds",
+                "note",
+            ]),
+            rows.iter().filter(|r| r[column] == value).cloned(),
+        )?;
+    }
     let mut notes: Vec<String> = Vec::new();
     let mut seen = Vec::new();
     for s in skipped {
@@ -477,7 +487,7 @@ pub fn write_outputs(
         .collect();
     let slopes_links = slopes(points, &bases, level, true);
     let slopes_work = slopes(points, &bases, level, false);
-    let slope_rows = slopes_links.iter().chain(&slopes_work).map(|s| {
+    let slope_row = |s: &Slope| {
         vec![
             s.basis.clone(),
             s.level.to_string(),
@@ -490,12 +500,17 @@ pub fn write_outputs(
             s.slope.map(fmt_f64).unwrap_or_default(),
             s.points.to_string(),
         ]
-    });
-    write_csv_atomic(
-        &out.join("slopes.csv"),
-        Some(&["basis", "level", "against", "slope", "points"]),
-        slope_rows,
-    )?;
+    };
+    for (file, sl) in [
+        ("fig10_multiwavelet_slopes.csv", &slopes_links),
+        ("fig11_error_vs_work_slopes.csv", &slopes_work),
+    ] {
+        write_csv_atomic(
+            &out.join(file),
+            Some(&["basis", "level", "against", "slope", "points"]),
+            sl.iter().map(slope_row),
+        )?;
+    }
     for (file, fig, x_label, sl, links) in [
         (
             "fig10_multiwavelet_convergence.png",
