@@ -563,7 +563,11 @@ fn cli_writes_png_stats_and_ply_identically_for_any_thread_count() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     let last = err.lines().last().unwrap_or_default();
-    assert!(last.starts_with("wrote ") && last.contains("links") && last.contains("render"));
+    assert!(
+        last.starts_with("render: ") && last.contains("links"),
+        "{last}"
+    );
+    assert!(last.contains(&ply_arg), "{last}");
     assert!(last.contains("render.png"), "{last}");
     let png = std::fs::read(out.join("render.png")).unwrap();
     let img = image::load_from_memory(&png).unwrap().to_rgb8();
@@ -609,7 +613,7 @@ fn cli_writes_png_stats_and_ply_identically_for_any_thread_count() {
 
 #[test]
 fn cli_bad_input_is_one_line_exit_2_nothing_written() {
-    let cases: [(&[&str], &str); 8] = [
+    let cases: [(&[&str], &str); 9] = [
         (&["--camera", "1,2,3"], "--camera"),
         (&["--camera", "0,0,0,0,0,0,0,0,1,60"], "--camera"),
         (&["--camera", "0.5,0.5,0.5,1,1,1,0,0,1,180"], "--camera"),
@@ -618,6 +622,7 @@ fn cli_bad_input_is_one_line_exit_2_nothing_written() {
         (&["--spp", "0"], "--spp"),
         (&["--exposure", "-1"], "--exposure"),
         (&["--exposure", "bright"], "--exposure"),
+        (&["--max-links", "0"], "--max-links"),
     ];
     for (i, (extra, needle)) in cases.iter().enumerate() {
         let out = scratch(&format!("bad{i}"));

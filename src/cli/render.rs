@@ -8,12 +8,14 @@ use std::time::Instant;
 use clap::Args as ClapArgs;
 use wavrad::basis::Basis;
 use wavrad::hierarchy::{
-    project_kernel, HierarchicalSolve, Oracle, RefineParams, SolveParams, Split,
+    project_kernel_observed, HierarchicalSolve, Oracle, RefineParams, SolveParams, Split,
 };
-use wavrad::io::write_atomic;
+use wavrad::io::{peak_resident_bytes, write_atomic};
+use wavrad::quad::office::{OFFICE_DEFAULT_EPS, OFFICE_DEFAULT_LEVEL};
 use wavrad::quad::{QuadWorld, Scene};
 use wavrad::render::{self, ply, tone, Camera, RenderParams, Tracer};
 
+use super::progress::{bar, say, warn, RefineBar};
 use super::solve::{full_matrix_bytes, MAX_LEVEL};
 use super::{
     ensure_dir, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_positive,
@@ -26,6 +28,9 @@ pub const MAX_SPP: usize = 4096;
 /// Bytes held per pixel while rendering: linear RGB (3 f64), the exposure
 /// mask, 8-bit RGB and the PNG's worst case.
 const BYTES_PER_PIXEL: u128 = 24 + 1 + 3 + 4;
+/// Default eps and L: the office's documented settings, else `wavrad solve`'s.
+const DEFAULT_EPS: f64 = 1e-4;
+const DEFAULT_LEVEL: u8 = 4;
 
 #[derive(Debug, ClapArgs)]
 #[command(after_help = "Examples:\n  \
@@ -36,7 +41,9 @@ const BYTES_PER_PIXEL: u128 = 24 + 1 + 3 + 4;
     built-in scenes) and the vertical field of view in degrees. Without it, a room is seen\n\
     from one corner at eye height across the room, an open scene from outside its\n\
     bounding box. --exposure auto maps the 95th percentile of the luminance of the lit\n\
-    (non-emitting) surfaces to 0.6 before the sRGB gamma; lights come out white.")]
+    (non-emitting) surfaces to 0.6 before the sRGB gamma; lights come out white.\n\
+    Default --eps and --max-level: 1e-3 and 3 for the office (its documented defaults),\n\
+    1e-4 and 4 otherwise.")]
 pub struct Args {
     /// Built-in scene (parallel, perpendicular, cube, office) or a scene file.
     #[arg(long)]
@@ -44,15 +51,20 @@ pub struct Args {
     /// Basis: haar (= m1 = f1), m2, m3, m4, f2, f3.
     #[arg(long)]
     pub basis: String,
-    /// Refinement threshold; 0 links every pair at the finest level.
-    #[arg(long, default_value = "1e-4", allow_hyphen_values = true)]
-    pub eps: String,
-    /// Finest level L (elements of parameter size h = 2^-L).
-    #[arg(long, default_value_t = 4)]
-    pub max_level: u8,
+    /// Refinement threshold; 0 links every pair at the finest level
+    /// (default: 1e-3 for the office, 1e-4 otherwise).
+    #[arg(long, allow_hyphen_values = true)]
+    pub eps: Option<String>,
+    /// Finest level L, elements of parameter size h = 2^-L (default: 3 for
+    /// the office, 4 otherwise).
+    #[arg(long)]
+    pub max_level: Option<u8>,
     /// Relative tolerance of the iterative solver.
     #[arg(long, default_value = "1e-6", allow_hyphen_values = true)]
     pub tol: String,
+    /// Cap on the links (memory): refinement stops cleanly, with a warning.
+    #[arg(long)]
+    pub max_links: Option<usize>,
     /// Camera ex,ey,ez,tx,ty,tz,ux,uy,uz,fov (fov vertical, degrees).
     #[arg(long, allow_hyphen_values = true)]
     pub camera: Option<String>,
@@ -109,18 +121,34 @@ pub struct Setup {
     pub solve_params: SolveParams,
 }
 
-/// Validates the solve options as `wavrad solve` does (one-line errors).
+/// Validates the solve options as `wavrad solve` does (one-line errors);
+/// `eps` and `max_level` default per scene (see `Args`).
 pub fn setup(
-    scene: &str,
+    scene_arg: &str,
     basis: &str,
-    eps: &str,
-    max_level: u8,
+    eps: Option<&str>,
+    max_level: Option<u8>,
     tol: &str,
+    max_links: Option<usize>,
 ) -> anyhow::Result<Setup> {
     let basis = parse_basis(basis).map_err(|e| input_error(format!("--basis: {e}")))?;
-    let eps = parse_nonneg(eps).map_err(|e| input_error(format!("--eps: {e}")))?;
+    let office = scene_arg == "office";
+    let eps = match eps {
+        Some(e) => parse_nonneg(e).map_err(|e| input_error(format!("--eps: {e}")))?,
+        None if office => OFFICE_DEFAULT_EPS,
+        None => DEFAULT_EPS,
+    };
+    let max_level = max_level.unwrap_or(if office {
+        OFFICE_DEFAULT_LEVEL
+    } else {
+        DEFAULT_LEVEL
+    });
     let tol = parse_positive(tol).map_err(|e| input_error(format!("--tol: {e}")))?;
-    let scene = Scene::by_name_or_path(scene).map_err(|e| input_error(format!("--scene: {e}")))?;
+    if max_links == Some(0) {
+        return Err(input_error("--max-links 0: expected at least 1"));
+    }
+    let scene =
+        Scene::by_name_or_path(scene_arg).map_err(|e| input_error(format!("--scene: {e}")))?;
     if max_level > MAX_LEVEL {
         return Err(input_error(format!(
             "--max-level {max_level}: at most {MAX_LEVEL} is supported"
@@ -151,7 +179,7 @@ pub fn setup(
             split: Split::Both,
             oracle: Oracle::Kernel,
             max_passes: 8,
-            ..RefineParams::default()
+            max_links,
         },
         solve_params: SolveParams {
             tol,
@@ -161,9 +189,21 @@ pub fn setup(
 }
 
 impl Setup {
+    /// Refine and solve, with a progress bar and a warning when `--max-links` cut it.
     pub fn solve(&self, seed: u64) -> HierarchicalSolve {
         let world = QuadWorld::new(self.scene.clone(), seed);
-        project_kernel(&world, &self.basis, &self.params, &self.solve_params)
+        let bar = RefineBar::new();
+        let hs =
+            project_kernel_observed(&world, &self.basis, &self.params, &self.solve_params, &bar);
+        bar.finish();
+        if hs.budget_cut {
+            warn(format!(
+                "--max-links {}: refinement stopped at the budget ({} links); coarser than eps asks",
+                self.params.max_links.unwrap_or(0),
+                hs.links.len()
+            ));
+        }
+        hs
     }
 }
 
@@ -186,7 +226,14 @@ fn parse_exposure(s: &str) -> anyhow::Result<Option<f64>> {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     // Everything is validated before the output directory is created.
-    let setup = setup(&a.scene, &a.basis, &a.eps, a.max_level, &a.tol)?;
+    let setup = setup(
+        &a.scene,
+        &a.basis,
+        a.eps.as_deref(),
+        a.max_level,
+        &a.tol,
+        a.max_links,
+    )?;
     image_size(a.width, a.height, a.spp)?;
     let camera = parse_camera(a.camera.as_deref())?;
     let exposure = parse_exposure(&a.exposure)?;
@@ -214,7 +261,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         seed: a.seed,
     };
     let t0 = Instant::now();
-    let img = render::render(&tracer, &frame, &hs.channels, &params);
+    let rows = bar(a.height as u64, "render rows");
+    let img = render::render_observed(&tracer, &frame, &hs.channels, &params, &|| rows.inc(1));
+    rows.finish_and_clear();
     let x = exposure.unwrap_or_else(|| tone::auto_exposure(&img));
     let rgb8 = tone::to_rgb8(&img, x);
     let render_seconds = t0.elapsed().as_secs_f64();
@@ -222,6 +271,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let png_path = a.out.join("render.png");
     write_atomic(&png_path, &png)?;
 
+    let memory = hs.memory();
     let mut stats = serde_json::json!({
         "scene": a.scene,
         "basis": setup.basis.name(),
@@ -231,6 +281,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         "tol": setup.solve_params.tol,
         "converged": hs.converged,
         "channels": hs.channels.len(),
+        "max_links": setup.params.max_links,
+        "budget_cut": hs.budget_cut,
+        "node_bytes": memory.node_bytes,
+        "link_bytes": memory.link_bytes,
+        "peak_resident_bytes": peak_resident_bytes(),
         "width": a.width,
         "height": a.height,
         "spp": a.spp,
@@ -270,15 +325,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let text = serde_json::to_string_pretty(&stats)? + "\n";
     write_atomic(&a.out.join("stats.json"), text.as_bytes())?;
     let solve_seconds = c.refine_seconds + c.solve_seconds;
-    eprintln!(
-        "wrote {}{}: {} links, solve {solve_seconds:.3} s, render {render_seconds:.3} s",
+    say(format!(
+        "render: {} links, solve {solve_seconds:.3} s, render {render_seconds:.3} s -> {}{}",
+        c.links,
         png_path.display(),
         a.export_ply
             .as_ref()
-            .map(|p| format!(" and {}", p.display()))
+            .map(|p| format!(", {}", p.display()))
             .unwrap_or_default(),
-        c.links
-    );
+    ));
     Ok(())
 }
 
@@ -289,12 +344,16 @@ pub struct BenchArgs {
     pub scene: String,
     #[arg(long, default_value = "m2")]
     pub basis: String,
-    #[arg(long, default_value = "1e-4", allow_hyphen_values = true)]
-    pub eps: String,
-    #[arg(long, default_value_t = 4)]
-    pub max_level: u8,
+    /// Default as for `wavrad render`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub eps: Option<String>,
+    /// Default as for `wavrad render`.
+    #[arg(long)]
+    pub max_level: Option<u8>,
     #[arg(long, default_value = "1e-6", allow_hyphen_values = true)]
     pub tol: String,
+    #[arg(long)]
+    pub max_links: Option<usize>,
     /// Camera as for `wavrad render` (default: the scene's default view).
     #[arg(long, allow_hyphen_values = true)]
     pub camera: Option<String>,
@@ -314,7 +373,14 @@ pub struct BenchArgs {
 /// `wavrad bench render`: the solve once, untimed; then the median seconds
 /// of ray casting, radiosity evaluation and tone mapping (no PNG, no I/O).
 pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
-    let setup = setup(&a.scene, &a.basis, &a.eps, a.max_level, &a.tol)?;
+    let setup = setup(
+        &a.scene,
+        &a.basis,
+        a.eps.as_deref(),
+        a.max_level,
+        &a.tol,
+        a.max_links,
+    )?;
     image_size(a.width, a.height, a.spp)?;
     let camera = parse_camera(a.camera.as_deref())?;
     let hs = setup.solve(a.seed);

@@ -15,4 +15,4 @@ pub mod tone;
 pub mod trace;
 
 pub use camera::{default_camera, Camera, CameraError};
-pub use trace::{radiance, render, LinearImage, RenderParams, SurfaceHit, Tracer};
+pub use trace::{radiance, render, render_observed, LinearImage, RenderParams, SurfaceHit, Tracer};

@@ -157,6 +157,18 @@ pub fn render(
     channels: &[Solution],
     params: &RenderParams,
 ) -> LinearImage {
+    render_observed(tracer, camera, channels, params, &|| {})
+}
+
+/// [`render`], calling `row_done` (from worker threads) after each row,
+/// for progress bars.
+pub fn render_observed(
+    tracer: &Tracer,
+    camera: &Frame,
+    channels: &[Solution],
+    params: &RenderParams,
+    row_done: &(dyn Fn() + Sync),
+) -> LinearImage {
     let (w, h) = (params.width, params.height);
     let mut rgb = vec![[0.0; 3]; w * h];
     let mut reflector = vec![false; w * h];
@@ -187,6 +199,7 @@ pub fn render(
                 row[i] = [sum[0] * inv, sum[1] * inv, sum[2] * inv];
                 mask[i] = all_reflector;
             }
+            row_done();
         });
     LinearImage {
         width: w,
