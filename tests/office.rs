@@ -42,9 +42,9 @@ fn boxes(scene: &Scene) -> Vec<(String, V3, V3)> {
             }
         };
         for c in q.geom.corners {
-            for k in 0..3 {
-                out[i].1[k] = out[i].1[k].min(c[k]);
-                out[i].2[k] = out[i].2[k].max(c[k]);
+            for (k, &x) in c.iter().enumerate() {
+                out[i].1[k] = out[i].1[k].min(x);
+                out[i].2[k] = out[i].2[k].max(x);
             }
         }
     }
@@ -177,4 +177,39 @@ fn office_json_round_trips() {
     for (a, b) in back.quads.iter().zip(&s.quads) {
         assert_eq!(a, b, "{}", b.name);
     }
+}
+
+fn wavrad(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_wavrad"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn scene_export_writes_the_builtin_as_json() {
+    let dir = std::env::temp_dir().join(format!("wavrad-export-{}", std::process::id()));
+    let file = dir.join("office.json");
+    let r = wavrad(&["scene", "export", "office", "--out", file.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let back = Scene::load(&file).unwrap();
+    let s = office();
+    assert_eq!(back.quads.len(), s.quads.len());
+    for (a, b) in back.quads.iter().zip(&s.quads) {
+        assert_eq!(a, b, "{}", b.name);
+    }
+    // The export is also a scene the solver takes by path.
+    assert_eq!(
+        Scene::by_name_or_path(file.to_str().unwrap()).unwrap(),
+        back
+    );
+    // Unknown name: one line, exit code 2, nothing written.
+    let bad = dir.join("nosuch.json");
+    let r = wavrad(&["scene", "export", "nosuch", "--out", bad.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("unknown scene `nosuch`"), "{err}");
+    assert!(!bad.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
 }

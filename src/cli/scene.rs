@@ -1,11 +1,48 @@
-//! `wavrad scene export NAME --out FILE`: a built-in scene as JSON.
-//! (Filled in by the office/OBJ work of issue 5.)
+//! `wavrad scene export NAME --out FILE`: a built-in scene as JSON, in the
+//! format `--scene FILE.json` reads back (the same quads, exactly).
 
-use clap::Subcommand;
+use std::path::PathBuf;
+
+use clap::{Args as ClapArgs, Subcommand};
+use wavrad::io::write_atomic;
+use wavrad::quad::Scene;
+
+use super::input_error;
 
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Writes a built-in scene (parallel, perpendicular, cube, office) as JSON.
+    #[command(after_help = "Examples:\n  \
+        wavrad scene export office --out office.json\n  \
+        wavrad solve --scene office.json --basis m2 --out out/office")]
+    Export(ExportArgs),
+}
+
+#[derive(Debug, ClapArgs)]
+pub struct ExportArgs {
+    /// Built-in scene: parallel, perpendicular, cube or office.
+    pub name: String,
+    /// Output JSON file (written atomically).
+    #[arg(long)]
+    pub out: PathBuf,
+}
 
 pub fn run(c: Command) -> anyhow::Result<()> {
-    match c {}
+    match c {
+        Command::Export(a) => export(a),
+    }
+}
+
+fn export(a: ExportArgs) -> anyhow::Result<()> {
+    let scene = Scene::builtin(&a.name).map_err(|e| input_error(e.to_string()))?;
+    let text = scene.to_json() + "\n";
+    write_atomic(&a.out, text.as_bytes())
+        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", a.out.display()))?;
+    eprintln!(
+        "wrote {}: scene `{}`, {} quads",
+        a.out.display(),
+        a.name,
+        scene.quads.len()
+    );
+    Ok(())
 }

@@ -11,7 +11,9 @@
 //! `deny_unknown_fields`; exactly 4 corners of 3 finite numbers; planar
 //! within tolerance ([`PLANARITY_TOL`]: every corner within 1e-6 × diameter
 //! of the mean plane, whose normal is Newell's); strictly convex and not
-//! self-intersecting (every corner turn agrees with the normal); non-zero
+//! self-intersecting (every corner turn agrees with the normal, but one
+//! corner other than c0 may be straight: a triangle as a degenerate
+//! quadrilateral, see [`super::obj`]); non-zero
 //! area (> 1e-12 × diameter²); reflectance in [0, 1]; emission ≥ 0 and
 //! finite. Every error is one line, `file:line:column: message`, naming the
 //! quad and the field.
@@ -50,14 +52,17 @@ pub enum SceneError {
         column: usize,
         message: String,
     },
-    #[error("unknown scene `{name}` (expected parallel, perpendicular, cube, office, or a .json file)")]
+    #[error("unknown scene `{name}` (expected parallel, perpendicular, cube, office, or a .json or .obj file)")]
     UnknownName { name: String },
+    #[error(transparent)]
+    Obj(#[from] super::obj::ObjError),
 }
 
 impl SceneError {
     pub fn line(&self) -> Option<usize> {
         match self {
             SceneError::Parse { line, .. } | SceneError::Invalid { line, .. } => Some(*line),
+            SceneError::Obj(e) => e.line(),
             _ => None,
         }
     }
@@ -134,7 +139,20 @@ fn validate_corners(c: &[V3; 4]) -> Result<(), String> {
             PLANARITY_TOL * diam
         ));
     }
+    // One straight corner (collinear with its neighbours, between them) is
+    // allowed, except corner 0 whose edges give the front normal: a triangle
+    // as a degenerate quadrilateral (src/quad/obj.rs).
+    let mut straight = false;
     for (i, t) in turns.iter().enumerate() {
+        let (prev, cur, next) = (c[i], c[(i + 1) % 4], c[(i + 2) % 4]);
+        if !straight
+            && (i + 1) % 4 != 0
+            && norm(*t) <= 1e-12 * diam * diam
+            && dot(sub(cur, prev), sub(next, cur)) > 0.0
+        {
+            straight = true;
+            continue;
+        }
         if dot(*t, n) <= 1e-12 * diam * diam {
             return Err(format!(
                 "non-convex or self-intersecting at corner {}",
@@ -276,9 +294,12 @@ impl Scene {
             .collect()
     }
 
-    /// A built-in name, or a path to a `.json` scene.
+    /// A built-in name, or a path to a `.json` scene or an `.obj` mesh
+    /// ([`super::obj`]).
     pub fn by_name_or_path(s: &str) -> Result<Scene, SceneError> {
-        if s.ends_with(".json") {
+        if s.to_ascii_lowercase().ends_with(".obj") {
+            Ok(super::obj::load(s)?)
+        } else if s.ends_with(".json") {
             Scene::load(s)
         } else {
             Scene::builtin(s)
