@@ -3,17 +3,56 @@
 use std::path::PathBuf;
 
 use clap::Args as ClapArgs;
+use wavrad::study::figures::{run_with, Options, Part};
+
+use super::input_error;
+use super::progress::say;
 
 #[derive(Debug, ClapArgs)]
+#[command(after_help = "Examples:\n  \
+    wavrad figures --out notebooks_out\n  \
+    wavrad figures --quick --out target/ci-figures\n  \
+    wavrad figures --only bench --out out/bench")]
 pub struct Args {
     /// Output directory.
     #[arg(long, default_value = "notebooks_out")]
     pub out: PathBuf,
-    /// Reduced sizes, for CI.
+    /// Reduced sizes, for CI (under 2 minutes).
     #[arg(long)]
     pub quick: bool,
+    /// Only these parts, comma-separated: basis (Figs 2–4), sparsity (Figs 5–7),
+    /// flatland (Fig 8 and the flatland studies), quad (Figs 9–13), office (Fig 14),
+    /// bench (the benchmarks). index.html then shows only them.
+    #[arg(long, value_delimiter = ',')]
+    pub only: Vec<String>,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    wavrad::study::figures::run(&a.out, a.quick)
+    let mut only = Vec::new();
+    for s in &a.only {
+        let p = Part::from_name(s.trim()).ok_or_else(|| {
+            input_error(format!(
+                "--only `{s}`: expected one of {}",
+                Part::ALL.map(|p| p.name()).join(", ")
+            ))
+        })?;
+        if !only.contains(&p) {
+            only.push(p);
+        }
+    }
+    let opts = Options {
+        quick: a.quick,
+        only,
+    };
+    let s = run_with(&a.out, &opts, &mut |m| say(format!("figures: {m}")))?;
+    say(format!(
+        "figures: {} figures, {} claims ({} hold, {} do not), {:.0} s, {}",
+        s.figures,
+        s.claims,
+        s.claims_hold,
+        s.claims_fail,
+        s.seconds,
+        a.out.join("index.html").display()
+    ));
+    Ok(())
 }

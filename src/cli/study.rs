@@ -165,7 +165,7 @@ fn run_convergence(a: ConvergenceArgs) -> anyhow::Result<()> {
         eprintln!("note: {n}");
     }
     eprintln!(
-        "wrote {} (convergence.csv, slopes.csv, fig09_haar_convergence.png, fig10_multiwavelet_convergence.png, fig11_error_vs_work.png)",
+        "wrote {} (fig09_haar_convergence.png/.csv, fig10_multiwavelet_convergence.png/.csv, fig10_multiwavelet_slopes.csv, fig11_error_vs_work.png/.csv, fig11_error_vs_work_slopes.csv)",
         a.out.display()
     );
     Ok(())
@@ -190,7 +190,7 @@ fn run_heightfield(a: HeightfieldArgs) -> anyhow::Result<()> {
     });
     heightfield::write_outputs(&a.out, &study)?;
     eprintln!(
-        "wrote {} (heightfield.csv, heightfield_grid.csv, fig12_perpendicular_images.png, fig13_heightfields.png)",
+        "wrote {} (fig12_perpendicular_images.png/.csv, fig13_heightfields.png/.csv, fig13_heightfields_runs.csv)",
         a.out.display()
     );
     Ok(())

@@ -219,7 +219,8 @@ pub fn figures(
             comparisons.join("; ")
         ),
         command: format!(
-            "wavrad flatland compare --scene flatland_scenes/room.json --basis m2 --max-level {level} --reference-level {ref_level} --out out/room"
+            "wavrad figures --only flatland{} --out out/flatland",
+            if quick { " --quick" } else { "" }
         ),
     });
 

@@ -121,16 +121,18 @@ pub fn run(
     }
 }
 
-/// Writes `heightfield.csv`, `heightfield_grid.csv`,
-/// `fig12_perpendicular_images.png` (the first two bases) and
-/// `fig13_heightfields.png` into `out`.
+/// Writes `fig12_perpendicular_images.png` (the first two bases) with
+/// `fig12_perpendicular_images.csv` (their computed grids), and
+/// `fig13_heightfields.png` with `fig13_heightfields.csv` (exact and computed
+/// grids of every basis) and `fig13_heightfields_runs.csv` (one row per basis),
+/// into `out`.
 pub fn write_outputs(out: &std::path::Path, s: &Study) -> anyhow::Result<()> {
     use crate::io::{fmt_f64, write_csv_atomic};
     use crate::plot::{
         heightfield_plot, image_plot, HeightPanel, HeightfieldPlot, ImagePanel, ImagePlot,
     };
     write_csv_atomic(
-        &out.join("heightfield.csv"),
+        &out.join("fig13_heightfields_runs.csv"),
         Some(&[
             "basis",
             "eps",
@@ -171,7 +173,14 @@ pub fn write_outputs(out: &std::path::Path, s: &Study) -> anyhow::Result<()> {
         }
     }
     write_csv_atomic(
-        &out.join("heightfield_grid.csv"),
+        &out.join("fig12_perpendicular_images.csv"),
+        Some(&["basis", "u", "v", "computed"]),
+        rows.iter()
+            .take(2 * g * g)
+            .map(|r| vec![r[0].clone(), r[1].clone(), r[2].clone(), r[4].clone()]),
+    )?;
+    write_csv_atomic(
+        &out.join("fig13_heightfields.csv"),
         Some(&["basis", "u", "v", "exact", "computed"]),
         rows,
     )?;

@@ -2,6 +2,7 @@
 //! `figures` write them as CSV and plots.
 
 pub mod basis;
+pub mod bench_suite;
 pub mod convergence;
 pub mod figures;
 pub mod flatland_figures;

@@ -2,6 +2,8 @@
 //!
 //! Each entry says what the paper's figure shows, what wavrad measured (the
 //! numbers come from the run), and the command that regenerates it alone.
+//! Above the figures: how the page was made, the paper's claims against the
+//! measured numbers, extra tables (sparsity, benchmarks), and a contents list.
 
 use std::path::Path;
 
@@ -31,6 +33,33 @@ pub struct ClaimTable {
     pub rows: Vec<(String, String, String, Option<bool>)>,
 }
 
+/// A titled table with an anchor, a note under it and links to its data.
+#[derive(Debug, Clone, Default)]
+pub struct Section {
+    /// The element id (for the contents list).
+    pub id: String,
+    pub title: String,
+    /// A paragraph before the table.
+    pub note: String,
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+    /// Files beside index.html holding the same numbers.
+    pub csv: Vec<String>,
+}
+
+/// Everything on the page.
+#[derive(Debug, Clone, Default)]
+pub struct Page {
+    pub title: String,
+    pub intro: String,
+    /// Facts about the run that made the page: (what, value).
+    pub run: Vec<(String, String)>,
+    pub claims: ClaimTable,
+    /// Tables between the claims and the figures (sparsity, benchmarks, …).
+    pub sections: Vec<Section>,
+    pub entries: Vec<Entry>,
+}
+
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -38,72 +67,142 @@ fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// Renders the notebook page. `tables` are extra (caption, header, rows) tables.
-pub fn render(
-    title: &str,
-    intro: &str,
-    claims: &ClaimTable,
-    tables: &[Table],
-    entries: &[Entry],
-) -> String {
-    let mut h = String::new();
-    h.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
-    h.push_str(&format!("<title>{}</title>\n", esc(title)));
-    h.push_str(
-        "<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;line-height:1.45;color:#222}\
-         img{max-width:100%;border:1px solid #ccc}table{border-collapse:collapse;margin:1em 0}\
-         td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}\
-         td:first-child{text-align:left}code{background:#f4f4f4;padding:1px 4px}\
-         .yes{color:#070}.no{color:#a00}section{margin-bottom:3em}</style>\n</head>\n<body>\n",
-    );
-    h.push_str(&format!("<h1>{}</h1>\n<p>{}</p>\n", esc(title), esc(intro)));
-    if !claims.rows.is_empty() {
-        h.push_str(
-            "<h2 id=\"claims\">The paper's claims against wavrad's measurements</h2>\n<table>\n",
-        );
-        h.push_str("<tr><th>claim</th><th>paper</th><th>wavrad measured</th><th>holds</th></tr>\n");
-        for (c, p, m, ok) in &claims.rows {
-            let (cls, word) = match ok {
-                Some(true) => ("yes", "yes"),
-                Some(false) => ("no", "no"),
-                None => ("", "—"),
-            };
-            h.push_str(&format!(
-                "<tr><td>{}</td><td>{}</td><td>{}</td><td class=\"{cls}\">{word}</td></tr>\n",
-                esc(c),
-                esc(p),
-                esc(m)
-            ));
-        }
-        h.push_str("</table>\n");
+const STYLE: &str = "body{font-family:sans-serif;max-width:1040px;margin:2em auto;padding:0 1em;\
+line-height:1.45;color:#222}\
+img{max-width:100%;border:1px solid #ccc}\
+table{border-collapse:collapse;margin:0.6em 0 1.2em 0;font-size:0.92em}\
+td,th{border:1px solid #bbb;padding:3px 8px;text-align:right;vertical-align:top}\
+th{background:#eee;text-align:left}td:first-child{text-align:left}\
+td.text{text-align:left}\
+code{background:#f4f4f4;padding:1px 4px;font-size:0.92em}\
+.yes{color:#070;font-weight:bold}.no{color:#a00;font-weight:bold}\
+section{margin-bottom:2.6em}nav ul{columns:2}\
+p.cmd code{display:inline-block;white-space:pre-wrap;word-break:break-all}";
+
+/// A cell is numeric-looking when it starts with a digit, a sign or a dot.
+fn is_text(s: &str) -> bool {
+    !s.trim_start_matches(['-', '+', '<', '≤', ' '])
+        .starts_with(|c: char| c.is_ascii_digit() || c == '.')
+}
+
+fn table_html(h: &mut String, header: &[String], rows: &[Vec<String>]) {
+    h.push_str("<table>\n<tr>");
+    for c in header {
+        h.push_str(&format!("<th>{}</th>", esc(c)));
     }
-    for (caption, header, rows) in tables {
-        h.push_str(&format!("<h3>{}</h3>\n<table>\n<tr>", esc(caption)));
-        for c in header {
-            h.push_str(&format!("<th>{}</th>", esc(c)));
+    h.push_str("</tr>\n");
+    for r in rows {
+        h.push_str("<tr>");
+        for (i, c) in r.iter().enumerate() {
+            if header.get(i).is_some_and(|h| h == "command") {
+                h.push_str(&format!("<td class=\"text\"><code>{}</code></td>", esc(c)));
+                continue;
+            }
+            let cls = match c.as_str() {
+                "yes" => " class=\"yes\"",
+                "no" => " class=\"no\"",
+                _ if i > 0 && is_text(c) => " class=\"text\"",
+                _ => "",
+            };
+            h.push_str(&format!("<td{cls}>{}</td>", esc(c)));
         }
         h.push_str("</tr>\n");
-        for r in rows {
-            h.push_str("<tr>");
-            for c in r {
-                h.push_str(&format!("<td>{}</td>", esc(c)));
-            }
-            h.push_str("</tr>\n");
-        }
-        h.push_str("</table>\n");
     }
-    h.push_str("<h2>Figures</h2>\n<ul>\n");
-    for e in entries {
+    h.push_str("</table>\n");
+}
+
+fn links_html(files: &[String]) -> String {
+    files
+        .iter()
+        .map(|c| format!("<a href=\"{}\">{}</a>", esc(c), esc(c)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Renders the notebook page.
+pub fn render_page(p: &Page) -> String {
+    let mut h = String::new();
+    h.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
+    h.push_str("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
+    h.push_str(&format!("<title>{}</title>\n", esc(&p.title)));
+    h.push_str(&format!("<style>{STYLE}</style>\n</head>\n<body>\n"));
+    h.push_str(&format!(
+        "<h1>{}</h1>\n<p>{}</p>\n",
+        esc(&p.title),
+        esc(&p.intro)
+    ));
+    if !p.run.is_empty() {
+        h.push_str("<p><b>This run:</b> ");
+        h.push_str(
+            &p.run
+                .iter()
+                .map(|(k, v)| format!("{}: {}", esc(k), esc(v)))
+                .collect::<Vec<_>>()
+                .join("; "),
+        );
+        h.push_str(".</p>\n");
+    }
+    // Contents.
+    h.push_str("<nav>\n<h2>Contents</h2>\n<ul>\n");
+    if !p.claims.rows.is_empty() {
+        h.push_str(
+            "<li><a href=\"#claims\">The paper's claims against the measurements</a></li>\n",
+        );
+    }
+    for s in &p.sections {
+        h.push_str(&format!(
+            "<li><a href=\"#{}\">{}</a></li>\n",
+            esc(&s.id),
+            esc(&s.title)
+        ));
+    }
+    for e in &p.entries {
         h.push_str(&format!(
             "<li><a href=\"#{}\">{}</a></li>\n",
             esc(&anchor(&e.image)),
             esc(&e.title)
         ));
     }
-    h.push_str("</ul>\n");
-    for e in entries {
+    h.push_str("</ul>\n</nav>\n");
+    if !p.claims.rows.is_empty() {
+        h.push_str(
+            "<section id=\"claims\">\n<h2>The paper's claims against wavrad's measurements</h2>\n<table>\n",
+        );
+        h.push_str("<tr><th>claim</th><th>paper</th><th>wavrad measured (this run)</th><th>holds</th></tr>\n");
+        for (c, paper, m, ok) in &p.claims.rows {
+            let (cls, word) = match ok {
+                Some(true) => ("yes", "yes"),
+                Some(false) => ("no", "no"),
+                None => ("", "—"),
+            };
+            h.push_str(&format!(
+                "<tr><td>{}</td><td class=\"text\">{}</td><td class=\"text\">{}</td><td class=\"{cls}\">{word}</td></tr>\n",
+                esc(c),
+                esc(paper),
+                esc(m)
+            ));
+        }
+        h.push_str("</table>\n</section>\n");
+    }
+    for s in &p.sections {
         h.push_str(&format!(
-            "<section id=\"{}\">\n<h2>{}</h2>\n<img src=\"{}\" alt=\"{}\">\n",
+            "<section id=\"{}\">\n<h2>{}</h2>\n",
+            esc(&s.id),
+            esc(&s.title)
+        ));
+        if !s.note.is_empty() {
+            h.push_str(&format!("<p>{}</p>\n", esc(&s.note)));
+        }
+        table_html(&mut h, &s.header, &s.rows);
+        if !s.csv.is_empty() {
+            h.push_str(&format!("<p><b>Data:</b> {}</p>\n", links_html(&s.csv)));
+        }
+        h.push_str("</section>\n");
+    }
+    h.push_str("<h2 id=\"figures\">Figures</h2>\n");
+    for e in &p.entries {
+        h.push_str(&format!(
+            "<section id=\"{}\">\n<h3>{}</h3>\n<img src=\"{}\" alt=\"{}\">\n",
             esc(&anchor(&e.image)),
             esc(&e.title),
             esc(&e.image),
@@ -114,16 +213,11 @@ pub fn render(
             "<p><b>wavrad measured:</b> {}</p>\n",
             esc(&e.measured)
         ));
-        let links: Vec<String> = e
-            .csv
-            .iter()
-            .map(|c| format!("<a href=\"{}\">{}</a>", esc(c), esc(c)))
-            .collect();
-        if !links.is_empty() {
-            h.push_str(&format!("<p><b>Data:</b> {}</p>\n", links.join(", ")));
+        if !e.csv.is_empty() {
+            h.push_str(&format!("<p><b>Data:</b> {}</p>\n", links_html(&e.csv)));
         }
         h.push_str(&format!(
-            "<p><b>Regenerate alone:</b> <code>{}</code></p>\n</section>\n",
+            "<p class=\"cmd\"><b>Regenerate alone:</b> <code>{}</code></p>\n</section>\n",
             esc(&e.command)
         ));
     }
@@ -131,7 +225,36 @@ pub fn render(
     h
 }
 
-fn anchor(image: &str) -> String {
+/// Renders a page of claims, (caption, header, rows) tables and entries.
+pub fn render(
+    title: &str,
+    intro: &str,
+    claims: &ClaimTable,
+    tables: &[Table],
+    entries: &[Entry],
+) -> String {
+    render_page(&Page {
+        title: title.into(),
+        intro: intro.into(),
+        run: Vec::new(),
+        claims: claims.clone(),
+        sections: tables
+            .iter()
+            .enumerate()
+            .map(|(i, (caption, header, rows))| Section {
+                id: format!("table{}", i + 1),
+                title: caption.clone(),
+                header: header.clone(),
+                rows: rows.clone(),
+                ..Section::default()
+            })
+            .collect(),
+        entries: entries.to_vec(),
+    })
+}
+
+/// The element id of a figure: its image's file stem.
+pub fn anchor(image: &str) -> String {
     Path::new(image)
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())

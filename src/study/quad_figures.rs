@@ -78,13 +78,30 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
     skipped.extend(s);
     let summary = convergence::write_outputs(out, config, &points, &skipped, Some(m_level))?;
     let h = |l: u8| format!("1/{}", 1u32 << l);
-    let cmd_conv = format!(
-        "wavrad study convergence --config parallel --bases haar,m2,m3,m4 --levels {} --out DIR",
+    let join = |v: &[f64]| {
+        v.iter()
+            .filter(|&&e| e > 0.0)
+            .map(|&e| crate::io::fmt_f64(e))
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let budget_args = format!(
+        "--budget-mib {} --budget-seconds {}",
+        budget.bytes >> 20,
+        budget.seconds
+    );
+    let cmd_fig9 = format!(
+        "wavrad study convergence --config parallel --bases haar --levels {} --eps {} {budget_args} --out DIR",
         haar_levels
             .iter()
             .map(|l| l.to_string())
             .collect::<Vec<_>>()
-            .join(",")
+            .join(","),
+        join(&eps_haar)
+    );
+    let cmd_conv = format!(
+        "wavrad study convergence --config parallel --bases haar,m2,m3,m4 --levels {m_level} --eps {} {budget_args} --out DIR",
+        join(&eps_m)
     );
     let mut claims: Vec<Claim> = Vec::new();
     let mut entries = Vec::new();
@@ -130,11 +147,11 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
     ));
     entries.push(Entry {
         image: "fig09_haar_convergence.png".into(),
-        csv: vec!["convergence.csv".into()],
+        csv: vec!["fig09_haar_convergence.csv".into()],
         title: "Fig 9: Haar convergence (parallel)".into(),
         paper: "Relative L1 error vs interactions for the Haar basis at several grid sizes h; the far point of each line is the full matrix, and the final accuracy is reached well before all matrix elements are computed.".into(),
         measured: fig9.join("; "),
-        command: cmd_conv.clone(),
+        command: cmd_fig9,
     });
 
     // Fig 10: eps = 0 against the floor, and slopes.
@@ -212,7 +229,10 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
     };
     entries.push(Entry {
         image: "fig10_multiwavelet_convergence.png".into(),
-        csv: vec!["convergence.csv".into(), "slopes.csv".into()],
+        csv: vec![
+            "fig10_multiwavelet_convergence.csv".into(),
+            "fig10_multiwavelet_slopes.csv".into(),
+        ],
         title: format!("Fig 10: M1–M4 convergence at h = {} (parallel)", h(m_level)),
         paper: "Relative L1 error vs interactions for M1…M4 at h = 1/32; the ratio of successive fitted slopes is almost precisely 1 : 2 : 3 : 4.".into(),
         measured: format!(
@@ -235,7 +255,10 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
         .collect();
     entries.push(Entry {
         image: "fig11_error_vs_work.png".into(),
-        csv: vec!["convergence.csv".into(), "slopes.csv".into()],
+        csv: vec![
+            "fig11_error_vs_work.csv".into(),
+            "fig11_error_vs_work_slopes.csv".into(),
+        ],
         title: "Fig 11: error vs kernel evaluations (parallel)".into(),
         paper: "The data of Fig 10 against kernel evaluations (work); M1 is shifted since it uses a 2-point rule; for sufficient accuracy higher order bases reach lower error for the same work.".into(),
         measured: format!(
@@ -292,7 +315,10 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
     );
     entries.push(Entry {
         image: "fig12_perpendicular_images.png".into(),
-        csv: vec!["heightfield.csv".into(), "heightfield_grid.csv".into()],
+        csv: vec![
+            "fig12_perpendicular_images.csv".into(),
+            "fig13_heightfields_runs.csv".into(),
+        ],
         title: "Fig 12: perpendicular receiver, Haar and F2".into(),
         paper: "Computed images of the perpendicular emitter and receiver for Haar (left) and F2 (right) with the same work, no post-processing.".into(),
         measured: runs.iter().take(2).cloned().collect::<Vec<_>>().join("; "),
@@ -300,7 +326,10 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
     });
     entries.push(Entry {
         image: "fig13_heightfields.png".into(),
-        csv: vec!["heightfield.csv".into(), "heightfield_grid.csv".into()],
+        csv: vec![
+            "fig13_heightfields.csv".into(),
+            "fig13_heightfields_runs.csv".into(),
+        ],
         title: "Fig 13: exact height field and errors (perpendicular)".into(),
         paper: "The exact solution as a height field and the error surfaces of Haar, F2 and F3 at about 8000 interactions: lesser and smoother error for F2 and F3.".into(),
         measured: runs.join("; "),
