@@ -12,7 +12,7 @@ use std::process::{Command, Output};
 
 use wavrad::basis::Basis;
 use wavrad::hierarchy::Solution;
-use wavrad::quad::bvh::{ray_hits_quad, Bvh};
+use wavrad::quad::bvh::{ray_hits_quad, Bvh, RayBvh};
 use wavrad::quad::geom::{QuadGeom, V3};
 use wavrad::quad::{Quad, Scene};
 use wavrad::render::camera::{default_camera, Camera, CameraError};
@@ -470,7 +470,8 @@ fn closest_hit_agrees_with_brute_force() {
     }
     let geoms: Vec<QuadGeom> = quads.iter().map(|q| q.geom).collect();
     let bvh = Bvh::new(&geoms);
-    let mut hits = 0;
+    let ray_bvh = RayBvh::new(&geoms);
+    let (mut hits, mut differ) = (0, 0);
     for _ in 0..3000 {
         let o = [
             2.0 + 2.5 * rng.next(),
@@ -486,8 +487,63 @@ fn closest_hit_agrees_with_brute_force() {
         let fast = bvh.closest_hit(o, d, 0.0).map(|h| (h.t, h.quad, h.front));
         assert_eq!(fast, brute, "ray {o:?} + t {d:?}");
         hits += brute.is_some() as usize;
+        // The renderer's BVH (SAH, flat) against brute force over its own
+        // per-quad test, and that test against `ray_hits_quad`.
+        let brute_ray = (0..geoms.len())
+            .filter_map(|i| ray_bvh.quad_hit(i, o, d, 0.0).map(|(t, f)| (t, i, f)))
+            .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let fast_ray = ray_bvh
+            .closest_hit(o, d, 0.0)
+            .map(|h| (h.t, h.quad, h.front));
+        assert_eq!(fast_ray, brute_ray, "ray {o:?} + t {d:?}");
+        if fast_ray != fast {
+            // Only a ray within rounding of an edge may differ between the two tests.
+            let (a, b) = (fast_ray.or(fast).unwrap(), fast.or(fast_ray).unwrap());
+            let g = &geoms[a.1];
+            let p = [o[0] + a.0 * d[0], o[1] + a.0 * d[1], o[2] + a.0 * d[2]];
+            let uv = g.inverse(p);
+            let edge = uv.iter().map(|x| x.min(1.0 - x).abs()).fold(1.0, f64::min);
+            assert!(
+                edge < 1e-6 || (a.0 - b.0).abs() < 1e-9,
+                "{fast:?} vs {fast_ray:?}"
+            );
+            differ += 1;
+        }
     }
     assert!(hits > 500, "{hits} hits: the test must exercise hits");
+    assert!(
+        differ <= 3,
+        "{differ} rays differ between the two quad tests"
+    );
+}
+
+#[test]
+fn closest_hit_in_the_office_agrees_with_brute_force() {
+    // Touching, coplanar and nested boxes: the renderer's real workload.
+    let scene = Scene::builtin("office").unwrap();
+    let geoms: Vec<QuadGeom> = scene.quads.iter().map(|q| q.geom).collect();
+    let ray_bvh = RayBvh::new(&geoms);
+    let mut rng = Lcg(5);
+    let mut fronts = 0;
+    for _ in 0..2000 {
+        let o = [
+            3.0 + 2.9 * rng.next(),
+            2.0 + 1.9 * rng.next(),
+            1.5 + 1.4 * rng.next(),
+        ];
+        let d = [rng.next(), rng.next(), rng.next()];
+        let brute = (0..geoms.len())
+            .filter_map(|i| ray_bvh.quad_hit(i, o, d, 0.0).map(|(t, f)| (t, i, f)))
+            .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let fast = ray_bvh
+            .closest_hit(o, d, 0.0)
+            .map(|h| (h.t, h.quad, h.front));
+        assert_eq!(fast, brute, "ray {o:?} + t {d:?}");
+        assert!(fast.is_some(), "the room is closed");
+        fronts += fast.is_some_and(|h| h.2) as usize;
+    }
+    // Most random points in the room are in free space and see fronts.
+    assert!(fronts > 1500, "{fronts}");
 }
 
 #[test]

@@ -27,7 +27,7 @@
 //! an open configuration (`parallel`, `perpendicular`) a view from outside
 //! that sees the fronts of its surfaces.
 
-use crate::quad::bvh::Bvh;
+use crate::quad::bvh::RayBvh;
 use crate::quad::geom::{add, cross, norm, normalize, scale, sub, Aabb, QuadGeom, V3};
 
 /// Why a camera cannot be used.
@@ -156,7 +156,7 @@ impl Frame {
 }
 
 /// The default view of a scene (module docs): the best-scoring candidate.
-pub fn default_camera(geoms: &[QuadGeom], bvh: &Bvh) -> Camera {
+pub fn default_camera(geoms: &[QuadGeom], bvh: &RayBvh) -> Camera {
     let mut bounds = Aabb::empty();
     for g in geoms {
         for &c in &g.corners {
@@ -225,7 +225,7 @@ pub fn candidates(b: &Aabb) -> Vec<Camera> {
 }
 
 /// Probe rays (32×24) of a camera that meet a quad's front side.
-pub fn front_score(cam: &Camera, bvh: &Bvh) -> usize {
+pub fn front_score(cam: &Camera, bvh: &RayBvh) -> usize {
     let Ok(f) = cam.frame() else { return 0 };
     let (w, h) = (32usize, 24usize);
     let mut n = 0;

@@ -21,7 +21,7 @@ use rayon::prelude::*;
 
 use super::camera::Frame;
 use crate::hierarchy::Solution;
-use crate::quad::bvh::Bvh;
+use crate::quad::bvh::RayBvh;
 use crate::quad::geom::{add, scale, QuadGeom, V3};
 use crate::quad::Scene;
 
@@ -29,7 +29,7 @@ use crate::quad::Scene;
 #[derive(Debug, Clone)]
 pub struct Tracer {
     geoms: Vec<QuadGeom>,
-    bvh: Bvh,
+    bvh: RayBvh,
     emitting: Vec<bool>,
 }
 
@@ -48,7 +48,7 @@ pub struct SurfaceHit {
 impl Tracer {
     pub fn new(scene: &Scene) -> Tracer {
         let geoms: Vec<QuadGeom> = scene.quads.iter().map(|q| q.geom).collect();
-        let bvh = Bvh::new(&geoms);
+        let bvh = RayBvh::new(&geoms);
         let emitting = scene.quads.iter().map(|q| q.emission.max() > 0.0).collect();
         Tracer {
             geoms,
@@ -61,7 +61,7 @@ impl Tracer {
         &self.geoms
     }
 
-    pub fn bvh(&self) -> &Bvh {
+    pub fn bvh(&self) -> &RayBvh {
         &self.bvh
     }
 
