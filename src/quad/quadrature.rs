@@ -15,16 +15,18 @@
 //! then classified by `ρ = dist(P, Q) / max(diam P, diam Q)` (world-space
 //! distance between the image polygons):
 //!
-//! * **separated** (`ρ ≥ 2` for boxes, `ρ ≥ 1` for M_M): tensor
-//!   Gauss–Legendre, `p` points per axis on each of the four axes, with
-//!   `p = max(p_basis, ⌈7.5 / ln 2ρ⌉)` (≤ 10): p_basis is the basis's sample
-//!   rule (M for M_M, 2 per box for F_M and Haar), which far pairs (ρ ≳ 30)
-//!   use unchanged. One set of `p⁴` kernel samples serves all n²
-//!   coefficients (§7.3). Measured: < 3e-8 relative at every ρ (tests).
-//! * M_M with `0.25 < ρ < 1`: split both boxes into 4 and recurse (twice at
-//!   most; then as below).
-//! * otherwise (touching, nearly touching, and boxes with ρ < 2): the graded
-//!   rules below, which take the gap into account.
+//! * **separated** (`ρ ≥ 2` for boxes, `ρ ≥ 1` for M_M): Gauss–Legendre
+//!   with `p` points per axis, `p = max(p_basis, ⌈d / ln 2ρ⌉)` (≤ 10), d = 7.5
+//!   for boxes (~1e-8 relative) and 5 for M_M (~1e-6): p_basis is the
+//!   basis's sample rule (M for M_M, 2 per box for F_M and Haar), which far
+//!   pairs use unchanged. For M_M, and boxes with p ≤ 3, one tensor set of
+//!   `p⁴` kernel samples serves all n² coefficients (§7.3); boxes with p ≥ 4
+//!   take the exact inner integral below under a p×p outer rule (p² Lambert
+//!   evaluations). Measured: < 3e-8 relative at every ρ (tests).
+//! * M_M with `0.1 < ρ < 1`: split both boxes into 4 and recurse (four times
+//!   at most; then as below).
+//! * otherwise (touching, nearly touching, and boxes with ρ < 2): the rules
+//!   below, which take the gap into account.
 //!
 //! **Boxes (Haar, F_M).** The source weight φ_b is the constant `1/√A_b` on
 //! Q, so the inner integral is exact:
@@ -37,13 +39,29 @@
 //! `|a| = ∫_a J_r du`; for a parallelogram receiver (constant J_r) that is
 //! `(1/A_a) ∫_a F du`, so `k[a,b] = √(A_a/A_b) · F_ab`, and for equal boxes
 //! k is exactly the form factor (DESIGN.md, "Galerkin coefficients").
-//! The outer integral over P uses a tensor rule that is graded per axis (panels `p ± 2^{-k}`, Gauss 6/4/3 points by panel
+//!
+//! *Touching boxes on a parallelogram receiver* (every rectangle): the
+//! polygon-to-polygon form factor by Stokes' theorem, the double contour
+//! integral `A_P F_PQ = (1/2π) Σ_ij (e_i·e_j) ∫_i ∫_j ln r` over the edges of
+//! P and Q, each first clipped to the other's front half-space (there both
+//! cosines are ≥ 0, so the unclipped formula holds); then
+//! `∫_P F du = A_P F_PQ / J_r`. This is Schröder and Hanrahan's (1993)
+//! contour form with the inner edge integral in closed form and the outer
+//! one by a 1D Gauss rule graded toward the points nearest the other edge
+//! (the `r ln r` singularity of shared edges and corners), see
+//! [`contour_area_form_factor`]. Verified against Howell's closed forms for
+//! touching perpendicular and near parallel rectangles to ~1e-14 with a
+//! few hundred evaluations (tests/quad.rs asks 1e-8), and cube row sums of
+//! 1 to ~1e-12.
+//!
+//! *Touching boxes on a general bilinear receiver* (non-constant J_r): the
+//! outer integral over P uses a tensor rule that is graded per axis (panels `p ± 2^{-k}`, Gauss 6/4/3 points by panel
 //! size) toward every end of P whose edge comes within diam P of the
 //! clipped source polygon, and toward the parameters of every source vertex
 //! that comes that close, down to ¼ of the gap (relative to diam P) or 2^{-16}.
 //! The clipping plane is the receiver's own plane, so the inner integrand is
-//! the same polygon for every outer point. Verified against Howell's closed
-//! forms to < 1e-8 in tests/quad.rs.
+//! the same polygon for every outer point (about 1e4 Lambert evaluations per
+//! touching pair, < 1e-10).
 //!
 //! **M_M (polynomial weights).** Plain tensor rules fail at touching pairs
 //! even when graded: the inner integrand for outer points at distance a from
@@ -64,15 +82,23 @@
 //! graded tensor rule above (down to 2^{-8}, Gauss 4/3/2). Accurate to about 1e-6
 //! relative on touching unit squares (tests/quad.rs).
 //!
-//! Kernel evaluations count every G sample and every Lambert evaluation.
+//! Kernel evaluations count every G sample, every Lambert evaluation and
+//! every closed-form edge integral.
 
 use super::geom::{
-    point_polygon, polygon_diameter, polygon_polygon, segment_polygon, QuadGeom, V3,
+    add, cross, dot, norm, point_polygon, point_segment, polygon_diameter, polygon_polygon,
+    scale as scale3, segment_polygon, sub, QuadGeom, V3,
 };
 use super::kernel::{clip_to_front, g_kernel, lambert};
 use crate::basis::{Basis, Family};
 use crate::hierarchy::{NodeKey, PairCoefficients};
 use crate::quadrature::GaussLegendre;
+
+/// The n-point Gauss–Legendre rule on [0, 1], computed once per n ≤ 16.
+fn gauss_rule(n: usize) -> &'static GaussLegendre {
+    static RULES: std::sync::OnceLock<Vec<GaussLegendre>> = std::sync::OnceLock::new();
+    &RULES.get_or_init(|| (0..=16).map(|k| GaussLegendre::new(k.max(1))).collect())[n]
+}
 
 /// A parameter sub-box of a surface.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,8 +157,17 @@ struct Ctx<'a> {
     n: usize,
     box_inner: bool,
     p_min: usize,
+    /// The receiver's Jacobian when it is constant (a parallelogram).
+    recv_jacobian: Option<f64>,
     k: Vec<f64>,
     evals: u64,
+}
+
+/// The constant Jacobian of a parallelogram (`c0 + c2 = c1 + c3`), else None.
+fn constant_jacobian(q: &QuadGeom) -> Option<f64> {
+    let [c0, c1, c2, c3] = q.corners;
+    let skew = norm(sub(add(c0, c2), add(c1, c3)));
+    (skew <= 1e-12 * polygon_diameter(&q.corners)).then(|| q.area())
 }
 
 /// Accurate ρ-free φφ coefficients of a node pair, times `visibility`.
@@ -146,15 +181,21 @@ pub fn link_coefficients(
     let m = basis.m();
     let n = m * m;
     let box_inner = m == 1 || basis.family() == Family::Flatlet;
+    let rq = &quads[recv.surface as usize];
     let mut ctx = Ctx {
         basis,
-        rq: &quads[recv.surface as usize],
+        rq,
         sq: &quads[src.surface as usize],
         rkey: recv,
         skey: src,
         n,
         box_inner,
         p_min: if box_inner { 2 } else { m.max(2) },
+        recv_jacobian: if box_inner {
+            constant_jacobian(rq)
+        } else {
+            None
+        },
         k: vec![0.0; n * n],
         evals: 0,
     };
@@ -186,8 +227,10 @@ pub fn link_coefficients(
         }
     }
     let evals = ctx.evals;
+    let mut k = ctx.k;
+    k.iter_mut().for_each(|x| *x *= visibility);
     PairCoefficients {
-        k: ctx.k.iter().map(|x| x * visibility).collect(),
+        k,
         kernel_evaluations: evals,
     }
 }
@@ -206,15 +249,28 @@ impl Ctx<'_> {
         let size = polygon_diameter(&pp).max(polygon_diameter(&qp));
         let dist = polygon_polygon(&pp, &qp);
         let rho = dist / size;
-        let gauss_from = if self.box_inner { 2.0 } else { 1.0 };
-        if rho >= gauss_from {
-            // Boxes keep ~1e-8 (they are checked against closed forms); M_M
-            // pairs that the oracle links away from the singularity need less:
-            // 5/ln 2ρ gives ~1e-6 relative, a quarter of the samples per axis.
-            let digits = if self.box_inner { 7.5 } else { 5.0 };
-            let np = points_for(rho, self.p_min, digits);
+        if self.box_inner {
+            if rho >= 2.0 {
+                let np = points_for(rho, self.p_min, 7.5);
+                if np <= 3 {
+                    self.gauss(p, q, np);
+                } else {
+                    // Exact inner integral (Lambert, ~10 kernel samples' cost)
+                    // under a p×p Gauss outer rule: p² evaluations, not p⁴.
+                    let rule: Vec<(f64, f64)> = gauss_rule(np).mapped(0.0, 1.0).collect();
+                    self.box_lambert(p, q, &pp, &qp, &rule, &rule);
+                }
+            } else if let Some(jr) = self.recv_jacobian {
+                self.box_contour(p, q, &pp, &qp, jr);
+            } else {
+                self.box_graded(p, q, &pp, &qp);
+            }
+        } else if rho >= 1.0 {
+            // M_M pairs that the oracle links away from the singularity need
+            // less than boxes: 5/ln 2ρ gives ~1e-6 relative.
+            let np = points_for(rho, self.p_min, 5.0);
             self.gauss(p, q, np);
-        } else if !self.box_inner && rho > 0.1 && depth < 4 {
+        } else if rho > 0.1 && depth < 4 {
             for c in p.children() {
                 for d in q.children() {
                     self.pair(c, d, depth + 1);
@@ -227,17 +283,19 @@ impl Ctx<'_> {
 
     /// Tensor Gauss with `np` points per axis on both boxes.
     fn gauss(&mut self, p: SubBox, q: SubBox, np: usize) {
-        let g = GaussLegendre::new(np);
+        let g = gauss_rule(np);
         let n = self.n;
         let (nr, ns) = (self.rq.normal, self.sq.normal);
-        let mut src = Vec::with_capacity(np * np);
-        let mut phi = vec![0.0; n];
+        let mut ys = Vec::with_capacity(np * np);
+        let mut wts = Vec::with_capacity(np * np);
+        let mut phis = vec![0.0; np * np * n];
         for (i, &a) in g.nodes.iter().enumerate() {
             for (j, &b) in g.nodes.iter().enumerate() {
                 let v = q.at(a, b);
-                let wgt = g.weights[i] * g.weights[j] * q.w * q.w * self.sq.jacobian(v);
-                node_functions(self.basis, self.skey, v, &mut phi);
-                src.push((self.sq.point(v), wgt, phi.clone()));
+                let k = ys.len();
+                wts.push(g.weights[i] * g.weights[j] * q.w * q.w * self.sq.jacobian(v));
+                node_functions(self.basis, self.skey, v, &mut phis[k * n..(k + 1) * n]);
+                ys.push(self.sq.point(v));
             }
         }
         let mut h = vec![0.0; n];
@@ -248,7 +306,7 @@ impl Ctx<'_> {
                 let wr = g.weights[i] * g.weights[j] * p.w * p.w;
                 let x = self.rq.point(u);
                 h.fill(0.0);
-                for (y, ws, ph) in &src {
+                for ((y, ws), ph) in ys.iter().zip(&wts).zip(phis.chunks_exact(n)) {
                     let gk = g_kernel(x, nr, *y, ns) * ws;
                     if gk != 0.0 {
                         h.iter_mut().zip(ph).for_each(|(hb, f)| *hb += gk * f);
@@ -274,29 +332,91 @@ impl Ctx<'_> {
         }
     }
 
-    /// Touching or nearly touching sub-pair.
+    /// Box sub-pair: `∫_P F(x(u) → Q) du` with Lambert's exact inner
+    /// integral under the outer tensor rule `ru × rv` (on P's local [0,1]²).
+    fn box_lambert(
+        &mut self,
+        p: SubBox,
+        q: SubBox,
+        pp: &[V3; 4],
+        qp: &[V3; 4],
+        ru: &[(f64, f64)],
+        rv: &[(f64, f64)],
+    ) {
+        let mut qc = Vec::with_capacity(6);
+        clip_to_front(qp, self.rq.corners[0], self.rq.normal, &mut qc);
+        if qc.len() < 3 || pp.iter().all(|&x| self.sq.height(x) <= 0.0) {
+            return;
+        }
+        let mut sum = 0.0;
+        for &(s, ws) in ru {
+            for &(t, wt) in rv {
+                let x = self.rq.point(p.at(s, t));
+                if self.sq.height(x) <= 0.0 {
+                    continue;
+                }
+                sum += ws * wt * lambert(x, self.rq.normal, &qc);
+                self.evals += 1;
+            }
+        }
+        self.accumulate_boxes(p, q, sum * p.w * p.w);
+    }
+
+    /// `k[a,b] += integral · φ_a φ_b` for box sub-pairs, whose node
+    /// functions are constant on P and on Q.
+    fn accumulate_boxes(&mut self, p: SubBox, q: SubBox, integral: f64) {
+        let n = self.n;
+        let mut phr = [0.0; 16];
+        let mut phs = [0.0; 16];
+        node_functions(self.basis, self.rkey, p.at(0.5, 0.5), &mut phr[..n]);
+        node_functions(self.basis, self.skey, q.at(0.5, 0.5), &mut phs[..n]);
+        self.accumulate(integral, &phr[..n], &phs[..n]);
+    }
+
+    /// Touching or nearly touching box sub-pair on a general (bilinear)
+    /// receiver: Lambert under the graded outer rule.
+    fn box_graded(&mut self, p: SubBox, q: SubBox, pp: &[V3; 4], qp: &[V3; 4]) {
+        let mut qc = Vec::with_capacity(6);
+        clip_to_front(qp, self.rq.corners[0], self.rq.normal, &mut qc);
+        if qc.len() < 3 {
+            return;
+        }
+        let (sp, tp) = singular_points(self.rq, p, pp, &qc);
+        let ru = graded_rule(&sp, 0.5f64.powi(16), [6, 4, 3]);
+        let rv = graded_rule(&tp, 0.5f64.powi(16), [6, 4, 3]);
+        self.box_lambert(p, q, pp, qp, &ru, &rv);
+    }
+
+    /// Touching or nearly touching box sub-pair on a parallelogram receiver
+    /// (constant Jacobian `jr`): the double contour integral of the clipped
+    /// polygons, `∫_P F du = A_P F_PQ / J_r`.
+    fn box_contour(&mut self, p: SubBox, q: SubBox, pp: &[V3; 4], qp: &[V3; 4], jr: f64) {
+        let mut qc = Vec::with_capacity(6);
+        clip_to_front(qp, self.rq.corners[0], self.rq.normal, &mut qc);
+        let mut pc = Vec::with_capacity(6);
+        clip_to_front(pp, self.sq.corners[0], self.sq.normal, &mut pc);
+        if qc.len() < 3 || pc.len() < 3 {
+            return;
+        }
+        let (af, evals) = contour_area_form_factor(&pc, &qc);
+        self.evals += evals;
+        self.accumulate_boxes(p, q, af / jr);
+    }
+
+    /// Touching or nearly touching M_M sub-pair.
     fn singular(&mut self, p: SubBox, q: SubBox, pp: &[V3; 4], qp: &[V3; 4]) {
         let mut qc = Vec::with_capacity(6);
         clip_to_front(qp, self.rq.corners[0], self.rq.normal, &mut qc);
         if qc.len() < 3 || pp.iter().all(|&x| self.sq.height(x) <= 0.0) {
             return;
         }
-        let (hmin, sizes): (f64, [usize; 3]) = if self.box_inner {
-            (0.5f64.powi(16), [6, 4, 3])
-        } else {
-            (0.5f64.powi(8), [4, 3, 2])
-        };
         let (sp, tp) = singular_points(self.rq, p, pp, &qc);
-        let ru = graded_rule(&sp, hmin, sizes);
-        let rv = graded_rule(&tp, hmin, sizes);
+        let ru = graded_rule(&sp, 0.5f64.powi(8), [4, 3, 2]);
+        let rv = graded_rule(&tp, 0.5f64.powi(8), [4, 3, 2]);
         let n = self.n;
         let mut phr = vec![0.0; n];
         let mut h = vec![0.0; n];
         let mut phs = vec![0.0; n];
-        if self.box_inner {
-            let c = q.at(0.5, 0.5);
-            node_functions(self.basis, self.skey, c, &mut phs);
-        }
         let qdiam = polygon_diameter(qp);
         for &(s, ws) in &ru {
             for &(t, wt) in &rv {
@@ -309,20 +429,16 @@ impl Ctx<'_> {
                 }
                 let f = lambert(x, self.rq.normal, &qc);
                 self.evals += 1;
-                if self.box_inner {
-                    h.iter_mut().zip(&phs).for_each(|(hb, fb)| *hb = f * fb);
-                } else {
-                    // Singularity subtraction around v*.
-                    let vs = self.sq.inverse(x);
-                    let vs = [
-                        vs[0].clamp(q.lo[0], q.lo[0] + q.w),
-                        vs[1].clamp(q.lo[1], q.lo[1] + q.w),
-                    ];
-                    node_functions(self.basis, self.skey, vs, &mut phs);
-                    h.iter_mut().zip(&phs).for_each(|(hb, fb)| *hb = f * fb);
-                    let dx = point_polygon(x, qp);
-                    self.remainder(x, q, &phs, dx, qdiam, 0, &mut h);
-                }
+                // Singularity subtraction around v*.
+                let vs = self.sq.inverse(x);
+                let vs = [
+                    vs[0].clamp(q.lo[0], q.lo[0] + q.w),
+                    vs[1].clamp(q.lo[1], q.lo[1] + q.w),
+                ];
+                node_functions(self.basis, self.skey, vs, &mut phs);
+                h.iter_mut().zip(&phs).for_each(|(hb, fb)| *hb = f * fb);
+                let dx = point_polygon(x, qp);
+                self.remainder(x, q, &phs, dx, qdiam, 0, &mut h);
                 self.accumulate(w, &phr, &h);
             }
         }
@@ -350,7 +466,7 @@ impl Ctx<'_> {
             return;
         }
         let np = self.basis.m() + 1;
-        let g = GaussLegendre::new(np);
+        let g = gauss_rule(np);
         let mut phi = vec![0.0; self.n];
         for (i, &a) in g.nodes.iter().enumerate() {
             for (j, &b) in g.nodes.iter().enumerate() {
@@ -440,7 +556,7 @@ fn graded_rule(points: &[(f64, f64)], hmin: f64, sizes: [usize; 3]) -> Vec<(f64,
     }
     br.sort_by(f64::total_cmp);
     br.dedup_by(|a, b| (*a - *b).abs() < 1e-15);
-    let rules = sizes.map(GaussLegendre::new);
+    let rules = sizes.map(gauss_rule);
     let mut out = Vec::new();
     for w in br.windows(2) {
         let len = w[1] - w[0];
@@ -454,4 +570,106 @@ fn graded_rule(points: &[(f64, f64)], hmin: f64, sizes: [usize; 3]) -> Vec<(f64,
         out.extend(g.mapped(w[0], w[1]));
     }
     out
+}
+
+/// `∫_0^len ln(|p − (a + t e)| / scale) dt` for a unit direction `e`, in
+/// closed form: with `u` along the line and `h` the distance of p from it,
+/// the antiderivative of `ln √(u² + h²)` is `½ u ln(u² + h²) − u + h atan(u/h)`.
+fn log_segment(p: V3, a: V3, e: V3, len: f64, ln_scale: f64) -> f64 {
+    let d = sub(p, a);
+    let tau = dot(d, e);
+    let h = norm(cross(d, e));
+    let prim = |u: f64| -> f64 {
+        let r2 = u * u + h * h;
+        let lg = if u != 0.0 { 0.5 * u * r2.ln() } else { 0.0 };
+        let at = if h > 0.0 { h * (u / h).atan() } else { 0.0 };
+        lg - u + at
+    };
+    prim(len - tau) - prim(-tau) - len * ln_scale
+}
+
+/// Parameter in [0, 1] of the point of segment `p0p1` closest to segment
+/// `q0q1` (any one of them when the segments are parallel).
+fn closest_param(p0: V3, p1: V3, q0: V3, q1: V3) -> f64 {
+    let d1 = sub(p1, p0);
+    let d2 = sub(q1, q0);
+    let r = sub(p0, q0);
+    let (a, e, f) = (dot(d1, d1), dot(d2, d2), dot(d2, r));
+    if a <= 1e-300 {
+        return 0.0;
+    }
+    let c = dot(d1, r);
+    if e <= 1e-300 {
+        return (-c / a).clamp(0.0, 1.0);
+    }
+    let b = dot(d1, d2);
+    let denom = a * e - b * b;
+    let mut s = if denom > 1e-14 * a * e {
+        ((b * f - c * e) / denom).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let t = (b * s + f) / e;
+    if t < 0.0 {
+        s = (-c / a).clamp(0.0, 1.0);
+    } else if t > 1.0 {
+        s = ((b - c) / a).clamp(0.0, 1.0);
+    }
+    s
+}
+
+/// `A_P F_PQ = ∫_P ∫_Q G dA dA` of two planar convex polygons, each wholly
+/// in front of the other's plane (clip them first), by Stokes' theorem:
+/// `(1/2π) Σ_i Σ_j (e_i·e_j) ∫_{edge i} ∫_{edge j} ln r dt ds`, the contours
+/// running counter-clockwise about the front normals. The inner integral
+/// is closed form ([`log_segment`]); the outer one is a Gauss rule graded
+/// toward the points of edge i nearest to edge j (ends and closest point),
+/// where the integrand has its `r ln r` singularity. Edge pairs with
+/// `e_i·e_j = 0` contribute nothing. Returns the value and the number of
+/// closed-form evaluations.
+pub fn contour_area_form_factor(pc: &[V3], qc: &[V3]) -> (f64, u64) {
+    let scale = polygon_diameter(pc).max(polygon_diameter(qc));
+    let ln_scale = scale.ln();
+    let tiny = 1e-14 * scale;
+    let mut sum = 0.0;
+    let mut evals = 0u64;
+    let mut singular: Vec<(f64, f64)> = Vec::with_capacity(3);
+    for i in 0..pc.len() {
+        let (a, b) = (pc[i], pc[(i + 1) % pc.len()]);
+        let li = norm(sub(b, a));
+        if li <= tiny {
+            continue;
+        }
+        let ei = scale3(sub(b, a), 1.0 / li);
+        for j in 0..qc.len() {
+            let (c, d) = (qc[j], qc[(j + 1) % qc.len()]);
+            let lj = norm(sub(d, c));
+            if lj <= tiny {
+                continue;
+            }
+            let ej = scale3(sub(d, c), 1.0 / lj);
+            let cos = dot(ei, ej);
+            if cos.abs() < 1e-15 {
+                continue;
+            }
+            singular.clear();
+            let proj = |y: V3| (dot(sub(y, a), ei) / li).clamp(0.0, 1.0);
+            for s in [proj(c), proj(d), closest_param(a, b, c, d)] {
+                let x = add(a, scale3(ei, s * li));
+                let gap = point_segment(x, c, d) / li;
+                if gap < 1.0 {
+                    singular.push((s, gap));
+                }
+            }
+            let rule = graded_rule(&singular, 0.5f64.powi(24), [8, 6, 4]);
+            let mut outer = 0.0;
+            for &(s, w) in &rule {
+                let x = add(a, scale3(ei, s * li));
+                outer += w * log_segment(x, c, ej, lj, ln_scale);
+            }
+            evals += rule.len() as u64;
+            sum += cos * outer * li;
+        }
+    }
+    (sum / (2.0 * std::f64::consts::PI), evals)
 }
