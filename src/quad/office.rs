@@ -8,8 +8,8 @@
 //! north = +y, south = −y.
 //!
 //! * **Shell** (normals into the room): floor, ceiling and four walls, cut
-//!   into tiles of about 1 m (`floor.t{i}_{j}`, `ceiling.t…`, `wall_north.t…`,
-//!   …). The east wall (`wall_east`, x = 6) is saturated red
+//!   into tiles (`floor.t{i}_{j}`, `ceiling.t…`, `wall_north.t…`, …):
+//!   0.5 m on the floor and the ceiling, 1 m on the walls. The east wall (`wall_east`, x = 6) is saturated red
 //!   [0.75, 0.2, 0.15] so that colour bleeding shows on the floor, the
 //!   ceiling and the desk in front of it; the other walls are beige, the
 //!   ceiling off-white, the floor a mid grey-brown.
@@ -23,24 +23,27 @@
 //!   from y = 1.6 to the north wall, splitting the room into a west and an
 //!   east zone.
 //! * **Desks** `desk1`…`desk5`: a 1.4 × 0.7 m top (`deskN.slab`, 3 cm thick,
-//!   its upper face at 0.75 m) on four 5 cm legs (`deskN.leg1`…`leg4`), with
+//!   its upper face at 0.75 m) on two 3 cm panel legs (`deskN.leg1`,
+//!   `deskN.leg2`), with
 //!   a monitor (`deskN.monitor`) standing on it. desk1 and desk2 stand against
 //!   the north wall in the west zone (desk2 also against the partition),
 //!   desk4 against the north wall in the east zone, desk3 against the red
 //!   east wall, desk5 free in the middle of the west zone.
 //! * **Chairs** `chair1`…`chair5`, one at each desk: a blue seat box
-//!   (`chairN.seat`), a back rest (`chairN.back`) standing on it and four
-//!   3 cm legs.
+//!   (`chairN.seat`) and back rest (`chairN.back`) on a 5 cm column
+//!   (`chairN.column`) standing on a 0.4 m base plate (`chairN.base`).
 //! * **Bookcases** `shelf1` (against the west wall) and `shelf2` (against the
 //!   south wall, east zone): side panels, top, plinth and three shelves, with
-//!   coloured blocks of books (`shelfN.booksK`) standing against the wall.
+//!   a coloured block of books on each level (`shelfN.booksK`) standing
+//!   against the wall.
 //! * **Cabinet** `cabinet`, a low box against the south wall.
 //!
 //! # Geometry rules
 //!
 //! Every piece of furniture is made of axis-aligned boxes whose faces point
 //! outward; a face that lies against the floor, a wall, the partition or
-//! another box (legs under a desk top, a back rest on a seat, books on a
+//! another box (legs under a desk top, a back rest on a seat, a chair's
+//! column between seat and base, books on a
 //! shelf, shelf boards between the side panels) is omitted, so every quad
 //! sees free space in front and surfaces touch where things stand on each
 //! other. Every quad is a planar rectangle, wound counter-clockwise seen from
@@ -259,9 +262,11 @@ fn shell(b: &mut Builder) {
     let xs = steps(X, 6);
     let ys = steps(Y, 4);
     let zs = steps(Z, 3);
+    // Floor and ceiling in 0.5 m tiles: the floor carries the shadows.
+    let (fx, fy) = (steps(X, 12), steps(Y, 8));
     let none = |_: f64, _: f64| false;
-    b.tiles("floor", &xs, &ys, |x, y| [x, y, 0.0], none, FLOOR.into());
-    b.tiles("ceiling", &ys, &xs, |y, x| [x, y, Z], none, CEILING.into());
+    b.tiles("floor", &fx, &fy, |x, y| [x, y, 0.0], none, FLOOR.into());
+    b.tiles("ceiling", &fy, &fx, |y, x| [x, y, Z], none, CEILING.into());
     b.tiles("wall_north", &xs, &zs, |x, z| [x, Y, z], none, WALL.into());
     b.tiles("wall_west", &ys, &zs, |y, z| [0.0, y, z], none, WALL.into());
     b.tiles(
@@ -356,10 +361,10 @@ fn lights(b: &mut Builder) {
     }
 }
 
-/// A desk in `frame`: top a ∈ [0, 1.4], b ∈ [0, 0.7]; `omit` are the top's
-/// local sides lying against a wall or the partition.
+/// A desk in `frame`: top a ∈ [0, 1.4], b ∈ [0, 0.7] on two panel legs;
+/// `omit` are the top's local sides lying against a wall or the partition.
 fn desk(b: &mut Builder, frame: &Frame, name: &str, omit: &[Side]) {
-    let (w, d, h, t, leg, inset) = (1.4, 0.7, 0.75, 0.03, 0.05, 0.03);
+    let (w, d, h, t, panel, inset) = (1.4, 0.7, 0.75, 0.03, 0.03, 0.04);
     b.solid(
         frame,
         &format!("{name}.slab"),
@@ -368,19 +373,15 @@ fn desk(b: &mut Builder, frame: &Frame, name: &str, omit: &[Side]) {
         omit,
         WOOD.into(),
     );
-    let mut k = 1;
-    for &a in &[inset, w - inset - leg] {
-        for &bb in &[inset, d - inset - leg] {
-            b.solid(
-                frame,
-                &format!("{name}.leg{k}"),
-                [a, bb, 0.0],
-                [a + leg, bb + leg, h - t],
-                &[Side::Top, Side::Bottom],
-                METAL.into(),
-            );
-            k += 1;
-        }
+    for (k, &a) in [inset, w - inset - panel].iter().enumerate() {
+        b.solid(
+            frame,
+            &format!("{name}.leg{}", k + 1),
+            [a, 0.05, 0.0],
+            [a + panel, d - 0.05, h - t],
+            &[Side::Top, Side::Bottom],
+            METAL.into(),
+        );
     }
     b.solid(
         frame,
@@ -393,9 +394,10 @@ fn desk(b: &mut Builder, frame: &Frame, name: &str, omit: &[Side]) {
 }
 
 /// A chair centred at the frame's origin, its sitter facing local north
-/// (the back rest is on the local south side).
+/// (the back rest is on the local south side): seat and back rest on a
+/// column standing on a base plate.
 fn chair(b: &mut Builder, frame: &Frame, name: &str) {
-    let (half, seat, t, leg, inset) = (0.22, 0.44, 0.03, 0.03, 0.02);
+    let (half, seat, t, column, base) = (0.22, 0.44, 0.03, 0.025, 0.2);
     b.solid(
         frame,
         &format!("{name}.seat"),
@@ -412,20 +414,22 @@ fn chair(b: &mut Builder, frame: &Frame, name: &str) {
         &[Side::Bottom],
         FABRIC.into(),
     );
-    let mut k = 1;
-    for &a in &[-half + inset, half - inset - leg] {
-        for &bb in &[-half + inset, half - inset - leg] {
-            b.solid(
-                frame,
-                &format!("{name}.leg{k}"),
-                [a, bb, 0.0],
-                [a + leg, bb + leg, seat],
-                &[Side::Top, Side::Bottom],
-                CHAIR_LEG.into(),
-            );
-            k += 1;
-        }
-    }
+    b.solid(
+        frame,
+        &format!("{name}.column"),
+        [-column, -column, t],
+        [column, column, seat],
+        &[Side::Top, Side::Bottom],
+        CHAIR_LEG.into(),
+    );
+    b.solid(
+        frame,
+        &format!("{name}.base"),
+        [-base, -base, 0.0],
+        [base, base, t],
+        &[Side::Bottom],
+        CHAIR_LEG.into(),
+    );
 }
 
 /// A bookcase 1 m wide and 0.32 m deep, its back (local south) against a
@@ -479,27 +483,29 @@ fn bookcase(b: &mut Builder, frame: &Frame, name: &str) {
         );
         floors.push(z + t);
     }
-    // Two blocks of books per level, against the wall, not touching the sides.
-    let mut k = 1;
+    // A block of books per level, against the wall, not touching the sides.
     for (level, &z) in floors.iter().enumerate() {
-        let blocks = [(0.06, 0.38, 0.26), (0.47, 0.9, 0.22)];
-        for (i, &(a0, a1, tall)) in blocks.iter().enumerate() {
-            let colour = BOOKS[(level + i) % BOOKS.len()];
-            let depth = 0.22 + 0.02 * ((level + i) % 2) as f64;
-            b.solid(
-                frame,
-                &format!("{name}.books{k}"),
-                [a0, 0.0, z],
-                [a1, depth, z + tall],
-                &[Side::Bottom, back],
-                colour.into(),
-            );
-            k += 1;
-        }
+        let (a0, a1) = if level % 2 == 0 {
+            (0.08, 0.62)
+        } else {
+            (0.3, 0.9)
+        };
+        b.solid(
+            frame,
+            &format!("{name}.books{}", level + 1),
+            [a0, 0.0, z],
+            [
+                a1,
+                0.22 + 0.02 * (level % 2) as f64,
+                z + 0.26 - 0.02 * level as f64,
+            ],
+            &[Side::Bottom, back],
+            BOOKS[level % BOOKS.len()].into(),
+        );
     }
 }
 
-/// The office: about 500 quads (see the module documentation for the layout).
+/// The office: 538 quads (see the module documentation for the layout).
 pub fn office() -> Scene {
     let mut b = Builder::default();
     shell(&mut b);
@@ -528,11 +534,12 @@ pub fn office() -> Scene {
     // desk5 free-standing in the west zone, its local south facing north.
     desk(&mut b, &Frame::new(2.4, 2.2, 2), "desk5", &[]);
     // Chairs facing their desks.
-    chair(&mut b, &Frame::new(1.0, 2.95, 0), "chair1");
-    chair(&mut b, &Frame::new(2.5, 2.95, 0), "chair2");
-    chair(&mut b, &Frame::new(4.95, 2.3, 3), "chair3");
-    chair(&mut b, &Frame::new(4.4, 2.95, 0), "chair4");
-    chair(&mut b, &Frame::new(1.7, 1.05, 0), "chair5");
+    // (Each base plate stands inside one floor tile.)
+    chair(&mut b, &Frame::new(1.25, 2.75, 0), "chair1");
+    chair(&mut b, &Frame::new(2.75, 2.75, 0), "chair2");
+    chair(&mut b, &Frame::new(4.75, 2.25, 3), "chair3");
+    chair(&mut b, &Frame::new(4.25, 2.75, 0), "chair4");
+    chair(&mut b, &Frame::new(1.75, 1.25, 0), "chair5");
     // shelf1 against the west wall (back west: local +b is world +x).
     bookcase(&mut b, &Frame::new(0.0, 2.4, 3), "shelf1");
     // shelf2 against the south wall in the east zone.
