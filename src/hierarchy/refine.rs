@@ -498,25 +498,44 @@ impl HierarchicalOperator {
 
     /// Pull: B at every node from the leaf coefficients (analysis with D).
     pub fn pull(&self, x: &[f64]) -> Vec<f64> {
-        let n = self.n;
-        let mut b = vec![0.0; self.tree.len() * n];
+        let mut b = vec![0.0; self.tree.len() * self.n];
         for s in 0..self.leaves.len() {
-            for (i, &leaf) in self.leaves[s].iter().enumerate() {
-                let off = self.offsets[s] + i * n;
-                b[leaf as usize * n..(leaf as usize + 1) * n].copy_from_slice(&x[off..off + n]);
-            }
-            for &id in self.order[s].iter().rev() {
-                if let Some(ch) = self.tree.children(id) {
-                    let mut acc = vec![0.0; n];
-                    for (slot, c) in ch.enumerate() {
-                        let child = &b[c as usize * n..(c as usize + 1) * n];
-                        self.blocks.pull_add(slot, child, &mut acc);
-                    }
-                    b[id as usize * n..(id as usize + 1) * n].copy_from_slice(&acc);
-                }
-            }
+            self.pull_surface(s, x, &mut b);
         }
         b
+    }
+
+    /// Pull within surface `s` only (its nodes of `b`).
+    fn pull_surface(&self, s: usize, x: &[f64], b: &mut [f64]) {
+        let n = self.n;
+        for (i, &leaf) in self.leaves[s].iter().enumerate() {
+            let off = self.offsets[s] + i * n;
+            b[leaf as usize * n..(leaf as usize + 1) * n].copy_from_slice(&x[off..off + n]);
+        }
+        let mut acc = vec![0.0; n];
+        for &id in self.order[s].iter().rev() {
+            if let Some(ch) = self.tree.children(id) {
+                acc.iter_mut().for_each(|v| *v = 0.0);
+                for (slot, c) in ch.enumerate() {
+                    let child = &b[c as usize * n..(c as usize + 1) * n];
+                    self.blocks.pull_add(slot, child, &mut acc);
+                }
+                b[id as usize * n..(id as usize + 1) * n].copy_from_slice(&acc);
+            }
+        }
+    }
+
+    /// Gather and push for receiver surface `s` into `g`, whose nodes of
+    /// `s` are zeroed first (other surfaces' nodes are left alone).
+    fn gather_push_surface(&self, s: usize, b: &[f64], g: &mut [f64]) {
+        let n = self.n;
+        for &id in &self.order[s] {
+            g[id as usize * n..(id as usize + 1) * n]
+                .iter_mut()
+                .for_each(|v| *v = 0.0);
+        }
+        self.gather(s, b, g);
+        self.push(s, g);
     }
 
     /// Gather over the links of receiver surface `s` into `g` (node-indexed).
@@ -637,19 +656,49 @@ impl Operator for HierarchicalOperator {
             out[i * n..(i + 1) * n].copy_from_slice(&g[leaf as usize * n..(leaf as usize + 1) * n]);
         }
     }
+    /// Gather in parallel per receiver surface (each thread keeps one
+    /// node-indexed buffer and touches only the receiver's nodes), then
+    /// push; the output is independent of the thread count.
     fn apply(&self, x: &[f64], out: &mut [f64]) {
         let b = self.pull(x);
         let n = self.n;
-        let mut g = vec![0.0; self.tree.len() * n];
-        for s in 0..self.leaves.len() {
-            self.gather(s, &b, &mut g);
-            self.push(s, &mut g);
+        let len = self.tree.len() * n;
+        let parts: Vec<Vec<f64>> = (0..self.leaves.len())
+            .into_par_iter()
+            .map_init(
+                || vec![0.0; len],
+                |g, s| {
+                    self.gather_push_surface(s, &b, g);
+                    let mut part = Vec::with_capacity(self.leaves[s].len() * n);
+                    for &leaf in &self.leaves[s] {
+                        part.extend_from_slice(&g[leaf as usize * n..(leaf as usize + 1) * n]);
+                    }
+                    part
+                },
+            )
+            .collect();
+        for (s, part) in parts.into_iter().enumerate() {
+            out[self.offsets[s]..self.offsets[s + 1]].copy_from_slice(&part);
         }
-        for s in 0..self.leaves.len() {
+    }
+
+    /// Gauss–Seidel with one pull per sweep: after block `s` is updated only
+    /// surface `s` is pulled again, so a sweep costs O(links + nodes), not
+    /// O(surfaces · nodes).
+    fn gauss_seidel_sweep(&self, e: &[f64], x: &mut [f64], scale: &[f64]) {
+        let n = self.n;
+        let mut b = self.pull(x);
+        let mut g = vec![0.0; self.tree.len() * n];
+        for (s, &f) in scale.iter().enumerate().take(self.leaves.len()) {
+            self.gather_push_surface(s, &b, &mut g);
             for (i, &leaf) in self.leaves[s].iter().enumerate() {
                 let off = self.offsets[s] + i * n;
-                out[off..off + n].copy_from_slice(&g[leaf as usize * n..(leaf as usize + 1) * n]);
+                for a in 0..n {
+                    let o = g[leaf as usize * n + a];
+                    x[off + a] = e[off + a] + if f == 1.0 { o } else { f * o };
+                }
             }
+            self.pull_surface(s, x, &mut b);
         }
     }
 }

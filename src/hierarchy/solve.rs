@@ -27,6 +27,20 @@ pub trait Operator: Sync {
             self.apply_block(b, x, &mut out[r]);
         }
     }
+    /// One block Gauss–Seidel sweep in block order:
+    /// `x[b] = e[b] + scale[b] · (A x)[b]`, each block seeing the blocks
+    /// updated before it. Operators with cheaper incremental updates
+    /// (the link hierarchy re-pulls only the block just updated) override it.
+    fn gauss_seidel_sweep(&self, e: &[f64], x: &mut [f64], scale: &[f64]) {
+        for (b, r) in self.blocks().into_iter().enumerate() {
+            let mut out = vec![0.0; r.len()];
+            self.apply_block(b, x, &mut out);
+            let f = scale[b];
+            for (i, o) in r.zip(out) {
+                x[i] = e[i] + if f == 1.0 { o } else { f * o };
+            }
+        }
+    }
 }
 
 /// A dense matrix as an operator (classical radiosity at the finest level).
@@ -115,6 +129,15 @@ impl Operator for ScaledOperator<'_> {
             self.scale_block(b, &mut out[r]);
         }
     }
+    fn gauss_seidel_sweep(&self, e: &[f64], x: &mut [f64], scale: &[f64]) {
+        let combined: Vec<f64> = self
+            .scale
+            .iter()
+            .zip(scale)
+            .map(|(a, b)| if *b == 1.0 { *a } else { a * b })
+            .collect();
+        self.inner.gauss_seidel_sweep(e, x, &combined);
+    }
 }
 
 /// Scales the blocks of a largest-channel vector (emission) to channel `c`.
@@ -191,18 +214,12 @@ pub fn gauss_seidel(
     x0: Option<&[f64]>,
     params: &SolveParams,
 ) -> SolveReport {
-    let blocks = op.blocks();
+    let ones = vec![1.0; op.blocks().len()];
     let mut x = x0.unwrap_or(e).to_vec();
     let mut last = f64::INFINITY;
     for it in 1..=params.max_iterations {
         let old = x.clone();
-        for (b, r) in blocks.iter().enumerate() {
-            let mut out = vec![0.0; r.len()];
-            op.apply_block(b, &x, &mut out);
-            for (i, o) in r.clone().zip(out) {
-                x[i] = e[i] + o;
-            }
-        }
+        op.gauss_seidel_sweep(e, &mut x, &ones);
         last = rel_change(&x, &old);
         if last < params.tol {
             return SolveReport {
