@@ -11,6 +11,7 @@ use wavrad::hierarchy::{
     project_kernel_observed, HierarchicalSolve, Oracle, RefineParams, SolveParams, Split,
 };
 use wavrad::io::{peak_resident_bytes, write_atomic};
+use wavrad::quad::analytic::{exact_receiver, relative_l1_error};
 use wavrad::quad::office::{OFFICE_DEFAULT_EPS, OFFICE_DEFAULT_LEVEL};
 use wavrad::quad::{QuadWorld, Scene};
 use wavrad::render::{self, ply, tone, Camera, RenderParams, Tracer};
@@ -294,6 +295,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         "exposure_mode": if exposure.is_some() { "given" } else { "auto" },
         "render_seconds": render_seconds,
     });
+    // The receiver's error where the scene has an exact solution, as in `wavrad solve`.
+    let error = exact_receiver(&a.scene, &setup.scene)
+        .map(|exact| relative_l1_error(|u| hs.solution.eval(0, u), &exact, setup.params.max_level));
+    if let Some(e) = error {
+        stats["relative_l1_error"] = serde_json::json!(e);
+    }
     // The solve's work counters, under the names `wavrad solve` uses.
     if let (Some(obj), serde_json::Value::Object(counters)) =
         (stats.as_object_mut(), serde_json::to_value(c)?)
@@ -326,8 +333,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     write_atomic(&a.out.join("stats.json"), text.as_bytes())?;
     let solve_seconds = c.refine_seconds + c.solve_seconds;
     say(format!(
-        "render: {} links, solve {solve_seconds:.3} s, render {render_seconds:.3} s -> {}{}",
+        "render: {} links{}, solve {solve_seconds:.3} s, render {render_seconds:.3} s -> {}{}",
         c.links,
+        error
+            .map(|e| format!(", relative L1 error {e:.3e}"))
+            .unwrap_or_default(),
         png_path.display(),
         a.export_ply
             .as_ref()
