@@ -16,13 +16,17 @@ use super::flatland_solve::{reference_solution, scene_l1};
 use super::quad_bench;
 use crate::basis::Basis;
 use crate::flatland::{solve_scene, Scene, SolveConfig, Visibility};
-use crate::hierarchy::Split;
+use crate::hierarchy::{
+    project_kernel, HierarchicalSolve, Oracle, RefineParams, Solution, SolveParams, Split,
+};
+use crate::quad::{QuadWorld, Scene as QuadScene};
+use crate::render::{default_camera, render, tone, RenderParams, Tracer};
 use crate::transform::{nonstandard_up, CoeffKind};
 
 const ROOM: &str = include_str!("../../flatland_scenes/room.json");
 
 /// One measured case.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct BenchRow {
     /// The `wavrad bench` subcommand (transform, assembly, refine, solve, quad, …).
     pub name: String,
@@ -149,26 +153,19 @@ fn fmt_eps(e: f64) -> String {
 
 /// Runs every case: the sizes of the README's table, or reduced ones under
 /// `quick`. `progress` hears the name of each case before it runs.
-pub fn run_suite(quick: bool, progress: &mut dyn FnMut(String)) -> anyhow::Result<BenchSuite> {
+///
+/// `office`: whether to time the office cases (refine + solve on every
+/// thread and on one, and the render); `solved` is the office solve of this
+/// run (seconds on every thread and the solve) if one was made already.
+pub fn run_suite(
+    quick: bool,
+    office: bool,
+    solved: Option<(f64, &HierarchicalSolve)>,
+    progress: &mut dyn FnMut(String),
+) -> anyhow::Result<BenchSuite> {
     let full = !quick;
     let verdict = |ok: bool| full.then_some(ok);
     let mut rows = Vec::new();
-    let blank = BenchRow {
-        name: String::new(),
-        case: String::new(),
-        basis: String::new(),
-        eps: None,
-        max_level: None,
-        n: None,
-        links: None,
-        repeats: 0,
-        seconds: 0.0,
-        relative_l1_error: None,
-        floor_l1_error: None,
-        target: String::new(),
-        met: None,
-        command: String::new(),
-    };
 
     // The transform and the dense assembly.
     for (basis, n_full, n_quick, target) in
@@ -189,7 +186,7 @@ pub fn run_suite(quick: bool, progress: &mut dyn FnMut(String)) -> anyhow::Resul
             target: target.map(|t| format!("< {t:.3} s")).unwrap_or_default(),
             met: target.and_then(|t| verdict(s < t)),
             command: format!("wavrad bench transform --n {n} --basis {basis}"),
-            ..blank.clone()
+            ..BenchRow::default()
         });
     }
     let n = if quick { 256 } else { 1024 };
@@ -206,7 +203,7 @@ pub fn run_suite(quick: bool, progress: &mut dyn FnMut(String)) -> anyhow::Resul
         target: "< 2 s".into(),
         met: verdict(s < 2.0),
         command: format!("wavrad bench assembly --n {n} --basis m2"),
-        ..blank.clone()
+        ..BenchRow::default()
     });
 
     // Flatland: the closed room against a dense M2 reference.
@@ -307,7 +304,7 @@ pub fn run_suite(quick: bool, progress: &mut dyn FnMut(String)) -> anyhow::Resul
                 f.level
             )
             .replace("  ", " "),
-            ..blank.clone()
+            ..BenchRow::default()
         });
     }
 
@@ -343,7 +340,7 @@ pub fn run_suite(quick: bool, progress: &mut dyn FnMut(String)) -> anyhow::Resul
             "wavrad bench quad --case parallel-m2 --max-level {level} --eps {}",
             fmt_eps(eps)
         ),
-        ..blank.clone()
+        ..BenchRow::default()
     });
     let (level, eps) = if quick { (3, 1e-4) } else { (6, 1e-5) };
     progress(format!("bench: quad cube-haar L = {level}"));
@@ -366,15 +363,120 @@ pub fn run_suite(quick: bool, progress: &mut dyn FnMut(String)) -> anyhow::Resul
             "wavrad bench quad --case cube-haar --max-level {level} --eps {}",
             fmt_eps(eps)
         ),
-        ..blank.clone()
+        ..BenchRow::default()
     });
 
+    if office {
+        office_cases(quick, solved, &mut rows, progress)?;
+    }
     Ok(BenchSuite {
         rows,
         threads: rayon::current_num_threads(),
         cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
         quick,
     })
+}
+
+/// The office (Fig 14): refine + solve on every thread and on one, and the
+/// render from the basis functions.
+fn office_cases(
+    quick: bool,
+    solved: Option<(f64, &HierarchicalSolve)>,
+    rows: &mut Vec<BenchRow>,
+    progress: &mut dyn FnMut(String),
+) -> anyhow::Result<()> {
+    let verdict = |ok: bool| (!quick).then_some(ok);
+    let (level, eps) = office_size(quick);
+    let m2 = Basis::from_name("m2")?;
+    let threads = rayon::current_num_threads();
+    let own;
+    let (s_all, hs) = match solved {
+        Some(x) => x,
+        None => {
+            progress(format!("bench: office m2 L = {level}, {threads} threads"));
+            own = office_solve(&m2, eps, level, None)?;
+            (own.0, &own.1)
+        }
+    };
+    let links = Some(hs.counters.links as usize);
+    let render_cmd = format!(
+        "wavrad render --scene office --basis m2 --eps {} --max-level {level} --out DIR",
+        fmt_eps(eps)
+    );
+    rows.push(BenchRow {
+        name: "office".into(),
+        case: format!(
+            "office refine {:.1} s + solve {:.1} s, {threads} threads",
+            hs.counters.refine_seconds, hs.counters.solve_seconds
+        ),
+        basis: "m2".into(),
+        eps: Some(eps),
+        max_level: Some(level),
+        links,
+        repeats: 1,
+        seconds: s_all,
+        target: "< 30 s on 2 cores".into(),
+        met: verdict(s_all < 30.0),
+        command: render_cmd.clone(),
+        ..BenchRow::default()
+    });
+    progress(format!("bench: office m2 L = {level}, 1 thread"));
+    let (s_one, _) = office_solve(&m2, eps, level, Some(1))?;
+    rows.push(BenchRow {
+        name: "office".into(),
+        case: format!(
+            "office refine + solve, 1 thread: speed-up {:.2}× on {threads} threads",
+            s_one / s_all
+        ),
+        basis: "m2".into(),
+        eps: Some(eps),
+        max_level: Some(level),
+        links,
+        repeats: 1,
+        seconds: s_one,
+        target: "speed-up ≥ 1.7× on 2 threads".into(),
+        met: if threads == 2 {
+            verdict(s_one / s_all >= 1.7)
+        } else {
+            None
+        },
+        command: format!("RAYON_NUM_THREADS=1 {render_cmd}"),
+        ..BenchRow::default()
+    });
+    let (w, h, spp) = if quick { (400, 300, 4) } else { (800, 600, 4) };
+    progress(format!("bench: render office {w}×{h}, {spp} spp"));
+    let scene = QuadScene::builtin("office")?;
+    let repeat = 3;
+    let s = render_seconds(&scene, &hs.channels, w, h, spp, repeat)?;
+    rows.push(BenchRow {
+        name: "render".into(),
+        case: format!("office {w}×{h}, {spp} samples per pixel, from the basis functions"),
+        basis: "m2".into(),
+        eps: Some(eps),
+        max_level: Some(level),
+        links,
+        repeats: repeat,
+        seconds: s,
+        target: "< 5 s".into(),
+        met: verdict(s < 5.0),
+        command: format!(
+            "wavrad bench render --scene office --basis m2 --eps {} --max-level {level} --width {w} --height {h} --spp {spp}",
+            fmt_eps(eps)
+        ),
+        ..BenchRow::default()
+    });
+    Ok(())
+}
+
+/// The office's refinement (level, eps): the office's defaults, or a
+/// reduced level under `quick`.
+pub fn office_size(quick: bool) -> (u8, f64) {
+    use crate::quad::office::{OFFICE_DEFAULT_EPS, OFFICE_DEFAULT_LEVEL};
+    if quick {
+        (OFFICE_DEFAULT_LEVEL.saturating_sub(2), OFFICE_DEFAULT_EPS)
+    } else {
+        (OFFICE_DEFAULT_LEVEL, OFFICE_DEFAULT_EPS)
+    }
 }
 
 /// `benchmarks.csv`: header and rows.
@@ -428,4 +530,103 @@ pub fn csv_rows(suite: &BenchSuite) -> (Vec<&'static str>, Vec<Vec<String>>) {
         })
         .collect();
     (header, rows)
+}
+
+/// The office (Fig 14) refined and solved with `basis` at `eps`, `level`, as
+/// `wavrad render` solves it: seconds and the solve. `threads`: None runs on
+/// rayon's global pool, `Some(n)` on a pool of `n` threads.
+pub fn office_solve(
+    basis: &Basis,
+    eps: f64,
+    level: u8,
+    threads: Option<usize>,
+) -> anyhow::Result<(f64, HierarchicalSolve)> {
+    let scene = QuadScene::builtin("office")?;
+    let world = QuadWorld::new(scene, 0);
+    let params = RefineParams {
+        eps,
+        max_level: level,
+        split: Split::Both,
+        oracle: Oracle::Kernel,
+        max_passes: 8,
+        ..RefineParams::default()
+    };
+    let run = || {
+        let t = Instant::now();
+        let hs = project_kernel(&world, basis, &params, &SolveParams::default());
+        (t.elapsed().as_secs_f64(), hs)
+    };
+    Ok(match threads {
+        None => run(),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()?
+            .install(run),
+    })
+}
+
+/// A picture rendered from the basis functions.
+pub struct Picture {
+    pub png: Vec<u8>,
+    /// The default camera of the scene, as `--camera` takes it.
+    pub camera: String,
+    /// The automatic exposure.
+    pub exposure: f64,
+    /// Seconds of ray casting, evaluation and tone mapping (no PNG encoding).
+    pub seconds: f64,
+}
+
+/// Renders `scene` solved as `channels` from its default camera, as
+/// `wavrad render` does with `--exposure auto` and seed 0.
+pub fn render_png(
+    scene: &QuadScene,
+    channels: &[Solution],
+    width: usize,
+    height: usize,
+    spp: usize,
+) -> anyhow::Result<Picture> {
+    let tracer = Tracer::new(scene);
+    let camera = default_camera(tracer.geoms(), tracer.bvh());
+    let frame = camera.frame()?;
+    let params = RenderParams {
+        width,
+        height,
+        spp,
+        seed: 0,
+    };
+    let t = Instant::now();
+    let img = render(&tracer, &frame, channels, &params);
+    let exposure = tone::auto_exposure(&img);
+    let rgb8 = tone::to_rgb8(&img, exposure);
+    let seconds = t.elapsed().as_secs_f64();
+    Ok(Picture {
+        png: tone::png_bytes(width, height, &rgb8)?,
+        camera: camera.to_arg(),
+        exposure,
+        seconds,
+    })
+}
+
+/// `wavrad bench render`: median seconds of rendering and tone mapping
+/// `scene` (already solved) from its default camera.
+pub fn render_seconds(
+    scene: &QuadScene,
+    channels: &[Solution],
+    width: usize,
+    height: usize,
+    spp: usize,
+    repeat: usize,
+) -> anyhow::Result<f64> {
+    let tracer = Tracer::new(scene);
+    let frame = default_camera(tracer.geoms(), tracer.bvh()).frame()?;
+    let params = RenderParams {
+        width,
+        height,
+        spp,
+        seed: 0,
+    };
+    Ok(median_seconds(repeat, || {
+        let img = render(&tracer, &frame, channels, &params);
+        std::hint::black_box(tone::to_rgb8(&img, tone::auto_exposure(&img)));
+    }))
 }

@@ -123,7 +123,19 @@ pub fn run_with(
     };
     let mut times: Vec<(Part, f64)> = Vec::new();
     let mut bench: Option<bench_suite::BenchSuite> = None;
-    for part in Part::ALL.into_iter().filter(|&p| wanted(p)) {
+    // Under --quick the office (Fig 14 and its benchmarks) is made only when
+    // --only names it: its smallest solve takes minutes (see the README).
+    let office_wanted = if quick {
+        opts.only.contains(&Part::Office)
+    } else {
+        wanted(Part::Office)
+    };
+    let mut office: Option<(f64, crate::hierarchy::HierarchicalSolve)> = None;
+    let parts: Vec<Part> = Part::ALL
+        .into_iter()
+        .filter(|&p| wanted(p) && (p != Part::Office || office_wanted))
+        .collect();
+    for part in parts {
         let t = Instant::now();
         match part {
             Part::Basis => {
@@ -148,16 +160,17 @@ pub fn run_with(
                 nb.claims.rows.extend(claims);
             }
             Part::Office => {
-                // ── Fig 14 goes here ──────────────────────────────────────
-                // When `wavrad::render` can render a scene to a PNG, append
-                // the `fig14` entry: the office with M2 at the office's
-                // default eps and level, 800×600, `fig14_office_m2.png` and
-                // `fig14_office_m2.csv` (its stats). See `office_figure`.
-                office_figure(out, quick, &mut nb, progress)?;
+                // Fig 14: the office with M2, rendered from the basis functions.
+                office = Some(office_figure(out, quick, &mut nb, progress)?);
             }
             Part::Bench => {
                 progress("benchmarks (the `wavrad bench` cases, timed now)".into());
-                let suite = bench_suite::run_suite(quick, progress)?;
+                let suite = bench_suite::run_suite(
+                    quick,
+                    office_wanted,
+                    office.as_ref().map(|(s, hs)| (*s, hs)),
+                    progress,
+                )?;
                 let (header, rows) = bench_suite::csv_rows(&suite);
                 write_csv_atomic(&out.join("benchmarks.csv"), Some(&header), rows)?;
                 bench = Some(suite);
@@ -208,6 +221,14 @@ pub fn run_with(
         ),
         ("wavrad".to_string(), env!("CARGO_PKG_VERSION").to_string()),
     ];
+    if quick && wanted(Part::Office) && !office_wanted {
+        run_facts.push((
+            "Fig 14".to_string(),
+            "the office and its benchmarks are not made under --quick unless --only names office \
+             (wavrad figures --quick --only office,bench)"
+                .to_string(),
+        ));
+    }
     run_facts.push((
         "seconds".to_string(),
         format!(
@@ -404,16 +425,92 @@ fn read_compare(path: &Path) -> anyhow::Result<Vec<CompareRow>> {
     Ok(rows)
 }
 
-/// Fig 14: the office, rendered from the basis functions. Until
-/// `wavrad::render` exposes a function that renders a scene to a PNG, this
-/// writes nothing and adds no entry.
+/// Fig 14: the office solved with M2 at the office's default eps and level
+/// (a reduced level under `quick`), rendered from the basis functions at
+/// 800×600 with 4 samples per pixel (400×300 under `quick`):
+/// `fig14_office_m2.png` and its stats, `fig14_office_m2.csv`.
 fn office_figure(
-    _out: &Path,
-    _quick: bool,
-    _nb: &mut Notebook,
-    _progress: &mut dyn FnMut(String),
-) -> anyhow::Result<()> {
-    Ok(())
+    out: &Path,
+    quick: bool,
+    nb: &mut Notebook,
+    progress: &mut dyn FnMut(String),
+) -> anyhow::Result<(f64, crate::hierarchy::HierarchicalSolve)> {
+    let (level, eps) = bench_suite::office_size(quick);
+    let (w, h, spp) = if quick { (400, 300, 4) } else { (800, 600, 4) };
+    progress(format!(
+        "Fig 14: the office, M2, eps = {}, L = {level}",
+        fmt_f64(eps)
+    ));
+    let m2 = Basis::from_name("m2")?;
+    let (seconds, hs) = bench_suite::office_solve(&m2, eps, level, None)?;
+    let scene = crate::quad::Scene::builtin("office")?;
+    progress(format!(
+        "Fig 14: rendering {w}×{h}, {spp} samples per pixel"
+    ));
+    let pic = bench_suite::render_png(&scene, &hs.channels, w, h, spp)?;
+    write_atomic(&out.join("fig14_office_m2.png"), &pic.png)?;
+    let c = hs.counters;
+    let stats: Vec<(&str, String)> = vec![
+        ("scene", "office".into()),
+        ("quads", scene.quads.len().to_string()),
+        ("basis", "m2".into()),
+        ("eps", fmt_f64(eps)),
+        ("max_level", level.to_string()),
+        ("links", c.links.to_string()),
+        ("leaves", c.leaves.to_string()),
+        ("kernel_evaluations", c.kernel_evaluations.to_string()),
+        ("visibility_rays", c.visibility_rays.to_string()),
+        ("iterations", c.iterations.to_string()),
+        ("converged", hs.converged.to_string()),
+        ("refine_seconds", format!("{:.3}", c.refine_seconds)),
+        ("solve_seconds", format!("{:.3}", c.solve_seconds)),
+        ("refine_solve_seconds", format!("{seconds:.3}")),
+        ("width", w.to_string()),
+        ("height", h.to_string()),
+        ("spp", spp.to_string()),
+        ("render_seconds", format!("{:.3}", pic.seconds)),
+        ("exposure", fmt_f64(pic.exposure)),
+        ("camera", pic.camera.clone()),
+        ("threads", rayon::current_num_threads().to_string()),
+        (
+            "cores",
+            std::thread::available_parallelism()
+                .map_or(1, |n| n.get())
+                .to_string(),
+        ),
+    ];
+    write_csv_atomic(
+        &out.join("fig14_office_m2.csv"),
+        Some(&["key", "value"]),
+        stats.iter().map(|(k, v)| vec![k.to_string(), v.clone()]),
+    )?;
+    nb.entries.push(Entry {
+        image: "fig14_office_m2.png".into(),
+        csv: vec!["fig14_office_m2.csv".into()],
+        title: "Fig 14: the office, M2, rendered from the basis functions".into(),
+        paper: "An architectural scene computed with the M2 basis and rendered directly from the basis \
+                functions, with no post-processing (no Gouraud smoothing)."
+            .into(),
+        measured: format!(
+            "{} quads; M2 at eps = {}, L = {level}: {} links, {} leaves, refine {:.1} s + solve {:.1} s{}; \
+             rendered {w}×{h} with {spp} jittered samples per pixel in {:.2} s, automatic exposure {:.3}, \
+             camera {}.",
+            scene.quads.len(),
+            fmt_f64(eps),
+            c.links,
+            c.leaves,
+            c.refine_seconds,
+            c.solve_seconds,
+            if hs.converged { "" } else { " (not converged)" },
+            pic.seconds,
+            pic.exposure,
+            pic.camera
+        ),
+        command: format!(
+            "wavrad render --scene office --basis m2 --eps {} --max-level {level} --width {w} --height {h} --spp {spp} --out out/office"
+        , fmt_f64(eps)),
+    });
+    Ok((seconds, hs))
 }
 
 /// Samples of φ and ψ on the unit node: `s, phi_1.., psi_1..`.
