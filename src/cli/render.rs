@@ -380,8 +380,21 @@ pub struct BenchArgs {
     pub repeat: usize,
 }
 
-/// `wavrad bench render`: the solve once, untimed; then the median seconds
-/// of ray casting, radiosity evaluation and tone mapping (no PNG, no I/O).
+/// CPU seconds (user + system, all threads) this process has used so far,
+/// from Linux's /proc/self/stat (clock ticks of 1/100 s), if known.
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The command name may hold spaces; fields restart after its ')'.
+    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    let utime: f64 = fields.get(11)?.parse().ok()?;
+    let stime: f64 = fields.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
+}
+
+/// `wavrad bench render`: the solve once, untimed; then the median
+/// wall-clock seconds of ray casting, radiosity evaluation and tone mapping
+/// (no PNG, no I/O), and the CPU seconds per repetition (all threads; on a
+/// shared machine this is the steadier number).
 pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
     let setup = setup(
         &a.scene,
@@ -405,14 +418,23 @@ pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
         spp: a.spp,
         seed: a.seed,
     };
+    let cpu0 = process_cpu_seconds();
     let secs = super::bench::median_seconds(a.repeat, || {
         let img = render::render(&tracer, &frame, &hs.channels, &params);
         let rgb8 = tone::to_rgb8(&img, tone::auto_exposure(&img));
         std::hint::black_box(rgb8);
     });
-    println!("name,scene,basis,eps,max_level,quads,links,width,height,spp,threads,seconds");
+    // median_seconds runs one warm-up and `repeat` timed runs.
+    let runs = a.repeat.max(1) + 1;
+    let cpu = match (cpu0, process_cpu_seconds()) {
+        (Some(t0), Some(t1)) => format!("{:.2}", (t1 - t0) / runs as f64),
+        _ => String::new(),
+    };
     println!(
-        "render,{},{},{},{},{},{},{},{},{},{},{secs:.6}",
+        "name,scene,basis,eps,max_level,quads,links,width,height,spp,threads,cpu_seconds,seconds"
+    );
+    println!(
+        "render,{},{},{},{},{},{},{},{},{},{},{cpu},{secs:.6}",
         a.scene,
         setup.basis.name(),
         wavrad::io::fmt_f64(setup.params.eps),
