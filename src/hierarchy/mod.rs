@@ -82,6 +82,22 @@ pub trait World: Sync {
     fn can_interact(&self, recv: usize, src: usize) -> bool;
     /// `G(x(u), y(v)) · J_recv(u) · J_src(v)`, without visibility.
     fn transport(&self, recv: usize, u: [f64; 2], src: usize, v: [f64; 2]) -> f64;
+    /// `out[i·vs.len() + j] = transport(recv, us[i], src, vs[j])` for every
+    /// pair (the oracle's sample grids); a world may share the per-point work.
+    fn transport_grid(
+        &self,
+        recv: usize,
+        us: &[[f64; 2]],
+        src: usize,
+        vs: &[[f64; 2]],
+        out: &mut [f64],
+    ) {
+        for (i, &u) in us.iter().enumerate() {
+            for (j, &v) in vs.iter().enumerate() {
+                out[i * vs.len() + j] = self.transport(recv, u, src, v);
+            }
+        }
+    }
     /// The shared visibility estimator between two nodes.
     fn visibility(&self, recv: NodeKey, src: NodeKey) -> Visibility;
     /// True when the two nodes touch (share a point, an edge or a corner):

@@ -77,49 +77,153 @@ pub struct OracleMeasure {
 }
 
 /// Points of a node for a per-axis rule: D = 1 gives `x`, D = 2 the tensor grid.
-fn node_points(key: NodeKey, dim: usize, axis: &[f64]) -> Vec<[f64; 2]> {
+fn node_points(key: NodeKey, dim: usize, axis: &[f64], out: &mut Vec<[f64; 2]>) {
     let (lo, w) = key.param_box(dim);
+    out.clear();
     if dim == 1 {
-        axis.iter().map(|&x| [lo[0] + w * x, 0.0]).collect()
+        out.extend(axis.iter().map(|&x| [lo[0] + w * x, 0.0]));
     } else {
-        let mut out = Vec::with_capacity(axis.len() * axis.len());
         for &x in axis {
             for &y in axis {
                 out.push([lo[0] + w * x, lo[1] + w * y]);
             }
         }
-        out
     }
 }
 
 /// Applies the per-axis fit along every one of the `axes` axes of a tensor
-/// of `n^axes` samples, giving `ne^axes` fitted values.
-fn fit_tensor(rule: &OracleRule, samples: &[f64], axes: usize) -> Vec<f64> {
+/// of `n^axes` samples (in `cur`), giving `ne^axes` fitted values (in
+/// `cur` on return; `next` is scratch). Each value is `Σ_i fit[j,i] · s_i`
+/// summed in the order of i, whatever the specialisation.
+fn fit_tensor(rule: &OracleRule, cur: &mut Vec<f64>, next: &mut Vec<f64>, axes: usize) {
     let n = rule.samples.len();
     let ne = rule.eval_nodes.len();
-    let mut cur = samples.to_vec();
-    let mut dims = vec![n; axes];
+    match (n, ne) {
+        (2, 3) if axes == 4 => fit4_2_3(&rule.fit, cur),
+        (2, 3) => fit_axes::<2, 3>(&rule.fit, cur, next, axes),
+        (3, 4) => fit_axes::<3, 4>(&rule.fit, cur, next, axes),
+        (4, 5) => fit_axes::<4, 5>(&rule.fit, cur, next, axes),
+        (6, 7) => fit_axes::<6, 7>(&rule.fit, cur, next, axes),
+        _ => fit_axes_dyn(n, ne, &rule.fit, cur, next, axes),
+    }
+}
+
+/// `Σ_i f_i x_i` over the terms with `f_i ≠ 0`, in the order of i.
+#[inline(always)]
+fn fit_sum<const N: usize>(f: &[f64; N], x: impl Fn(usize) -> f64) -> f64 {
+    let mut acc = 0.0;
+    for (i, &fi) in f.iter().enumerate() {
+        if fi != 0.0 {
+            acc += fi * x(i);
+        }
+    }
+    acc
+}
+
+/// [`fit_tensor`] for 2 samples and 3 evaluation nodes per axis on 4 axes
+/// (Haar and M2 in 3D), on the stack; the same sums in the same order.
+fn fit4_2_3(fit: &[f64], cur: &mut Vec<f64>) {
+    let f: [[f64; 2]; 3] = [[fit[0], fit[1]], [fit[2], fit[3]], [fit[4], fit[5]]];
+    let s: &[f64] = &cur[..16];
+    let mut t1 = [0.0; 24];
+    for j in 0..3 {
+        for r in 0..8 {
+            t1[j * 8 + r] = fit_sum(&f[j], |i| s[i * 8 + r]);
+        }
+    }
+    let mut t2 = [0.0; 36];
+    for o in 0..3 {
+        for j in 0..3 {
+            for r in 0..4 {
+                t2[(o * 3 + j) * 4 + r] = fit_sum(&f[j], |i| t1[(o * 2 + i) * 4 + r]);
+            }
+        }
+    }
+    let mut t3 = [0.0; 54];
+    for o in 0..9 {
+        for j in 0..3 {
+            for r in 0..2 {
+                t3[(o * 3 + j) * 2 + r] = fit_sum(&f[j], |i| t2[(o * 2 + i) * 2 + r]);
+            }
+        }
+    }
+    cur.clear();
+    cur.resize(81, 0.0);
+    for o in 0..27 {
+        for j in 0..3 {
+            cur[o * 3 + j] = fit_sum(&f[j], |i| t3[o * 2 + i]);
+        }
+    }
+}
+
+/// [`fit_tensor`] with the rule sizes known at compile time.
+fn fit_axes<const N: usize, const NE: usize>(
+    fit: &[f64],
+    cur: &mut Vec<f64>,
+    next: &mut Vec<f64>,
+    axes: usize,
+) {
+    let mut f = [[0.0; N]; NE];
+    for (j, row) in f.iter_mut().enumerate() {
+        row.copy_from_slice(&fit[j * N..(j + 1) * N]);
+    }
     for ax in 0..axes {
-        let outer: usize = dims[..ax].iter().product();
-        let inner: usize = dims[ax + 1..].iter().product();
-        let mut next = vec![0.0; outer * ne * inner];
-        for o in 0..outer {
-            for j in 0..ne {
-                for i in 0..n {
-                    let f = rule.fit[j * n + i];
-                    if f == 0.0 {
-                        continue;
+        let outer = NE.pow(ax as u32);
+        let inner = N.pow((axes - ax - 1) as u32);
+        next.clear();
+        next.resize(outer * NE * inner, 0.0);
+        for (src, dst) in cur
+            .chunks_exact(N * inner)
+            .zip(next.chunks_exact_mut(NE * inner))
+        {
+            for (row, d) in f.iter().zip(dst.chunks_exact_mut(inner)) {
+                for (k, dk) in d.iter_mut().enumerate() {
+                    let mut acc = 0.0;
+                    for (i, &fi) in row.iter().enumerate() {
+                        if fi != 0.0 {
+                            acc += fi * src[i * inner + k];
+                        }
                     }
-                    let src = &cur[(o * n + i) * inner..(o * n + i + 1) * inner];
-                    let dst = &mut next[(o * ne + j) * inner..(o * ne + j + 1) * inner];
-                    dst.iter_mut().zip(src).for_each(|(d, s)| *d += f * s);
+                    *dk = acc;
                 }
             }
         }
-        dims[ax] = ne;
-        cur = next;
+        std::mem::swap(cur, next);
     }
-    cur
+}
+
+/// [`fit_tensor`] for any rule sizes.
+fn fit_axes_dyn(
+    n: usize,
+    ne: usize,
+    fit: &[f64],
+    cur: &mut Vec<f64>,
+    next: &mut Vec<f64>,
+    axes: usize,
+) {
+    for ax in 0..axes {
+        let outer = ne.pow(ax as u32);
+        let inner = n.pow((axes - ax - 1) as u32);
+        next.clear();
+        next.resize(outer * ne * inner, 0.0);
+        for (src, dst) in cur
+            .chunks_exact(n * inner)
+            .zip(next.chunks_exact_mut(ne * inner))
+        {
+            for (row, d) in fit.chunks_exact(n).zip(dst.chunks_exact_mut(inner)) {
+                for (k, dk) in d.iter_mut().enumerate() {
+                    let mut acc = 0.0;
+                    for (i, &fi) in row.iter().enumerate() {
+                        if fi != 0.0 {
+                            acc += fi * src[i * inner + k];
+                        }
+                    }
+                    *dk = acc;
+                }
+            }
+        }
+        std::mem::swap(cur, next);
+    }
 }
 
 /// The kernel-smoothness measure of §7.3 over the pair (p, q).
@@ -131,41 +235,49 @@ pub fn ask_oracle<W: World + ?Sized>(
 ) -> OracleMeasure {
     let dim = world.dim();
     let (ps, qs) = (p.surface as usize, q.surface as usize);
-    let sp = node_points(p, dim, &rule.samples);
-    let sq = node_points(q, dim, &rule.samples);
-    let mut samples = Vec::with_capacity(sp.len() * sq.len());
-    for &u in &sp {
-        for &v in &sq {
-            samples.push(world.transport(ps, u, qs, v));
-        }
-    }
-    let fitted = fit_tensor(rule, &samples, 2 * dim);
-    let ep = node_points(p, dim, &rule.eval_nodes);
-    let eq = node_points(q, dim, &rule.eval_nodes);
-    let weights: Vec<f64> = if dim == 1 {
-        rule.eval_weights.clone()
+    let most = rule
+        .eval_nodes
+        .len()
+        .max(rule.samples.len())
+        .pow(dim as u32);
+    let (mut up, mut uq) = (Vec::with_capacity(most), Vec::with_capacity(most));
+    node_points(p, dim, &rule.samples, &mut up);
+    node_points(q, dim, &rule.samples, &mut uq);
+    let sampled = up.len() * uq.len();
+    let mut fitted = vec![0.0; sampled];
+    world.transport_grid(ps, &up, qs, &uq, &mut fitted);
+    let mut scratch = Vec::new();
+    fit_tensor(rule, &mut fitted, &mut scratch, 2 * dim);
+    node_points(p, dim, &rule.eval_nodes, &mut up);
+    node_points(q, dim, &rule.eval_nodes, &mut uq);
+    let mut g = std::mem::take(&mut scratch);
+    g.clear();
+    g.resize(up.len() * uq.len(), 0.0);
+    world.transport_grid(ps, &up, qs, &uq, &mut g);
+    let mut weights = Vec::with_capacity(up.len());
+    if dim == 1 {
+        weights.extend_from_slice(&rule.eval_weights);
     } else {
         let w = &rule.eval_weights;
-        w.iter()
-            .flat_map(|a| w.iter().map(move |b| a * b))
-            .collect()
-    };
+        weights.extend(w.iter().flat_map(|a| w.iter().map(move |b| a * b)));
+    }
     let (_, wp) = p.param_box(dim);
     let (_, wq) = q.param_box(dim);
     let measure = (wp * wq).powi(dim as i32);
     let (mut misfit, mut transport) = (0.0, 0.0);
-    for (i, &u) in ep.iter().enumerate() {
-        for (j, &v) in eq.iter().enumerate() {
-            let g = world.transport(ps, u, qs, v);
-            let w = weights[i] * weights[j];
-            misfit += w * (g - fitted[i * eq.len() + j]).abs();
-            transport += w * g;
+    let ne = uq.len();
+    for (i, &wi) in weights.iter().enumerate() {
+        let (gi, fi) = (&g[i * ne..(i + 1) * ne], &fitted[i * ne..(i + 1) * ne]);
+        for ((&gij, &fij), &wj) in gi.iter().zip(fi).zip(&weights) {
+            let w = wi * wj;
+            misfit += w * (gij - fij).abs();
+            transport += w * gij;
         }
     }
     OracleMeasure {
         misfit: misfit * measure,
         transport: transport * measure,
-        kernel_evaluations: (samples.len() + ep.len() * eq.len()) as u64,
+        kernel_evaluations: (sampled + g.len()) as u64,
     }
 }
 

@@ -121,6 +121,36 @@ impl World for QuadWorld {
         let (r, s) = (&self.geoms[recv], &self.geoms[src]);
         g_kernel(r.point(u), r.normal, s.point(v), s.normal) * r.jacobian(u) * s.jacobian(v)
     }
+    /// As `transport`, with each point and Jacobian computed once (the same
+    /// arithmetic, so the same bits).
+    fn transport_grid(
+        &self,
+        recv: usize,
+        us: &[[f64; 2]],
+        src: usize,
+        vs: &[[f64; 2]],
+        out: &mut [f64],
+    ) {
+        let (r, s) = (&self.geoms[recv], &self.geoms[src]);
+        let mut stack = [([0.0; 3], 0.0); 64];
+        let mut heap = Vec::new();
+        let ys: &mut [(V3, f64)] = if vs.len() <= stack.len() {
+            &mut stack[..vs.len()]
+        } else {
+            heap.resize(vs.len(), ([0.0; 3], 0.0));
+            &mut heap
+        };
+        for (y, &v) in ys.iter_mut().zip(vs) {
+            *y = (s.point(v), s.jacobian(v));
+        }
+        let ys = &*ys;
+        for (i, &u) in us.iter().enumerate() {
+            let (x, jx) = (r.point(u), r.jacobian(u));
+            for (o, &(y, jy)) in out[i * vs.len()..(i + 1) * vs.len()].iter_mut().zip(ys) {
+                *o = g_kernel(x, r.normal, y, s.normal) * jx * jy;
+            }
+        }
+    }
     fn visibility(&self, recv: NodeKey, src: NodeKey) -> Visibility {
         let (pr, ps) = (self.node_polygon(recv), self.node_polygon(src));
         let blockers = visibility::potential_blockers(
