@@ -59,13 +59,13 @@ fn office_is_large_lit_coloured_and_valid() {
     assert!(lights.len() >= 4, "{} emitters", lights.len());
     for l in &lights {
         assert!(l.name.starts_with("light"), "{}", l.name);
-        // Facing down, just below the ceiling.
+        // Facing down, set into the ceiling.
         assert!(
             dot(l.geom.normal, [0.0, 0.0, -1.0]) > 1.0 - 1e-12,
             "{}",
             l.name
         );
-        assert!(l.geom.corners.iter().all(|c| c[2] > 2.9 && c[2] < 3.0));
+        assert!(l.geom.corners.iter().all(|c| c[2] == 3.0));
     }
     let saturated = |c: Colour| {
         let [r, g, b] = c.rgb();

@@ -16,9 +16,12 @@
 //! * **Door recess** in the south wall, x ∈ [0.4, 1.3], z ∈ [0, 2.1], 0.12 m
 //!   deep (y ∈ [−0.12, 0]): `door.leaf`, `door.jamb_west`, `door.jamb_east`,
 //!   `door.head`, `door.sill`; the wall tiles leave the opening free.
-//! * **Lights**: six rectangular panels `light1`…`light6`, 1.2 m × 0.3 m, in
-//!   two rows of three, 2 cm below the ceiling and facing down, emitting
-//!   [`LIGHT_EMISSION`] (reflectance 0).
+//! * **Lights**: six rectangular panels `light1`…`light6`, 1 m × 0.5 m, in
+//!   two rows of three, set flush into the ceiling (they replace ceiling
+//!   tiles) and facing down, emitting [`LIGHT_EMISSION`] (reflectance 0).
+//!   Flush rather than hanging below: a panel 2 cm below the ceiling hides
+//!   a strip of ceiling from all light, and the elements straddling its
+//!   border showed as dark bands beside every light (M2 and Haar, L = 2).
 //! * **Partition** `partition` (a 6 cm panel, 1.6 m high) at x ∈ [3.2, 3.26]
 //!   from y = 1.6 to the north wall, splitting the room into a west and an
 //!   east zone.
@@ -66,7 +69,7 @@ pub const OFFICE_DEFAULT_EPS: f64 = 1e-3;
 pub const OFFICE_DEFAULT_LEVEL: u8 = 3;
 
 /// Emission of every ceiling light (warm white).
-pub const LIGHT_EMISSION: [f64; 3] = [12.0, 11.5, 10.5];
+pub const LIGHT_EMISSION: [f64; 3] = [9.0, 8.6, 7.9];
 
 /// The saturated reflectance of the east wall.
 pub const RED_WALL: [f64; 3] = [0.75, 0.2, 0.15];
@@ -266,7 +269,9 @@ fn shell(b: &mut Builder) {
     let (fx, fy) = (steps(X, 12), steps(Y, 8));
     let none = |_: f64, _: f64| false;
     b.tiles("floor", &fx, &fy, |x, y| [x, y, 0.0], none, FLOOR.into());
-    b.tiles("ceiling", &fy, &fx, |y, x| [x, y, Z], none, CEILING.into());
+    // The ceiling leaves the light panels' cells free.
+    let lit = |y: f64, x: f64| in_light(x, y);
+    b.tiles("ceiling", &fy, &fx, |y, x| [x, y, Z], lit, CEILING.into());
     b.tiles("wall_north", &xs, &zs, |x, z| [x, Y, z], none, WALL.into());
     b.tiles("wall_west", &ys, &zs, |y, z| [0.0, y, z], none, WALL.into());
     b.tiles(
@@ -343,21 +348,32 @@ fn shell(b: &mut Builder) {
     }
 }
 
+/// The light panels `[x0, x1] × [y0, y1]`, set into the ceiling on its
+/// 0.5 m tile grid.
+const LIGHTS: [[f64; 4]; 6] = [
+    [0.5, 1.5, 1.0, 1.5],
+    [2.5, 3.5, 1.0, 1.5],
+    [4.5, 5.5, 1.0, 1.5],
+    [0.5, 1.5, 2.5, 3.0],
+    [2.5, 3.5, 2.5, 3.0],
+    [4.5, 5.5, 2.5, 3.0],
+];
+
+fn in_light(x: f64, y: f64) -> bool {
+    LIGHTS
+        .iter()
+        .any(|l| x > l[0] && x < l[1] && y > l[2] && y < l[3])
+}
+
 fn lights(b: &mut Builder) {
-    let (w, d, z) = (1.2, 0.3, Z - 0.02);
-    let mut k = 1;
-    for &cy in &[1.2, 2.8] {
-        for &cx in &[1.0, 3.0, 5.0] {
-            let (x0, x1, y0, y1) = (cx - 0.5 * w, cx + 0.5 * w, cy - 0.5 * d, cy + 0.5 * d);
-            // Facing down: (c1 − c0) × (c3 − c0) = ŷ × x̂ = −ẑ.
-            b.push(
-                format!("light{k}"),
-                [[x0, y0, z], [x0, y1, z], [x1, y1, z], [x1, y0, z]],
-                LIGHT_EMISSION,
-                0.0,
-            );
-            k += 1;
-        }
+    for (k, &[x0, x1, y0, y1]) in LIGHTS.iter().enumerate() {
+        // Facing down: (c1 − c0) × (c3 − c0) = ŷ × x̂ = −ẑ.
+        b.push(
+            format!("light{}", k + 1),
+            [[x0, y0, Z], [x0, y1, Z], [x1, y1, Z], [x1, y0, Z]],
+            LIGHT_EMISSION,
+            0.0,
+        );
     }
 }
 
@@ -505,7 +521,7 @@ fn bookcase(b: &mut Builder, frame: &Frame, name: &str) {
     }
 }
 
-/// The office: 538 quads (see the module documentation for the layout).
+/// The office: 526 quads (see the module documentation for the layout).
 pub fn office() -> Scene {
     let mut b = Builder::default();
     shell(&mut b);
