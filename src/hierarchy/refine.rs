@@ -218,7 +218,10 @@ fn decide<W: World + ?Sized>(
     });
     let forced =
         ctx.basis.family() == Family::Multiwavelet && ctx.basis.m() > 1 && info.near_singular;
-    let bq = ctx.brightness(q);
+    let bq = *cache
+        .brightness
+        .entry(q)
+        .or_insert_with(|| ctx.brightness(q));
     let budget = ctx.params.eps * ctx.phi_total;
     let delta = rho * bq * info.measure.misfit * info.vis.fraction;
     let energy = rho * bq * info.measure.transport.abs();

@@ -212,12 +212,25 @@ pub fn segment_segment(p0: V3, p1: V3, q0: V3, q1: V3) -> f64 {
 
 /// Distance from `p` to a planar convex polygon (vertices in order).
 pub fn point_polygon(p: V3, poly: &[V3]) -> f64 {
+    point_polygon_normal(p, poly, normal_or_zero(poly))
+}
+
+/// [`polygon_normal`] of a polygon with 3 or more vertices, else zero.
+fn normal_or_zero(poly: &[V3]) -> V3 {
+    if poly.len() >= 3 {
+        polygon_normal(poly)
+    } else {
+        [0.0; 3]
+    }
+}
+
+/// [`point_polygon`] with the polygon's [`polygon_normal`] given.
+fn point_polygon_normal(p: V3, poly: &[V3], normal: V3) -> f64 {
     let n = poly.len();
     if n == 0 {
         return f64::INFINITY;
     }
     if n >= 3 {
-        let normal = polygon_normal(poly);
         if norm(normal) > 0.0 {
             // Inside test on the projection: all edge crosses agree with the normal.
             let inside = (0..n).all(|i| {
@@ -248,12 +261,13 @@ pub fn polygon_normal(poly: &[V3]) -> V3 {
 /// Distance between two planar convex polygons that do not pierce each
 /// other: the minimum over vertex–polygon and edge–edge distances.
 pub fn polygon_polygon(a: &[V3], b: &[V3]) -> f64 {
+    let (na, nb) = (normal_or_zero(a), normal_or_zero(b));
     let mut d = f64::INFINITY;
     for &p in a {
-        d = d.min(point_polygon(p, b));
+        d = d.min(point_polygon_normal(p, b, nb));
     }
     for &p in b {
-        d = d.min(point_polygon(p, a));
+        d = d.min(point_polygon_normal(p, a, na));
     }
     for i in 0..a.len() {
         for j in 0..b.len() {
