@@ -132,15 +132,15 @@ pub fn render_page(p: &Page) -> String {
         esc(&p.intro)
     ));
     if !p.run.is_empty() {
-        h.push_str("<p><b>This run:</b> ");
-        h.push_str(
-            &p.run
-                .iter()
-                .map(|(k, v)| format!("{}: {}", esc(k), esc(v)))
-                .collect::<Vec<_>>()
-                .join("; "),
-        );
-        h.push_str(".</p>\n");
+        h.push_str("<table class=\"run\">\n<tr><th colspan=\"2\">This run</th></tr>\n");
+        for (k, v) in &p.run {
+            h.push_str(&format!(
+                "<tr><td>{}</td><td class=\"text\">{}</td></tr>\n",
+                esc(k),
+                esc(v)
+            ));
+        }
+        h.push_str("</table>\n");
     }
     // Contents.
     h.push_str("<nav>\n<h2>Contents</h2>\n<ul>\n");
