@@ -94,6 +94,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let surfaces = scene.quads.len();
     let m = basis.m();
     let need = full_matrix_bytes(surfaces, a.max_level, m);
+    // With --max-links the links are bounded by the cap instead.
+    let need = a.max_links.map_or(need, |n| {
+        need.min(n as u128 * ((m as u128).pow(4) * 8 + 64))
+    });
     let budget = memory_budget();
     if need > budget {
         return Err(input_error(format!(
@@ -131,11 +135,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let hs = project_kernel_observed(&world, &basis, &params, &solve_params, &bar);
     bar.finish();
     if hs.budget_cut {
-        warn(format!(
-            "--max-links {}: refinement stopped at the budget ({} links); coarser than eps asks",
-            a.max_links.unwrap_or(0),
-            hs.links.len()
-        ));
+        let cap = a.max_links.unwrap_or(0);
+        if hs.links.len() > cap {
+            warn(format!(
+                "--max-links {cap}: below the {} links of the unrefined surface pairs, which every solve needs; nothing was refined",
+                hs.links.len()
+            ));
+        } else {
+            warn(format!(
+                "--max-links {cap}: refinement stopped at the budget ({} links); coarser than eps asks",
+                hs.links.len()
+            ));
+        }
     }
     let memory = hs.memory();
     let c = hs.counters;

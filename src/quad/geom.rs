@@ -230,17 +230,15 @@ fn point_polygon_normal(p: V3, poly: &[V3], normal: V3) -> f64 {
     if n == 0 {
         return f64::INFINITY;
     }
-    if n >= 3 {
-        if norm(normal) > 0.0 {
-            // Inside test on the projection: all edge crosses agree with the normal.
-            let inside = (0..n).all(|i| {
-                let a = poly[i];
-                let b = poly[(i + 1) % n];
-                dot(cross(sub(b, a), sub(p, a)), normal) >= 0.0
-            });
-            if inside {
-                return dot(sub(p, poly[0]), normal).abs();
-            }
+    if n >= 3 && norm(normal) > 0.0 {
+        // Inside test on the projection: all edge crosses agree with the normal.
+        let inside = (0..n).all(|i| {
+            let a = poly[i];
+            let b = poly[(i + 1) % n];
+            dot(cross(sub(b, a), sub(p, a)), normal) >= 0.0
+        });
+        if inside {
+            return dot(sub(p, poly[0]), normal).abs();
         }
     }
     (0..n)
