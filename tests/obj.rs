@@ -32,10 +32,12 @@ fn cube_obj_reproduces_the_builtin_cube() {
     // The same quads: names, corners in order, normals, grey materials.
     assert_eq!(imported, builtin);
     // And the same solution: same basis, eps, level and seed.
-    let basis = Basis::from_name("m2").unwrap();
+    // (Haar keeps the test fast: M2 forces every touching pair of the
+    // cube's 12 edges down to level L.)
+    let basis = Basis::from_name("haar").unwrap();
     let rp = RefineParams {
-        eps: 1e-3,
-        max_level: 1,
+        eps: 1e-4,
+        max_level: 3,
         ..Default::default()
     };
     let sp = SolveParams {

@@ -55,17 +55,34 @@
 //! # Defaults
 //!
 //! [`OFFICE_DEFAULT_EPS`] and [`OFFICE_DEFAULT_LEVEL`] are the refinement
-//! settings the renderer and the figures use for this scene (measured with
-//! `wavrad solve --scene office --basis m2`; see the constants).
+//! settings the renderer and the figures use for this scene.
+//!
+//! **Cost** (measured with `wavrad solve --scene office --basis m2 --eps E
+//! --max-level L`, process CPU seconds on the shared 2-core machine, which
+//! was heavily loaded, so wall times were longer): L = 0: 76 s (101 918
+//! links), L = 1: 168 s (116 020 links), L = 2: 366 s (the same geometry
+//! with the lights hung 2 cm lower; 156 385 links). Refinement is all of
+//! it (the solve takes < 0.5 s), and eps hardly matters (L = 1: 171 s at
+//! eps = 1e-2, 169 s at 1e-3): for M2 the oracle forces every *touching*
+//! pair down to level L, and each touching link's quadrature (singularity
+//! subtraction, `quad::quadrature`) costs about 10⁶ kernel evaluations.
+//! The office has 1174 touching (ordered) surface pairs, giving 1174,
+//! 3024, 6412 and 13 120 touching node pairs at L = 0, 1, 2, 3. Furniture
+//! is built to keep that number down (panel legs, pedestal chairs, one
+//! block of books per shelf); the 30 s goal at L = 3 needs that quadrature
+//! about ten times cheaper.
 
 use crate::colour::Colour;
 
 use super::geom::V3;
 use super::scene::{Quad, Scene};
 
-/// Default refinement threshold for the office with M2.
+/// Default refinement threshold for the office with M2 (the cost hardly
+/// depends on it, see the module documentation).
 pub const OFFICE_DEFAULT_EPS: f64 = 1e-3;
-/// Default finest level for the office with M2.
+/// Default finest level for the office with M2: elements of 6 cm on the
+/// 0.5 m floor and ceiling tiles and 12.5 cm on the 1 m wall tiles (at
+/// L = 2, 12.5 and 25 cm, the M2 picture still shows steps on the walls).
 pub const OFFICE_DEFAULT_LEVEL: u8 = 3;
 
 /// Emission of every ceiling light (warm white).
