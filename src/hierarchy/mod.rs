@@ -109,6 +109,21 @@ pub trait World: Sync {
     /// own (shared, seeded) visibility estimate of the pair, so that links and
     /// dense matrices built from this function agree exactly.
     fn link_coefficients(&self, basis: &Basis, recv: NodeKey, src: NodeKey) -> PairCoefficients;
+    /// [`World::link_coefficients`] allowed an absolute quadrature error of
+    /// about `tolerance` in the pair's transport `∫_p ∫_q G dA dA` (0: the
+    /// world's full accuracy, ∞: its cheapest rule). Refinement asks for
+    /// `eps · Φ / (10 ρ_p max|B_q|)`: a link's quadrature error moves at most
+    /// a tenth of the power the oracle lets it neglect.
+    fn link_coefficients_within(
+        &self,
+        basis: &Basis,
+        recv: NodeKey,
+        src: NodeKey,
+        tolerance: f64,
+    ) -> PairCoefficients {
+        let _ = tolerance;
+        self.link_coefficients(basis, recv, src)
+    }
     /// Centre (world coordinates) and diameter of a node, for the geometric oracle.
     fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64);
 }

@@ -113,7 +113,8 @@ struct PairInfo {
 #[derive(Debug, Default)]
 struct SurfaceCache {
     info: HashMap<(NodeKey, NodeKey), PairInfo>,
-    coeffs: HashMap<(NodeKey, NodeKey), Vec<f64>>,
+    /// Link coefficients and the quadrature tolerance they were computed to.
+    coeffs: HashMap<(NodeKey, NodeKey), (f64, Vec<f64>)>,
     brightness: HashMap<NodeKey, f64>,
     kernel_evaluations: u64,
     rays: u64,
@@ -158,17 +159,30 @@ fn link<W: World + ?Sized>(
     rho: f64,
     out: &mut Vec<Link>,
 ) {
-    let k: Vec<f64> = cache
-        .coeffs
-        .entry((p, q))
-        .or_insert_with(|| {
-            let c = ctx.world.link_coefficients(ctx.basis, p, q);
-            cache.kernel_evaluations += c.kernel_evaluations;
-            c.k
-        })
-        .iter()
-        .map(|x| x * rho)
-        .collect();
+    // The quadrature may err by a tenth of the power the oracle lets a link
+    // neglect: eps · Φ / (10 ρ max|B_q|) in ∫∫ G dA dA (eps = 0: exact).
+    // Infinite where ρ B_q = 0 (the cheapest rule; recomputed once B_q > 0).
+    let bq = *cache
+        .brightness
+        .entry(q)
+        .or_insert_with(|| ctx.brightness(q));
+    let tolerance = 0.1 * ctx.params.eps * ctx.phi_total / (rho * bq);
+    let tolerance = if ctx.params.eps > 0.0 && tolerance >= 0.0 {
+        tolerance
+    } else {
+        0.0
+    };
+    // Computed to half the tolerance, so that the next passes (whose
+    // brightness differs a little) reuse it. NaN: not computed yet.
+    let entry = cache.coeffs.entry((p, q)).or_insert((f64::NAN, Vec::new()));
+    if entry.0.is_nan() || entry.0 > tolerance {
+        let c = ctx
+            .world
+            .link_coefficients_within(ctx.basis, p, q, 0.5 * tolerance);
+        cache.kernel_evaluations += c.kernel_evaluations;
+        *entry = (0.5 * tolerance, c.k);
+    }
+    let k: Vec<f64> = entry.1.iter().map(|x| x * rho).collect();
     if k.iter().any(|&x| x != 0.0) {
         out.push(Link { recv: p, src: q, k });
     }

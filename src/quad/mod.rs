@@ -182,6 +182,16 @@ impl World for QuadWorld {
         let visibility = self.visibility(recv, src).fraction;
         quadrature::link_coefficients(basis, &self.geoms, recv, src, visibility)
     }
+    fn link_coefficients_within(
+        &self,
+        basis: &Basis,
+        recv: NodeKey,
+        src: NodeKey,
+        tolerance: f64,
+    ) -> PairCoefficients {
+        let visibility = self.visibility(recv, src).fraction;
+        quadrature::link_coefficients_within(basis, &self.geoms, recv, src, visibility, tolerance)
+    }
     fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64) {
         let (lo, w) = key.param_box(2);
         let g = &self.geoms[key.surface as usize];

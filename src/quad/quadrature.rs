@@ -22,7 +22,13 @@
 //!   pairs use unchanged. For M_M, and boxes with p ≤ 3, one tensor set of
 //!   `p⁴` kernel samples serves all n² coefficients (§7.3); boxes with p ≥ 4
 //!   take the exact inner integral below under a p×p outer rule (p² Lambert
-//!   evaluations). Measured: < 3e-8 relative at every ρ (tests).
+//!   evaluations). Measured: < 3e-8 relative at every ρ (tests). Given an
+//!   absolute tolerance τ on the pair's `∫∫ G dA dA` (refinement passes
+//!   `eps·Φ/(10 ρ_p max|B_q|)`, 0 at eps = 0), d drops to
+//!   `ln(1/r)/2.5` for `r = τ π d²/(A_P A_Q)` (the calibration above gives
+//!   a relative error of about `exp(−2.8 d)`): at `parallel`, M2, L = 5,
+//!   eps = 1e-6 that is 8.5 M instead of 48.6 M kernel evaluations, with
+//!   the relative L1 error 1.184× instead of 1.186× the floor.
 //! * M_M with `0.1 < ρ < 1`: split both boxes into 4 and recurse (four times
 //!   at most; then as below).
 //! * otherwise (touching, nearly touching, and boxes with ρ < 2): the rules
@@ -159,6 +165,8 @@ struct Ctx<'a> {
     p_min: usize,
     /// The receiver's Jacobian when it is constant (a parallelogram).
     recv_jacobian: Option<f64>,
+    /// Allowed absolute error in `∫∫ G dA dA` of the current sub-pair.
+    tolerance: f64,
     k: Vec<f64>,
     evals: u64,
 }
@@ -178,6 +186,23 @@ pub fn link_coefficients(
     src: NodeKey,
     visibility: f64,
 ) -> PairCoefficients {
+    link_coefficients_within(basis, quads, recv, src, visibility, 0.0)
+}
+
+/// [`link_coefficients`] allowed an absolute error of about `tolerance` in
+/// the pair's transport `∫∫ G dA dA` (0: full accuracy). Only the
+/// separated rule uses it: its points per axis follow the relative
+/// tolerance `tolerance / (A_P A_Q / π d²)` (an upper bound of the pair's
+/// transport), never more than at full accuracy nor fewer than the basis's
+/// sample rule. Touching and nearly touching pairs keep their rules.
+pub fn link_coefficients_within(
+    basis: &Basis,
+    quads: &[QuadGeom],
+    recv: NodeKey,
+    src: NodeKey,
+    visibility: f64,
+    tolerance: f64,
+) -> PairCoefficients {
     let m = basis.m();
     let n = m * m;
     let box_inner = m == 1 || basis.family() == Family::Flatlet;
@@ -196,6 +221,7 @@ pub fn link_coefficients(
         } else {
             None
         },
+        tolerance: tolerance.max(0.0),
         k: vec![0.0; n * n],
         evals: 0,
     };
@@ -220,6 +246,7 @@ pub fn link_coefficients(
     };
     if visibility > 0.0 {
         let (rb, sb) = (boxes(recv), boxes(src));
+        ctx.tolerance /= (rb.len() * sb.len()) as f64 * visibility;
         for &p in &rb {
             for &q in &sb {
                 ctx.pair(p, q, 0);
@@ -242,6 +269,18 @@ fn points_for(rho: f64, p_min: usize, digits: f64) -> usize {
     p.clamp(p_min, 10.max(p_min))
 }
 
+/// Area of a planar convex quadrilateral.
+fn quad_area(q: &[V3; 4]) -> f64 {
+    0.5 * norm(cross(sub(q[2], q[0]), sub(q[3], q[1])))
+}
+
+/// The `digits` of [`points_for`] that meet a relative error `r`, at most
+/// `full`: the measured relative error of the separated rule is about
+/// `exp(−2.8 d)` (tests/quad.rs calibration); 2.5 leaves a margin.
+fn digits_for(r: f64, full: f64) -> f64 {
+    ((1.0 / r).ln() / 2.5).clamp(0.0, full)
+}
+
 impl Ctx<'_> {
     fn pair(&mut self, p: SubBox, q: SubBox, depth: usize) {
         let pp = self.rq.box_polygon(p.lo, p.w);
@@ -251,7 +290,8 @@ impl Ctx<'_> {
         let rho = dist / size;
         if self.box_inner {
             if rho >= 2.0 {
-                let np = points_for(rho, self.p_min, 7.5);
+                let digits = self.digits(&pp, &qp, dist, 7.5);
+                let np = points_for(rho, self.p_min, digits);
                 if np <= 3 {
                     self.gauss(p, q, np);
                 } else {
@@ -268,17 +308,30 @@ impl Ctx<'_> {
         } else if rho >= 1.0 {
             // M_M pairs that the oracle links away from the singularity need
             // less than boxes: 5/ln 2ρ gives ~1e-6 relative.
-            let np = points_for(rho, self.p_min, 5.0);
+            let digits = self.digits(&pp, &qp, dist, 5.0);
+            let np = points_for(rho, self.p_min, digits);
             self.gauss(p, q, np);
         } else if rho > 0.1 && depth < 4 {
+            let tolerance = self.tolerance;
+            self.tolerance /= 16.0;
             for c in p.children() {
                 for d in q.children() {
                     self.pair(c, d, depth + 1);
                 }
             }
+            self.tolerance = tolerance;
         } else {
             self.singular(p, q, &pp, &qp);
         }
+    }
+
+    /// The separated rule's digits for this sub-pair's tolerance.
+    fn digits(&self, pp: &[V3; 4], qp: &[V3; 4], dist: f64, full: f64) -> f64 {
+        if self.tolerance == 0.0 {
+            return full;
+        }
+        let bound = quad_area(pp) * quad_area(qp) / (std::f64::consts::PI * dist * dist);
+        digits_for(self.tolerance / bound, full)
     }
 
     /// Tensor Gauss with `np` points per axis on both boxes.
