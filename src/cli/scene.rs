@@ -34,7 +34,12 @@ pub fn run(c: Command) -> anyhow::Result<()> {
 }
 
 fn export(a: ExportArgs) -> anyhow::Result<()> {
-    let scene = Scene::builtin(&a.name).map_err(|e| input_error(e.to_string()))?;
+    let scene = Scene::builtin(&a.name).map_err(|_| {
+        input_error(format!(
+            "unknown built-in scene `{}` (expected parallel, perpendicular, cube or office)",
+            a.name
+        ))
+    })?;
     let text = scene.to_json() + "\n";
     write_atomic(&a.out, text.as_bytes())
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", a.out.display()))?;
