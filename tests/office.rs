@@ -209,7 +209,7 @@ fn scene_export_writes_the_builtin_as_json() {
     assert_eq!(r.status.code(), Some(2));
     let err = String::from_utf8_lossy(&r.stderr);
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-    assert!(err.contains("unknown scene `nosuch`"), "{err}");
+    assert!(err.contains("unknown built-in scene `nosuch`"), "{err}");
     assert!(!bad.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
