@@ -60,9 +60,9 @@
 //! **Cost** (measured with `wavrad solve --scene office --basis m2 --eps E
 //! --max-level L`, process CPU seconds on the shared 2-core machine, which
 //! was heavily loaded, so wall times were longer): L = 0: 76 s (101 918
-//! links), L = 1: 168 s (116 020 links), L = 2: 366 s (the same geometry
-//! with the lights hung 2 cm lower; 156 385 links). Refinement is all of
-//! it (the solve takes < 0.5 s), and eps hardly matters (L = 1: 171 s at
+//! links), L = 1: 168 s (116 020 links), L = 2: 363 s (150 194 links),
+//! at eps = 1e-3. Refinement is all of it (the solve takes < 1 s), and eps
+//! hardly matters (L = 1, with the lights then hung 2 cm lower: 171 s at
 //! eps = 1e-2, 169 s at 1e-3): for M2 the oracle forces every *touching*
 //! pair down to level L, and each touching link's quadrature (singularity
 //! subtraction, `quad::quadrature`) costs about 10⁶ kernel evaluations.
