@@ -116,6 +116,9 @@ struct SurfaceCache {
     /// Link coefficients and the quadrature tolerance they were computed to.
     coeffs: HashMap<(NodeKey, NodeKey), (f64, Vec<f64>)>,
     brightness: HashMap<NodeKey, f64>,
+    /// The links of the last unbudgeted pass, kept to be reused as they are
+    /// when no brightness it read has changed.
+    last_links: Option<Vec<Link>>,
     kernel_evaluations: u64,
     rays: u64,
 }
@@ -159,33 +162,95 @@ fn link<W: World + ?Sized>(
     rho: f64,
     out: &mut Vec<Link>,
 ) {
-    // The quadrature may err by a tenth of the power the oracle lets a link
-    // neglect: eps · Φ / (10 ρ max|B_q|) in ∫∫ G dA dA (eps = 0: exact).
-    // Infinite where ρ B_q = 0 (the cheapest rule; recomputed once B_q > 0).
-    let bq = *cache
-        .brightness
-        .entry(q)
-        .or_insert_with(|| ctx.brightness(q));
+    if let Some(tolerance) = coefficients_needed(ctx, cache, p, q, rho) {
+        let c = ctx
+            .world
+            .link_coefficients_within(ctx.basis, p, q, tolerance);
+        cache.kernel_evaluations += c.kernel_evaluations;
+        cache.coeffs.insert((p, q), (tolerance, c.k));
+    }
+    push_link(cache, p, q, rho, out);
+}
+
+/// The quadrature tolerance to compute (p, q)'s coefficients to, or None
+/// when the cached ones suffice. The quadrature may err by a tenth of the
+/// power the oracle lets a link neglect: eps · Φ / (10 ρ max|B_q|) in
+/// ∫∫ G dA dA (eps = 0: exact; infinite where ρ B_q = 0, the cheapest rule,
+/// recomputed once B_q > 0). Coefficients are computed to half of it, so
+/// that the next passes (whose brightness differs a little) reuse them.
+fn coefficients_needed<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    p: NodeKey,
+    q: NodeKey,
+    rho: f64,
+) -> Option<f64> {
+    let bq = brightness(ctx, cache, q);
     let tolerance = 0.1 * ctx.params.eps * ctx.phi_total / (rho * bq);
     let tolerance = if ctx.params.eps > 0.0 && tolerance >= 0.0 {
         tolerance
     } else {
         0.0
     };
-    // Computed to half the tolerance, so that the next passes (whose
-    // brightness differs a little) reuse it. NaN: not computed yet.
-    let entry = cache.coeffs.entry((p, q)).or_insert((f64::NAN, Vec::new()));
-    if entry.0.is_nan() || entry.0 > tolerance {
-        let c = ctx
-            .world
-            .link_coefficients_within(ctx.basis, p, q, 0.5 * tolerance);
-        cache.kernel_evaluations += c.kernel_evaluations;
-        *entry = (0.5 * tolerance, c.k);
+    match cache.coeffs.get(&(p, q)) {
+        Some(&(used, _)) if used <= tolerance => None,
+        _ => Some(0.5 * tolerance),
     }
-    let k: Vec<f64> = entry.1.iter().map(|x| x * rho).collect();
+}
+
+/// Appends the link (p, q) with ρ_p times its cached coefficients, unless
+/// they are all zero.
+fn push_link(cache: &SurfaceCache, p: NodeKey, q: NodeKey, rho: f64, out: &mut Vec<Link>) {
+    let k: Vec<f64> = cache.coeffs[&(p, q)].1.iter().map(|x| x * rho).collect();
     if k.iter().any(|&x| x != 0.0) {
         out.push(Link { recv: p, src: q, k });
     }
+}
+
+/// max|B_q| of this pass, cached.
+fn brightness<W: World + ?Sized>(ctx: &Ctx<'_, W>, cache: &mut SurfaceCache, q: NodeKey) -> f64 {
+    *cache
+        .brightness
+        .entry(q)
+        .or_insert_with(|| ctx.brightness(q))
+}
+
+/// Caches the brightness of every node in `nodes` not cached yet, computed
+/// in parallel.
+fn prefetch_brightness<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    nodes: impl Iterator<Item = NodeKey>,
+) {
+    let mut todo: Vec<NodeKey> = nodes
+        .filter(|q| !cache.brightness.contains_key(q))
+        .collect();
+    todo.sort_unstable();
+    todo.dedup();
+    let values: Vec<f64> = todo.par_iter().map(|&q| ctx.brightness(q)).collect();
+    cache.brightness.extend(todo.into_iter().zip(values));
+}
+
+/// The oracle's measures of a pair (no caching).
+fn pair_info<W: World + ?Sized>(ctx: &Ctx<'_, W>, p: NodeKey, q: NodeKey) -> PairInfo {
+    let world = ctx.world;
+    let vis = world.visibility(p, q);
+    let measure = match ctx.params.oracle {
+        Oracle::Kernel => ask_oracle(world, ctx.rule, p, q),
+        Oracle::Geometric => ask_geometric(world, ctx.basis, p, q),
+    };
+    PairInfo {
+        measure,
+        vis,
+        near_singular: world.touching(p, q),
+    }
+}
+
+/// Caches `info` for (p, q) and counts its work.
+fn store_info(cache: &mut SurfaceCache, p: NodeKey, q: NodeKey, info: PairInfo) {
+    cache.kernel_evaluations += info.measure.kernel_evaluations;
+    cache.rays += info.vis.rays;
+    cache.info.insert((p, q), info);
 }
 
 /// What ProjectKernel does with a pair.
@@ -216,26 +281,17 @@ fn decide<W: World + ?Sized>(
         return Decision::Link;
     }
     let rho = world.reflectance(p.surface as usize);
-    let info = *cache.info.entry((p, q)).or_insert_with(|| {
-        let vis = world.visibility(p, q);
-        let measure = match ctx.params.oracle {
-            Oracle::Kernel => ask_oracle(world, ctx.rule, p, q),
-            Oracle::Geometric => ask_geometric(world, ctx.basis, p, q),
-        };
-        cache.kernel_evaluations += measure.kernel_evaluations;
-        cache.rays += vis.rays;
-        PairInfo {
-            measure,
-            vis,
-            near_singular: world.touching(p, q),
+    let info = match cache.info.get(&(p, q)) {
+        Some(&info) => info,
+        None => {
+            let info = pair_info(ctx, p, q);
+            store_info(cache, p, q, info);
+            info
         }
-    });
+    };
     let forced =
         ctx.basis.family() == Family::Multiwavelet && ctx.basis.m() > 1 && info.near_singular;
-    let bq = *cache
-        .brightness
-        .entry(q)
-        .or_insert_with(|| ctx.brightness(q));
+    let bq = brightness(ctx, cache, q);
     let budget = ctx.params.eps * ctx.phi_total;
     let delta = rho * bq * info.measure.misfit * info.vis.fraction;
     let energy = rho * bq * info.measure.transport.abs();
@@ -284,27 +340,69 @@ fn child_pairs(
     }
 }
 
-/// ProjectKernel(p, q): appends the links of the pair to `out`.
-fn project_kernel_rec<W: World + ?Sized>(
+/// ProjectKernel(p, q) for every source of receiver surface `ps`, breadth
+/// first: the oracle measures and brightnesses a level of pairs needs, and
+/// then the coefficients of every linked pair, are computed in parallel;
+/// the decisions in between are taken in order. Each pair's measures and
+/// coefficients depend on the pair and the pass alone, so the links (sorted
+/// by receiver, then source) do not depend on the thread count.
+fn project_surface<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     cache: &mut SurfaceCache,
-    p: NodeKey,
-    q: NodeKey,
-    out: &mut Vec<Link>,
-) {
-    match decide(ctx, cache, p, q) {
-        Decision::Link => {
-            let rho = ctx.world.reflectance(p.surface as usize);
-            link(ctx, cache, p, q, rho, out);
+    ps: usize,
+) -> Vec<Link> {
+    let world = ctx.world;
+    let (dim, l) = (world.dim(), ctx.params.max_level);
+    let mut frontier: Vec<(NodeKey, NodeKey)> = (0..world.surface_count())
+        .filter(|&q| q != ps && world.can_interact(ps, q))
+        .map(|q| (NodeKey::root(ps), NodeKey::root(q)))
+        .collect();
+    let mut linked = Vec::new();
+    while !frontier.is_empty() {
+        let missing: Vec<(NodeKey, NodeKey)> = frontier
+            .iter()
+            .copied()
+            .filter(|&(p, q)| (p.level < l || q.level < l) && !cache.info.contains_key(&(p, q)))
+            .collect();
+        let infos: Vec<PairInfo> = missing
+            .par_iter()
+            .map(|&(p, q)| pair_info(ctx, p, q))
+            .collect();
+        for (&(p, q), info) in missing.iter().zip(infos) {
+            store_info(cache, p, q, info);
         }
-        Decision::Split {
-            split_p, split_q, ..
-        } => {
-            for (c, d) in child_pairs(ctx.world.dim(), p, q, split_p, split_q) {
-                project_kernel_rec(ctx, cache, c, d, out);
+        prefetch_brightness(ctx, cache, frontier.iter().map(|&(_, q)| q));
+        let mut next = Vec::new();
+        for (p, q) in frontier {
+            match decide(ctx, cache, p, q) {
+                Decision::Link => linked.push((p, q)),
+                Decision::Split {
+                    split_p, split_q, ..
+                } => next.extend(child_pairs(dim, p, q, split_p, split_q)),
             }
         }
+        frontier = next;
     }
+    linked.sort_unstable();
+    let rho = world.reflectance(ps);
+    prefetch_brightness(ctx, cache, linked.iter().map(|&(_, q)| q));
+    let todo: Vec<((NodeKey, NodeKey), f64)> = linked
+        .iter()
+        .filter_map(|&(p, q)| coefficients_needed(ctx, cache, p, q, rho).map(|t| ((p, q), t)))
+        .collect();
+    let computed: Vec<_> = todo
+        .par_iter()
+        .map(|&((p, q), t)| ctx.world.link_coefficients_within(ctx.basis, p, q, t))
+        .collect();
+    for (&(key, t), c) in todo.iter().zip(computed) {
+        cache.kernel_evaluations += c.kernel_evaluations;
+        cache.coeffs.insert(key, (t, c.k));
+    }
+    let mut links = Vec::with_capacity(linked.len());
+    for &(p, q) in &linked {
+        push_link(cache, p, q, rho, &mut links);
+    }
+    links
 }
 
 /// A pair waiting in the budgeted refinement queue: largest δ first, ties
@@ -426,32 +524,58 @@ fn refine_pass_budgeted<W: World + ?Sized>(
 }
 
 /// One refinement pass over every interacting surface pair, in parallel per
-/// receiver surface. Returns the links sorted by (receiver, source).
+/// receiver surface. Returns the links sorted by (receiver, source), and
+/// whether every surface's links are the last pass's.
+///
+/// A receiver's decisions and coefficients depend on the pass only through
+/// the brightness of the source nodes it reads (the oracle's measures are
+/// cached). When each of those is bit for bit what the last pass read, the
+/// last pass's links are reused: the same links the traversal would build.
 fn refine_pass<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     caches: &mut [SurfaceCache],
     observer: &dyn Observer,
-) -> Vec<Vec<Link>> {
+) -> (Vec<Vec<Link>>, bool) {
     let world = ctx.world;
-    caches
+    let passes: Vec<(Vec<Link>, bool)> = caches
         .par_iter_mut()
         .enumerate()
         .map(|(p, cache)| {
-            cache.brightness.clear();
-            let mut links = Vec::new();
             if world.reflectance(p) == 0.0 {
-                return links;
+                cache.brightness.clear();
+                return (Vec::new(), true);
             }
-            for q in 0..world.surface_count() {
-                if q != p && world.can_interact(p, q) {
-                    project_kernel_rec(ctx, cache, NodeKey::root(p), NodeKey::root(q), &mut links);
+            let unchanged = cache.last_links.is_some()
+                && cache
+                    .brightness
+                    .par_iter()
+                    .all(|(&q, &b)| ctx.brightness(q).to_bits() == b.to_bits());
+            let links = match (unchanged, &cache.last_links) {
+                (true, Some(links)) => links.clone(),
+                _ => {
+                    cache.brightness.clear();
+                    let links = project_surface(ctx, cache, p);
+                    cache.last_links = Some(links.clone());
+                    links
                 }
-            }
-            links.sort_by_key(|a| (a.recv, a.src));
+            };
             observer.surface_refined();
-            links
+            (links, unchanged)
         })
-        .collect()
+        .collect();
+    let all_reused = passes.iter().all(|(_, reused)| *reused);
+    (
+        passes.into_iter().map(|(links, _)| links).collect(),
+        all_reused,
+    )
+}
+
+/// The links of one receiver surface as tree ids, their n×n coefficient
+/// blocks stored one after another.
+#[derive(Debug, Clone, Default)]
+struct SurfaceLinks {
+    ends: Vec<(u32, u32)>,
+    k: Vec<f64>,
 }
 
 /// The link hierarchy as an operator: pull → gather → push (§6.1, §7.2).
@@ -461,8 +585,8 @@ pub struct HierarchicalOperator {
     pub tree: Tree,
     blocks: ChildBlocks,
     n: usize,
-    /// Per receiver surface: (receiver id, source id, coefficients).
-    links: Vec<Vec<(u32, u32, Vec<f64>)>>,
+    /// Per receiver surface, its links.
+    links: Vec<SurfaceLinks>,
     /// Leaf ids of each surface, and their offset in the unknown vector.
     pub leaves: Vec<Vec<u32>>,
     offsets: Vec<usize>,
@@ -492,11 +616,13 @@ impl HierarchicalOperator {
         for s in 0..surfaces {
             offsets[s + 1] = offsets[s] + leaves[s].len() * n;
         }
-        let mut by_recv: Vec<Vec<(u32, u32, Vec<f64>)>> = vec![Vec::new(); surfaces];
+        let mut by_recv: Vec<SurfaceLinks> = vec![SurfaceLinks::default(); surfaces];
         for l in links.iter().flatten() {
             let r = tree.id(l.recv).expect("link endpoints are in the tree");
             let s = tree.id(l.src).expect("link endpoints are in the tree");
-            by_recv[l.recv.surface as usize].push((r, s, l.k.clone()));
+            let to = &mut by_recv[l.recv.surface as usize];
+            to.ends.push((r, s));
+            to.k.extend_from_slice(&l.k);
         }
         HierarchicalOperator {
             blocks: ChildBlocks::new(basis, dim),
@@ -510,7 +636,7 @@ impl HierarchicalOperator {
     }
 
     pub fn link_count(&self) -> usize {
-        self.links.iter().map(Vec::len).sum()
+        self.links.iter().map(|l| l.ends.len()).sum()
     }
 
     /// Pull: B at every node from the leaf coefficients (analysis with D).
@@ -558,9 +684,10 @@ impl HierarchicalOperator {
     /// Gather over the links of receiver surface `s` into `g` (node-indexed).
     fn gather(&self, s: usize, b: &[f64], g: &mut [f64]) {
         let n = self.n;
-        for (r, src, k) in &self.links[s] {
-            let bs = &b[*src as usize * n..(*src as usize + 1) * n];
-            let gr = &mut g[*r as usize * n..(*r as usize + 1) * n];
+        let links = &self.links[s];
+        for (&(r, src), k) in links.ends.iter().zip(links.k.chunks_exact(n * n)) {
+            let bs = &b[src as usize * n..(src as usize + 1) * n];
+            let gr = &mut g[r as usize * n..(r as usize + 1) * n];
             for (a, ga) in gr.iter_mut().enumerate() {
                 *ga += k[a * n..(a + 1) * n]
                     .iter()
@@ -816,7 +943,15 @@ pub fn project_kernel_observed<W: World>(
             previous: previous.as_deref(),
         };
         let links = match params.max_links {
-            None => refine_pass(&ctx, &mut caches, observer),
+            None => {
+                let (links, reused) = refine_pass(&ctx, &mut caches, observer);
+                if reused && result.is_some() {
+                    // The last pass's links, and so its solution.
+                    counters.refine_seconds += t0.elapsed().as_secs_f64();
+                    break;
+                }
+                links
+            }
             Some(max) => {
                 let (links, cut) = refine_pass_budgeted(&ctx, &mut caches, max);
                 budget_cut = cut;

@@ -269,6 +269,16 @@ fn points_for(rho: f64, p_min: usize, digits: f64) -> usize {
     p.clamp(p_min, 10.max(p_min))
 }
 
+/// A lower bound of the distance between two polygons: the distance of
+/// their vertex centroids less the radii of the spheres about them that
+/// hold each polygon (0 when the spheres overlap).
+fn sphere_gap(a: &[V3; 4], b: &[V3; 4]) -> f64 {
+    let centre = |q: &[V3; 4]| scale3(add(add(q[0], q[1]), add(q[2], q[3])), 0.25);
+    let radius = |q: &[V3; 4], c: V3| q.iter().map(|&x| norm(sub(x, c))).fold(0.0, f64::max);
+    let (ca, cb) = (centre(a), centre(b));
+    (norm(sub(ca, cb)) - radius(a, ca) - radius(b, cb)).max(0.0)
+}
+
 /// Area of a planar convex quadrilateral.
 fn quad_area(q: &[V3; 4]) -> f64 {
     0.5 * norm(cross(sub(q[2], q[0]), sub(q[3], q[1])))
@@ -286,6 +296,20 @@ impl Ctx<'_> {
         let pp = self.rq.box_polygon(p.lo, p.w);
         let qp = self.sq.box_polygon(q.lo, q.w);
         let size = polygon_diameter(&pp).max(polygon_diameter(&qp));
+        // A far pair's rule is the basis's own whatever its exact distance:
+        // when a lower bound of the distance (bounding spheres) already
+        // gives p_min points, the exact polygon distance (the costlier part
+        // of a far pair) would give the same rule.
+        let bound = sphere_gap(&pp, &qp);
+        let separated = if self.box_inner { 2.0 } else { 1.0 };
+        if bound >= separated * size {
+            let full = if self.box_inner { 7.5 } else { 5.0 };
+            let digits = self.digits(&pp, &qp, bound, full);
+            if points_for(bound / size, self.p_min, digits) == self.p_min {
+                self.gauss(p, q, self.p_min);
+                return;
+            }
+        }
         let dist = polygon_polygon(&pp, &qp);
         let rho = dist / size;
         if self.box_inner {
@@ -336,37 +360,43 @@ impl Ctx<'_> {
 
     /// Tensor Gauss with `np` points per axis on both boxes.
     fn gauss(&mut self, p: SubBox, q: SubBox, np: usize) {
+        // Stack buffers: np ≤ 10 points per axis (points_for), n ≤ 16
+        // node functions (M ≤ 4).
+        const MAX_POINTS: usize = 100;
+        assert!(np * np <= MAX_POINTS && self.n <= 16);
         let g = gauss_rule(np);
         let n = self.n;
         let (nr, ns) = (self.rq.normal, self.sq.normal);
-        let mut ys = Vec::with_capacity(np * np);
-        let mut wts = Vec::with_capacity(np * np);
-        let mut phis = vec![0.0; np * np * n];
+        let mut ys = [[0.0; 3]; MAX_POINTS];
+        let mut wts = [0.0; MAX_POINTS];
+        let mut phis = [0.0; MAX_POINTS * 16];
+        let mut k = 0;
         for (i, &a) in g.nodes.iter().enumerate() {
             for (j, &b) in g.nodes.iter().enumerate() {
                 let v = q.at(a, b);
-                let k = ys.len();
-                wts.push(g.weights[i] * g.weights[j] * q.w * q.w * self.sq.jacobian(v));
+                wts[k] = g.weights[i] * g.weights[j] * q.w * q.w * self.sq.jacobian(v);
                 node_functions(self.basis, self.skey, v, &mut phis[k * n..(k + 1) * n]);
-                ys.push(self.sq.point(v));
+                ys[k] = self.sq.point(v);
+                k += 1;
             }
         }
-        let mut h = vec![0.0; n];
-        let mut phr = vec![0.0; n];
+        let mut h = [0.0; 16];
+        let mut phr = [0.0; 16];
+        let (h, phr) = (&mut h[..n], &mut phr[..n]);
         for (i, &a) in g.nodes.iter().enumerate() {
             for (j, &b) in g.nodes.iter().enumerate() {
                 let u = p.at(a, b);
                 let wr = g.weights[i] * g.weights[j] * p.w * p.w;
                 let x = self.rq.point(u);
                 h.fill(0.0);
-                for ((y, ws), ph) in ys.iter().zip(&wts).zip(phis.chunks_exact(n)) {
+                for ((y, ws), ph) in ys[..k].iter().zip(&wts[..k]).zip(phis.chunks_exact(n)) {
                     let gk = g_kernel(x, nr, *y, ns) * ws;
                     if gk != 0.0 {
                         h.iter_mut().zip(ph).for_each(|(hb, f)| *hb += gk * f);
                     }
                 }
-                node_functions(self.basis, self.rkey, u, &mut phr);
-                self.accumulate(wr, &phr, &h);
+                node_functions(self.basis, self.rkey, u, phr);
+                self.accumulate(wr, phr, h);
             }
         }
         self.evals += (np * np * np * np) as u64;

@@ -11,9 +11,10 @@ use crate::basis::Basis;
 use crate::quad::analytic::{exact_receiver, relative_l1_error};
 use crate::quad::{QuadWorld, Scene};
 
-/// The eps at which `parallel` with M2 at L = 5 reaches ≤ 1.5× its floor
-/// (measured: 1.19× the floor at 1e-6, 1.61× at 3e-6, 2.6× at 1e-5).
-pub const PARALLEL_M2_EPS: f64 = 1e-6;
+/// The largest round eps at which `parallel` with M2 at L = 5 reaches
+/// ≤ 1.5× its floor (measured: 1.18× the floor at 1e-6, 1.27× at 2e-6,
+/// 1.61× at 3e-6, 2.6× at 1e-5).
+pub const PARALLEL_M2_EPS: f64 = 2e-6;
 
 /// Seconds of refine plus solve of `parallel` with M2 at `level`, `eps`,
 /// and the relative L1 error and floor it reached (measured after timing).
