@@ -584,3 +584,52 @@ fn analytic_floor_is_below_solution_error() {
     );
     assert!(floor > 0.0 && floor <= err * 1.0001 && err < 0.1);
 }
+
+#[test]
+fn touching_multiwavelet_coefficients_meet_their_tolerance() {
+    // Given an absolute tolerance τ on the pair's transport T = ∫∫ G dA dA,
+    // the touching M_M rule picks a coarser resolution; every coefficient
+    // must stay within τ of the full rule's (the units of k are those of T
+    // for these root pairs: φ_0 = 1 and the receiver's parameter area is 1,
+    // so T = A_r k[0,0]), at a fraction of its kernel evaluations.
+    let (r, s) = (NodeKey::root(0), NodeKey::root(1));
+    for name in ["m2", "m3"] {
+        let basis = Basis::from_name(name).unwrap();
+        for &(l, wd, h) in &[(1.0, 1.0, 1.0), (1.0, 0.5, 2.0)] {
+            let w = perpendicular_pair(l, wd, h);
+            let full = w.link_coefficients(&basis, r, s);
+            let transport = full.k[0] * l * wd;
+            for relative in [0.3, 0.2, 0.1, 3e-2, 1e-2, 3e-3, 1e-3, 4e-4, 1e-4] {
+                let tol = relative * transport;
+                let c = wavrad::quad::quadrature::link_coefficients_within(
+                    &basis,
+                    w.geoms(),
+                    r,
+                    s,
+                    1.0,
+                    tol,
+                );
+                let err =
+                    c.k.iter()
+                        .zip(&full.k)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max);
+                eprintln!(
+                    "{name} perp {l} {wd} {h} tolerance {relative:.0e} T: max |dk| {:.2e} T, {} evals (full {})",
+                    err / transport,
+                    c.kernel_evaluations,
+                    full.kernel_evaluations
+                );
+                assert!(
+                    err <= tol,
+                    "{name} {l} {wd} {h} at {relative}: {err} > {tol}"
+                );
+                if relative >= 0.1 {
+                    assert!(c.kernel_evaluations * 30 < full.kernel_evaluations);
+                } else if relative >= 1e-3 {
+                    assert!(c.kernel_evaluations * 2 < full.kernel_evaluations);
+                }
+            }
+        }
+    }
+}

@@ -155,7 +155,7 @@ fn bad_input_exits_2_and_writes_nothing() {
     run("tol_zero", with("parallel", &["--tol", "0"]), "--tol");
     run(
         "level_mem",
-        with("cube", &["--max-level", "9"]),
+        with("cube", &["--max-level", "9", "--eps", "0"]),
         "--max-level 9",
     );
     let nonplanar = scene_file(

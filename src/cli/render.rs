@@ -17,7 +17,7 @@ use wavrad::quad::{QuadWorld, Scene};
 use wavrad::render::{self, ply, tone, Camera, RenderParams, Tracer};
 
 use super::progress::{bar, say, warn, RefineBar};
-use super::solve::{full_matrix_bytes, MAX_LEVEL};
+use super::solve::MAX_LEVEL;
 use super::{
     ensure_dir, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_positive,
 };
@@ -155,22 +155,7 @@ pub fn setup(
             "--max-level {max_level}: at most {MAX_LEVEL} is supported"
         )));
     }
-    // As in `wavrad flatland solve`: the worst case, every pair linked at
-    // the finest level, is certain only for eps = 0.
-    let surfaces = scene.quads.len();
-    let m = basis.m();
-    let need = full_matrix_bytes(surfaces, max_level, m);
-    let budget = memory_budget();
-    if eps == 0.0 && need > budget {
-        return Err(input_error(format!(
-            "--max-level {max_level} with {} on {surfaces} surfaces: the full matrix (eps = 0) \
-             needs up to {} ({surfaces}² · 4^{} · {m}⁴ · 8 bytes), more than the {} this machine allows",
-            basis.name(),
-            human_bytes(need),
-            2 * max_level as u32,
-            human_bytes(budget)
-        )));
-    }
+    let max_links = super::solve::link_cap(scene.quads.len(), max_level, &basis, eps, max_links)?;
     Ok(Setup {
         scene,
         basis,

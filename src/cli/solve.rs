@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use clap::Args as ClapArgs;
+use wavrad::basis::Basis;
 use wavrad::colour::{radiosity_columns, radiosity_header};
 use wavrad::hierarchy::{project_kernel_observed, Oracle, RefineParams, SolveParams, Split};
 use wavrad::io::{fmt_f64, peak_resident_bytes, write_atomic, write_csv_atomic};
@@ -69,6 +70,59 @@ pub fn full_matrix_bytes(surfaces: usize, level: u8, m: usize) -> u128 {
     (surfaces as u128).pow(2) * per * (m as u128).pow(4) * 8
 }
 
+/// Bytes of one 2D link of basis M: M⁴ coefficients and its keys.
+fn link_bytes(m: usize) -> u128 {
+    (m as u128).pow(4) * 8 + 64
+}
+
+/// The cap on the links of a 3D solve. `--max-links N` is that cap, when
+/// N links fit in memory. Without it: no cap when the full matrix at level
+/// L fits; an error when it does not and eps = 0 (the full matrix is then
+/// certain); otherwise, eps > 0, the links that fit in memory (a note says
+/// so, and refinement stops there with a warning if it gets that far).
+pub fn link_cap(
+    surfaces: usize,
+    max_level: u8,
+    basis: &Basis,
+    eps: f64,
+    max_links: Option<usize>,
+) -> anyhow::Result<Option<usize>> {
+    let m = basis.m();
+    let budget = memory_budget();
+    if let Some(n) = max_links {
+        let need = n as u128 * link_bytes(m);
+        if need > budget {
+            return Err(input_error(format!(
+                "--max-links {n}: {n} links of {} need {}, more than the {} this machine allows",
+                basis.name(),
+                human_bytes(need),
+                human_bytes(budget)
+            )));
+        }
+        return Ok(Some(n));
+    }
+    let need = full_matrix_bytes(surfaces, max_level, m);
+    if need <= budget {
+        return Ok(None);
+    }
+    if eps == 0.0 {
+        return Err(input_error(format!(
+            "--max-level {max_level} with {} on {surfaces} surfaces: the full matrix (eps = 0) \
+             needs up to {} ({surfaces}² · 4^{} · {m}⁴ · 8 bytes), more than the {} this machine allows",
+            basis.name(),
+            human_bytes(need),
+            2 * max_level as u32,
+            human_bytes(budget)
+        )));
+    }
+    let cap = (budget / link_bytes(m)).min(usize::MAX as u128) as usize;
+    say(format!(
+        "note: the full matrix at --max-level {max_level} would not fit in memory; \
+         refinement stops at {cap} links if it gets there (--max-links sets the cap)"
+    ));
+    Ok(Some(cap))
+}
+
 pub fn run(a: Args) -> anyhow::Result<()> {
     // Validate everything before creating the output directory; every
     // message is one line (clap's own errors add usage lines).
@@ -91,28 +145,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "--samples {samples}: expected 1..={MAX_SAMPLES}",
         )));
     }
-    let surfaces = scene.quads.len();
-    let m = basis.m();
-    let need = full_matrix_bytes(surfaces, a.max_level, m);
-    // With --max-links the links are bounded by the cap instead.
-    let need = a.max_links.map_or(need, |n| {
-        need.min(n as u128 * ((m as u128).pow(4) * 8 + 64))
-    });
-    let budget = memory_budget();
-    if need > budget {
-        return Err(input_error(format!(
-            "--max-level {} with {} on {} surfaces: the full matrix (eps = 0) needs up to {} \
-             ({}² · 4^{} · {}⁴ · 8 bytes), more than the {} this machine allows",
-            a.max_level,
-            basis.name(),
-            surfaces,
-            human_bytes(need),
-            surfaces,
-            2 * a.max_level as u32,
-            m,
-            human_bytes(budget)
-        )));
+    if a.max_links == Some(0) {
+        return Err(input_error("--max-links 0: expected at least 1"));
     }
+    let surfaces = scene.quads.len();
+    let max_links = link_cap(surfaces, a.max_level, &basis, eps, a.max_links)?;
     let name = a.scene.clone();
     let world = QuadWorld::new(scene.clone(), a.seed);
     let params = RefineParams {
@@ -121,21 +158,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         split: Split::Both,
         oracle: Oracle::Kernel,
         max_passes: 8,
-        max_links: a.max_links,
+        max_links,
     };
     let solve_params = SolveParams {
         tol,
         ..SolveParams::default()
     };
     ensure_dir(&a.out)?;
-    if a.max_links == Some(0) {
-        return Err(input_error("--max-links 0: expected at least 1"));
-    }
     let bar = RefineBar::new();
     let hs = project_kernel_observed(&world, &basis, &params, &solve_params, &bar);
     bar.finish();
     if hs.budget_cut {
-        let cap = a.max_links.unwrap_or(0);
+        let cap = max_links.unwrap_or(0);
         if hs.links.len() > cap {
             warn(format!(
                 "--max-links {cap}: below the {} links of the unrefined surface pairs, which every solve needs; nothing was refined",

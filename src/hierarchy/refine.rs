@@ -289,10 +289,16 @@ fn decide<W: World + ?Sized>(
             info
         }
     };
-    let forced =
-        ctx.basis.family() == Family::Multiwavelet && ctx.basis.m() > 1 && info.near_singular;
     let bq = brightness(ctx, cache, q);
     let budget = ctx.params.eps * ctx.phi_total;
+    // M_M pairs at the singularity split down to L, except where all the
+    // light they can carry is within the budget: their transport is at
+    // most min(A_p, A_q) (F ≤ 1 both ways), whatever the oracle's samples
+    // say near the singularity.
+    let forced = ctx.basis.family() == Family::Multiwavelet
+        && ctx.basis.m() > 1
+        && info.near_singular
+        && (ctx.params.eps == 0.0 || rho * bq * ctx.area(p).min(ctx.area(q)) > budget);
     let delta = rho * bq * info.measure.misfit * info.vis.fraction;
     let energy = rho * bq * info.measure.transport.abs();
     let partial = if info.vis.exact { 0.0 } else { energy };

@@ -55,6 +55,45 @@ impl Bvh {
         &self.boxes[i]
     }
 
+    /// Appends to `out`, in ascending order, every quad whose bounding box
+    /// overlaps `b` (grown by `tol`).
+    pub fn overlapping(&self, b: &Aabb, tol: f64, out: &mut Vec<usize>) {
+        let start = out.len();
+        let Some(root) = &self.root else {
+            return;
+        };
+        let mut stack: Vec<&Node> = Vec::with_capacity(64);
+        stack.push(root);
+        while let Some(n) = stack.pop() {
+            if !n.bounds().overlaps(b, tol) {
+                continue;
+            }
+            match n {
+                Node::Leaf { items, .. } => out.extend(
+                    items
+                        .iter()
+                        .map(|&i| i as usize)
+                        .filter(|&i| self.boxes[i].overlaps(b, tol)),
+                ),
+                Node::Inner { left, right, .. } => {
+                    stack.push(left);
+                    stack.push(right);
+                }
+            }
+        }
+        out[start..].sort_unstable();
+    }
+
+    /// True when the segment x→y (ends excluded by a relative ε) crosses
+    /// one of the quads `candidates` (tested one by one: for short lists).
+    pub fn segment_blocked_by(&self, x: V3, y: V3, candidates: &[usize]) -> bool {
+        let d = sub(y, x);
+        let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
+        candidates
+            .iter()
+            .any(|&i| slab(&self.boxes[i], x, inv) && segment_hits_quad(&self.quads[i], x, d))
+    }
+
     /// True when the segment x→y (ends excluded by a relative ε) crosses a
     /// quad not in `exclude`.
     pub fn segment_blocked(
@@ -69,7 +108,8 @@ impl Bvh {
         };
         let d = sub(y, x);
         let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
-        let mut stack = vec![root];
+        let mut stack: Vec<&Node> = Vec::with_capacity(64);
+        stack.push(root);
         while let Some(n) = stack.pop() {
             if !slab(n.bounds(), x, inv) {
                 continue;
@@ -78,7 +118,9 @@ impl Bvh {
                 Node::Leaf { items, .. } => {
                     for &i in items {
                         let i = i as usize;
-                        if exclude.contains(&i) || only.is_some_and(|o| !o.contains(&i)) {
+                        if exclude.contains(&i)
+                            || only.is_some_and(|o| o.binary_search(&i).is_err())
+                        {
                             continue;
                         }
                         if segment_hits_quad(&self.quads[i], x, d) {

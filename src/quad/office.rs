@@ -57,29 +57,27 @@
 //! [`OFFICE_DEFAULT_EPS`] and [`OFFICE_DEFAULT_LEVEL`] are the refinement
 //! settings the renderer and the figures use for this scene.
 //!
-//! **Cost** (measured with `wavrad solve --scene office --basis m2 --eps E
-//! --max-level L`, process CPU seconds on the shared 2-core machine, which
-//! was heavily loaded, so wall times were longer): L = 0: 76 s (101 918
-//! links), L = 1: 168 s (116 020 links), L = 2: 363 s (150 194 links),
-//! at eps = 1e-3. Refinement is all of it (the solve takes < 1 s), and eps
-//! hardly matters (L = 1, with the lights then hung 2 cm lower: 171 s at
-//! eps = 1e-2, 169 s at 1e-3): for M2 the oracle forces every *touching*
-//! pair down to level L, and each touching link's quadrature (singularity
-//! subtraction, `quad::quadrature`) costs about 10⁶ kernel evaluations.
-//! The office has 1174 touching (ordered) surface pairs, giving 1174,
-//! 3024, 6412 and 13 120 touching node pairs at L = 0, 1, 2, 3. Furniture
-//! is built to keep that number down (panel legs, pedestal chairs, one
-//! block of books per shelf); the 30 s goal at L = 3 needs that quadrature
-//! about ten times cheaper.
+//! **Cost and look** (measured with `wavrad render --scene office --basis
+//! m2 --eps E` at L = 3, wall seconds of refine + solve on the idle 2-core
+//! machine): eps = 1e-3: 7.5 s, 111 544 links, 1585 leaves, visible steps
+//! between the 1 m wall tiles' elements; 2e-4: 12.8 s, 152 153 links, 4156
+//! leaves, still steps; 5e-5: 20.0 s, 276 762 links, 7642 leaves, the
+//! default. Steps between elements are inherent to rendering the
+//! discontinuous M2 basis directly (no smoothing, as in the paper); at
+//! 5e-5 they are small but can still be seen on the walls. For M2 every
+//! touching pair whose light could exceed the budget (ρ B_q min(A_p, A_q) >
+//! eps Φ) is split down to L; the touching links' quadrature follows the
+//! oracle's tolerance (`quad::quadrature`, `SingularRule`), which took the
+//! cost at eps = 1e-3, L = 0 from 69 s to 7 s.
 
 use crate::colour::Colour;
 
 use super::geom::V3;
 use super::scene::{Quad, Scene};
 
-/// Default refinement threshold for the office with M2 (the cost hardly
-/// depends on it, see the module documentation).
-pub const OFFICE_DEFAULT_EPS: f64 = 1e-3;
+/// Default refinement threshold for the office with M2 (cost and look in
+/// the module documentation).
+pub const OFFICE_DEFAULT_EPS: f64 = 5e-5;
 /// Default finest level for the office with M2: elements of 6 cm on the
 /// 0.5 m floor and ceiling tiles and 12.5 cm on the 1 m wall tiles (at
 /// L = 2, 12.5 and 25 cm, the M2 picture still shows steps on the walls).

@@ -493,9 +493,25 @@ impl Ctx<'_> {
         if qc.len() < 3 || pp.iter().all(|&x| self.sq.height(x) <= 0.0) {
             return;
         }
+        // The rule's resolution follows the tolerance relative to the
+        // pair's transport A_P F_PQ, exact and cheap by the contour form.
+        let rule = if self.tolerance > 0.0 {
+            let mut pc = Vec::with_capacity(6);
+            clip_to_front(pp, self.sq.corners[0], self.sq.normal, &mut pc);
+            let transport = if pc.len() < 3 {
+                0.0
+            } else {
+                let (af, evals) = contour_area_form_factor(&pc, &qc);
+                self.evals += evals;
+                af
+            };
+            SingularRule::for_relative(self.tolerance / transport)
+        } else {
+            SingularRule::for_relative(0.0)
+        };
         let (sp, tp) = singular_points(self.rq, p, pp, &qc);
-        let ru = graded_rule(&sp, 0.5f64.powi(8), [4, 3, 2]);
-        let rv = graded_rule(&tp, 0.5f64.powi(8), [4, 3, 2]);
+        let ru = graded_rule(&sp, rule.hmin, rule.sizes);
+        let rv = graded_rule(&tp, rule.hmin, rule.sizes);
         let n = self.n;
         let mut phr = vec![0.0; n];
         let mut h = vec![0.0; n];
@@ -521,7 +537,7 @@ impl Ctx<'_> {
                 node_functions(self.basis, self.skey, vs, &mut phs);
                 h.iter_mut().zip(&phs).for_each(|(hb, fb)| *hb = f * fb);
                 let dx = point_polygon(x, qp);
-                self.remainder(x, q, &phs, dx, qdiam, 0, &mut h);
+                self.remainder(&rule, x, q, &phs, [dx, qdiam], 0, &mut h);
                 self.accumulate(w, &phr, &h);
             }
         }
@@ -531,20 +547,21 @@ impl Ctx<'_> {
     #[allow(clippy::too_many_arguments)]
     fn remainder(
         &mut self,
+        rule: &SingularRule,
         x: V3,
         cell: SubBox,
         phs: &[f64],
-        dx: f64,
-        qdiam: f64,
+        [dx, qdiam]: [f64; 2],
         depth: usize,
         h: &mut [f64],
     ) {
         let poly = self.sq.box_polygon(cell.lo, cell.w);
         let diam = polygon_diameter(&poly);
         let dc = point_polygon(x, &poly);
-        if depth < 8 && dc < 0.5 * diam && diam > 2.0 * dx && diam > 1e-3 * qdiam {
+        if depth < rule.depth && dc < 0.5 * diam && diam > 2.0 * dx && diam > rule.cell_min * qdiam
+        {
             for c in cell.children() {
-                self.remainder(x, c, phs, dx, qdiam, depth + 1, h);
+                self.remainder(rule, x, c, phs, [dx, qdiam], depth + 1, h);
             }
             return;
         }
@@ -567,6 +584,47 @@ impl Ctx<'_> {
             }
         }
         self.evals += (np * np) as u64;
+    }
+}
+
+/// The touching M_M rule's resolution: the outer graded rule's smallest
+/// panel and points per panel size ([`graded_rule`]), and the depth and
+/// smallest cell (relative to diam Q) of the remainder's quadtree.
+#[derive(Debug, Clone, Copy)]
+struct SingularRule {
+    hmin: f64,
+    sizes: [usize; 3],
+    depth: usize,
+    cell_min: f64,
+}
+
+impl SingularRule {
+    /// The rule for a relative tolerance `r` of the pair's transport
+    /// (`r` = 0: full accuracy, about 1e-6 relative).
+    fn for_relative(r: f64) -> SingularRule {
+        let tier = |k: i32, sizes, depth, cell_min| SingularRule {
+            hmin: 0.5f64.powi(k),
+            sizes,
+            depth,
+            cell_min,
+        };
+        // (smallest relative tolerance, rule). The errors measured on
+        // touching perpendicular rectangles (1×1 by 1×1 and 1×0.5 by 1×2,
+        // M2 and M3, every coefficient against the full rule relative to
+        // the pair's transport; tests/quad.rs, calibrate_touching_*) are at
+        // most 2e-4, 1.5e-3, 1.2e-2, 5e-2 and 1e-1 for the coarser rules;
+        // each is used from twice its error.
+        let tiers = [
+            (0.2, tier(2, [2, 2, 2], 1, 0.5)),
+            (0.1, tier(2, [2, 2, 2], 2, 0.25)),
+            (2.5e-2, tier(3, [2, 2, 2], 3, 0.1)),
+            (3e-3, tier(4, [3, 2, 2], 4, 3e-2)),
+            (4e-4, tier(6, [3, 3, 2], 6, 1e-2)),
+        ];
+        tiers
+            .iter()
+            .find(|(from, _)| r >= *from)
+            .map_or(tier(8, [4, 3, 2], 8, 1e-3), |&(_, rule)| rule)
     }
 }
 

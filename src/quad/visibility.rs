@@ -41,7 +41,7 @@ pub fn pair_seed(seed: u64, recv: NodeKey, src: NodeKey) -> u64 {
 }
 
 /// Quads (other than the pair's own) that may block a segment between the
-/// two patches; empty means visibility is exactly 1.
+/// two patches, in ascending order; empty means visibility is exactly 1.
 pub fn potential_blockers(
     quads: &[QuadGeom],
     bvh: &Bvh,
@@ -58,12 +58,12 @@ pub fn potential_blockers(
         .max(1e-300);
     let tol = 1e-9 * scale;
     let (nr, ns) = (&quads[recv_surface], &quads[src_surface]);
+    let mut near = Vec::new();
+    bvh.overlapping(&hb, tol, &mut near);
     let mut out = Vec::new();
-    for (i, q) in quads.iter().enumerate() {
+    for i in near {
+        let q = &quads[i];
         if i == recv_surface || i == src_surface {
-            continue;
-        }
-        if !bvh.quad_box(i).overlaps(&hb, tol) {
             continue;
         }
         let side: Vec<f64> = hull.iter().map(|&p| q.height(p)).collect();
@@ -122,7 +122,12 @@ pub fn estimate(
         ];
         let x = quads[rs].point(u);
         let y = quads[ss].point(v);
-        if !bvh.segment_blocked(x, y, [rs, ss], Some(blockers)) {
+        let blocked = if blockers.len() <= 32 {
+            bvh.segment_blocked_by(x, y, blockers)
+        } else {
+            bvh.segment_blocked(x, y, [rs, ss], Some(blockers))
+        };
+        if !blocked {
             clear += 1;
         }
     }
