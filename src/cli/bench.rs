@@ -17,6 +17,7 @@ use super::{input_error, parse_basis, parse_pow2};
     wavrad bench assembly --n 1024 --basis m2\n  \
     wavrad bench refine --scene flatland_scenes/room.json --basis m2 --eps 1e-6 --max-level 7\n  \
     wavrad bench quad --case parallel-m2\n  \
+    wavrad bench quad --case office-m2 --repeat 1\n  \
     wavrad bench render --scene cube --width 800 --height 600 --spp 4")]
 pub enum Command {
     /// The non-standard 2D transform of an (n·M)² kernel matrix alone.
@@ -27,7 +28,7 @@ pub enum Command {
     Refine(FlatBenchArgs),
     /// Flatland top-down refine + solve: prints both phases (solve case).
     Solve(FlatBenchArgs),
-    /// 3D refine + solve: `parallel-m2` (L = 5) or `cube-haar` (L = 6, eps = 1e-5).
+    /// 3D refine + solve: `parallel-m2` (L = 5), `cube-haar` (L = 6, eps = 1e-5) or `office-m2` (its defaults, all threads and 1).
     Quad(QuadBenchArgs),
     /// Render phase alone (solve once, untimed): `--scene S --width 800 --height 600 --spp 4`.
     Render(super::render::BenchArgs),
@@ -47,7 +48,7 @@ pub struct FlatBenchArgs {
 
 #[derive(Debug, ClapArgs)]
 pub struct QuadBenchArgs {
-    /// parallel-m2 or cube-haar.
+    /// parallel-m2, cube-haar or office-m2.
     #[arg(long)]
     pub case: String,
     /// Override the level.
@@ -217,9 +218,39 @@ fn quad_bench(a: QuadBenchArgs) -> anyhow::Result<()> {
                 runs[runs.len() / 2]
             );
         }
+        "office-m2" => {
+            // Refine + solve at the office's defaults on every thread and
+            // on one, alternating, so that both medians see the same machine.
+            use wavrad::quad::office::{OFFICE_DEFAULT_EPS, OFFICE_DEFAULT_LEVEL};
+            use wavrad::study::bench_suite::office_solve;
+            let (l, eps) = (
+                a.max_level.unwrap_or(OFFICE_DEFAULT_LEVEL),
+                a.eps.unwrap_or(OFFICE_DEFAULT_EPS),
+            );
+            let basis = wavrad::basis::Basis::from_name("m2").expect("m2");
+            let threads = rayon::current_num_threads();
+            let (mut all, mut one) = (Vec::new(), Vec::new());
+            let mut links = 0;
+            for _ in 0..a.repeat.max(1) {
+                let (s, hs) = office_solve(&basis, eps, l, None)?;
+                links = hs.counters.links;
+                all.push(s);
+                one.push(office_solve(&basis, eps, l, Some(1))?.0);
+            }
+            let median = |v: &mut Vec<f64>| {
+                v.sort_by(f64::total_cmp);
+                v[v.len() / 2]
+            };
+            let (s_all, s_one) = (median(&mut all), median(&mut one));
+            println!(
+                "office-m2,{l},{},{s_all:.6},,\n# {links} links; {threads} threads; 1 thread {s_one:.3} s; speed-up {:.2}x",
+                wavrad::io::fmt_f64(eps),
+                s_one / s_all
+            );
+        }
         other => {
             return Err(input_error(format!(
-                "--case `{other}`: expected parallel-m2 or cube-haar"
+                "--case `{other}`: expected parallel-m2, cube-haar or office-m2"
             )))
         }
     }
