@@ -477,6 +477,8 @@ fn refine_pass_budgeted<W: World + ?Sized>(
     };
     for c in caches.iter_mut() {
         c.brightness.clear();
+        // Its links are not an unbudgeted pass's to reuse.
+        c.last_links = None;
     }
     for p in 0..world.surface_count() {
         if world.reflectance(p) == 0.0 {
@@ -537,12 +539,18 @@ fn refine_pass_budgeted<W: World + ?Sized>(
 /// the brightness of the source nodes it reads (the oracle's measures are
 /// cached). When each of those is bit for bit what the last pass read, the
 /// last pass's links are reused: the same links the traversal would build.
+///
+/// With `cap`, the pass is abandoned (None) as soon as its links pass
+/// `cap`; whether that happens does not depend on the thread count.
 fn refine_pass<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     caches: &mut [SurfaceCache],
     observer: &dyn Observer,
-) -> (Vec<Vec<Link>>, bool) {
+    cap: Option<usize>,
+) -> Option<(Vec<Vec<Link>>, bool)> {
     let world = ctx.world;
+    let total = std::sync::atomic::AtomicUsize::new(0);
+    let over = |t: usize| cap.is_some_and(|c| t > c);
     let passes: Vec<(Vec<Link>, bool)> = caches
         .par_iter_mut()
         .enumerate()
@@ -550,6 +558,9 @@ fn refine_pass<W: World + ?Sized>(
             if world.reflectance(p) == 0.0 {
                 cache.brightness.clear();
                 return (Vec::new(), true);
+            }
+            if over(total.load(std::sync::atomic::Ordering::Relaxed)) {
+                return (Vec::new(), false);
             }
             let unchanged = cache.last_links.is_some()
                 && cache
@@ -565,15 +576,19 @@ fn refine_pass<W: World + ?Sized>(
                     links
                 }
             };
+            total.fetch_add(links.len(), std::sync::atomic::Ordering::Relaxed);
             observer.surface_refined();
             (links, unchanged)
         })
         .collect();
+    if over(total.into_inner()) {
+        return None;
+    }
     let all_reused = passes.iter().all(|(_, reused)| *reused);
-    (
+    Some((
         passes.into_iter().map(|(links, _)| links).collect(),
         all_reused,
-    )
+    ))
 }
 
 /// The links of one receiver surface as tree ids, their n×n coefficient
@@ -937,6 +952,7 @@ pub fn project_kernel_observed<W: World>(
     let mut previous_keys: Option<Vec<(NodeKey, NodeKey)>> = None;
     let mut result = None;
     let mut budget_cut = false;
+    let (mut dropped_evaluations, mut dropped_rays) = (0, 0);
     for pass in 0..params.max_passes.max(1) {
         let t0 = Instant::now();
         observer.pass_started(pass, surfaces);
@@ -948,9 +964,14 @@ pub fn project_kernel_observed<W: World>(
             phi_total,
             previous: previous.as_deref(),
         };
-        let links = match params.max_links {
-            None => {
-                let (links, reused) = refine_pass(&ctx, &mut caches, observer);
+        // With a budget, the unbudgeted pass first: when it stays within
+        // the budget its links are exactly the budgeted pass's (that never
+        // cuts then, tests/refine_budget.rs), and it is faster. When it
+        // passes the budget, it is abandoned and every cache is dropped, so
+        // that the budgeted pass sees the same state for any thread count.
+        let links = match refine_pass(&ctx, &mut caches, observer, params.max_links) {
+            Some((links, reused)) => {
+                budget_cut = false;
                 if reused && result.is_some() {
                     // The last pass's links, and so its solution.
                     counters.refine_seconds += t0.elapsed().as_secs_f64();
@@ -958,7 +979,13 @@ pub fn project_kernel_observed<W: World>(
                 }
                 links
             }
-            Some(max) => {
+            None => {
+                let max = params.max_links.expect("only a capped pass is abandoned");
+                for c in caches.iter_mut() {
+                    dropped_evaluations += c.kernel_evaluations;
+                    dropped_rays += c.rays;
+                    *c = SurfaceCache::default();
+                }
                 let (links, cut) = refine_pass_budgeted(&ctx, &mut caches, max);
                 budget_cut = cut;
                 links
@@ -997,12 +1024,11 @@ pub fn project_kernel_observed<W: World>(
             let b_nodes = op.pull(&report.x);
             let mut g_nodes = vec![0.0; op.tree.len() * n];
             for s in 0..surfaces {
-                let g = op.gathered(s, &b_nodes);
+                op.gather_push_surface(s, &b_nodes, &mut g_nodes);
                 let f = op_c.scale[s];
-                for &id in &op.order[s] {
-                    let r = id as usize * n..(id as usize + 1) * n;
-                    g_nodes[r.clone()].copy_from_slice(&g[r.clone()]);
-                    if f != 1.0 {
+                if f != 1.0 {
+                    for &id in &op.order[s] {
+                        let r = id as usize * n..(id as usize + 1) * n;
                         g_nodes[r].iter_mut().for_each(|v| *v *= f);
                     }
                 }
@@ -1029,8 +1055,9 @@ pub fn project_kernel_observed<W: World>(
             break;
         }
     }
-    counters.kernel_evaluations = caches.iter().map(|c| c.kernel_evaluations).sum();
-    counters.visibility_rays = caches.iter().map(|c| c.rays).sum();
+    counters.kernel_evaluations =
+        dropped_evaluations + caches.iter().map(|c| c.kernel_evaluations).sum::<u64>();
+    counters.visibility_rays = dropped_rays + caches.iter().map(|c| c.rays).sum::<u64>();
     let (links, converged) = result.expect("at least one pass");
     let channels = previous.expect("at least one pass");
     HierarchicalSolve {

@@ -369,7 +369,17 @@ impl Ctx<'_> {
         let (nr, ns) = (self.rq.normal, self.sq.normal);
         let mut ys = [[0.0; 3]; MAX_POINTS];
         let mut wts = [0.0; MAX_POINTS];
-        let mut phis = [0.0; MAX_POINTS * 16];
+        // The source node functions at every point: on the stack for the
+        // common small rules (zeroing 12.8 kB per call cost more than the
+        // kernel samples of a 2×2 rule).
+        let mut small = [0.0; 256];
+        let mut large = Vec::new();
+        let phis: &mut [f64] = if np * np * n <= small.len() {
+            &mut small[..np * np * n]
+        } else {
+            large.resize(np * np * n, 0.0);
+            &mut large
+        };
         let mut k = 0;
         for (i, &a) in g.nodes.iter().enumerate() {
             for (j, &b) in g.nodes.iter().enumerate() {

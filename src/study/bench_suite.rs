@@ -399,8 +399,8 @@ fn office_cases(
         }
     };
     let links = Some(hs.counters.links as usize);
-    let render_cmd = format!(
-        "wavrad render --scene office --basis m2 --eps {} --max-level {level} --out DIR",
+    let bench_cmd = format!(
+        "wavrad bench quad --case office-m2 --eps {} --max-level {level} --repeat 1",
         fmt_eps(eps)
     );
     rows.push(BenchRow {
@@ -417,7 +417,7 @@ fn office_cases(
         seconds: s_all,
         target: "< 30 s on 2 cores".into(),
         met: verdict(s_all < 30.0),
-        command: render_cmd.clone(),
+        command: bench_cmd.clone(),
         ..BenchRow::default()
     });
     progress(format!("bench: office m2 L = {level}, 1 thread"));
@@ -440,7 +440,7 @@ fn office_cases(
         } else {
             None
         },
-        command: format!("RAYON_NUM_THREADS=1 {render_cmd}"),
+        command: format!("{bench_cmd} (prints both)"),
         ..BenchRow::default()
     });
     let (w, h, spp) = if quick { (400, 300, 4) } else { (800, 600, 4) };
