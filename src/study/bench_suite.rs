@@ -468,12 +468,12 @@ fn office_cases(
     Ok(())
 }
 
-/// The office's refinement (level, eps): the office's defaults, or a
-/// reduced level under `quick`.
+/// The office's refinement (level, eps): the office's defaults, or under
+/// `quick` L = 1 and eps = 1e-3 (about 6 s of refine + solve on 2 cores).
 pub fn office_size(quick: bool) -> (u8, f64) {
     use crate::quad::office::{OFFICE_DEFAULT_EPS, OFFICE_DEFAULT_LEVEL};
     if quick {
-        (OFFICE_DEFAULT_LEVEL.saturating_sub(2), OFFICE_DEFAULT_EPS)
+        (1, 1e-3)
     } else {
         (OFFICE_DEFAULT_LEVEL, OFFICE_DEFAULT_EPS)
     }

@@ -123,13 +123,8 @@ pub fn run_with(
     };
     let mut times: Vec<(Part, f64)> = Vec::new();
     let mut bench: Option<bench_suite::BenchSuite> = None;
-    // Under --quick the office (Fig 14 and its benchmarks) is made only when
-    // --only names it: its smallest solve takes minutes (see the README).
-    let office_wanted = if quick {
-        opts.only.contains(&Part::Office)
-    } else {
-        wanted(Part::Office)
-    };
+    // Under --quick the office is solved at a reduced size (bench_suite::office_size).
+    let office_wanted = wanted(Part::Office);
     let mut office: Option<(f64, crate::hierarchy::HierarchicalSolve)> = None;
     let parts: Vec<Part> = Part::ALL
         .into_iter()
@@ -221,14 +216,6 @@ pub fn run_with(
         ),
         ("wavrad".to_string(), env!("CARGO_PKG_VERSION").to_string()),
     ];
-    if quick && wanted(Part::Office) && !office_wanted {
-        run_facts.push((
-            "Fig 14".to_string(),
-            "the office and its benchmarks are not made under --quick unless --only names office \
-             (wavrad figures --quick --only office,bench)"
-                .to_string(),
-        ));
-    }
     run_facts.push((
         "seconds".to_string(),
         format!(
