@@ -633,3 +633,48 @@ fn touching_multiwavelet_coefficients_meet_their_tolerance() {
         }
     }
 }
+
+#[test]
+fn penumbra_follows_point_to_polygon_with_per_sample_visibility() {
+    // The half-plane blocker x ≤ 0.5 at z = 0.1 hides from the receiver
+    // point (x, y, 0) the part of the emitter (z = 1) with x_e ≤ 5 − 9x: the
+    // exact radiosity is Lambert's form factor of the rest, a penumbra over
+    // x ∈ [4/9, 5/9]. M2 links across it are partly visible; their Gauss
+    // samples each see their own ray, so the solution follows the penumbra.
+    // Measured: relative L1 3.9e-2 at L = 3 and 4.3e-3 at L = 4; with one
+    // visibility fraction per link (before) 6.6e-2 and 3.6e-2.
+    let scene = occluded_scene();
+    let world = QuadWorld::new(scene, 3);
+    let exact = |u: [f64; 2]| {
+        let lo = (5.0 - 9.0 * u[0]).max(0.0);
+        if lo >= 1.0 {
+            return 0.0;
+        }
+        let visible = [
+            [lo, 0.0, 1.0],
+            [lo, 1.0, 1.0],
+            [1.0, 1.0, 1.0],
+            [1.0, 0.0, 1.0],
+        ];
+        wavrad::quad::kernel::lambert([u[0], u[1], 0.0], [0.0, 0.0, 1.0], &visible)
+    };
+    let m2 = Basis::from_name("m2").unwrap();
+    let mut errors = Vec::new();
+    for level in [3u8, 4] {
+        let rp = RefineParams {
+            eps: 1e-7,
+            max_level: level,
+            ..Default::default()
+        };
+        let sol = project_kernel(&world, &m2, &rp, &SolveParams::default());
+        let err =
+            wavrad::quad::analytic::relative_l1_error(|u| sol.solution.eval(0, u), exact, level);
+        eprintln!(
+            "m2 L{level}: relative L1 {err:.3e}, {} links",
+            sol.links.len()
+        );
+        errors.push(err);
+    }
+    assert!(errors[0] < 5e-2, "L3: {}", errors[0]);
+    assert!(errors[1] < 1e-2, "L4: {}", errors[1]);
+}

@@ -84,6 +84,17 @@ impl Bvh {
         out[start..].sort_unstable();
     }
 
+    /// True when the segment x→y crosses one of the quads `candidates`
+    /// (ascending): tested one by one when the list is short, else through
+    /// the hierarchy.
+    pub fn segment_blocked_among(&self, x: V3, y: V3, candidates: &[usize]) -> bool {
+        if candidates.len() <= 32 {
+            self.segment_blocked_by(x, y, candidates)
+        } else {
+            self.segment_blocked(x, y, [usize::MAX; 2], Some(candidates))
+        }
+    }
+
     /// True when the segment x→y (ends excluded by a relative ε) crosses
     /// one of the quads `candidates` (tested one by one: for short lists).
     pub fn segment_blocked_by(&self, x: V3, y: V3, candidates: &[usize]) -> bool {

@@ -76,6 +76,33 @@ impl QuadWorld {
     }
 
     /// Is the segment x→y blocked by a quad other than the two given ones?
+    /// The quads that may block segments between two nodes
+    /// ([`visibility::potential_blockers`]).
+    fn blockers(&self, recv: NodeKey, src: NodeKey) -> Vec<usize> {
+        let (pr, ps) = (self.node_polygon(recv), self.node_polygon(src));
+        visibility::potential_blockers(
+            &self.geoms,
+            &self.bvh,
+            recv.surface as usize,
+            &pr,
+            src.surface as usize,
+            &ps,
+        )
+    }
+
+    /// The seeded jittered-ray estimate between two nodes.
+    fn estimate(&self, recv: NodeKey, src: NodeKey, blockers: &[usize]) -> Visibility {
+        visibility::estimate(
+            &self.geoms,
+            &self.bvh,
+            self.seed,
+            self.rays,
+            recv,
+            src,
+            blockers,
+        )
+    }
+
     pub fn segment_blocked(&self, x: V3, y: V3, exclude: [usize; 2]) -> bool {
         self.bvh.segment_blocked(x, y, exclude, None)
     }
@@ -152,24 +179,8 @@ impl World for QuadWorld {
         }
     }
     fn visibility(&self, recv: NodeKey, src: NodeKey) -> Visibility {
-        let (pr, ps) = (self.node_polygon(recv), self.node_polygon(src));
-        let blockers = visibility::potential_blockers(
-            &self.geoms,
-            &self.bvh,
-            recv.surface as usize,
-            &pr,
-            src.surface as usize,
-            &ps,
-        );
-        visibility::estimate(
-            &self.geoms,
-            &self.bvh,
-            self.seed,
-            self.rays,
-            recv,
-            src,
-            &blockers,
-        )
+        let blockers = self.blockers(recv, src);
+        self.estimate(recv, src, &blockers)
     }
     /// The patches share a point (an edge or a corner): their gap is below
     /// 1e-9 of the larger node's diameter.
@@ -179,9 +190,10 @@ impl World for QuadWorld {
         polygon_polygon(&pr, &ps) <= 1e-9 * size
     }
     fn link_coefficients(&self, basis: &Basis, recv: NodeKey, src: NodeKey) -> PairCoefficients {
-        let visibility = self.visibility(recv, src).fraction;
-        quadrature::link_coefficients(basis, &self.geoms, recv, src, visibility)
+        self.link_coefficients_within(basis, recv, src, 0.0)
     }
+    /// A partly visible pair's separated rules see the visibility of every
+    /// kernel sample (one ray each), its other rules the pair's estimate.
     fn link_coefficients_within(
         &self,
         basis: &Basis,
@@ -189,8 +201,21 @@ impl World for QuadWorld {
         src: NodeKey,
         tolerance: f64,
     ) -> PairCoefficients {
-        let visibility = self.visibility(recv, src).fraction;
-        quadrature::link_coefficients_within(basis, &self.geoms, recv, src, visibility, tolerance)
+        let blockers = self.blockers(recv, src);
+        let visibility = self.estimate(recv, src, &blockers).fraction;
+        let occlusion = (!blockers.is_empty()).then_some(quadrature::Occlusion {
+            bvh: &self.bvh,
+            blockers: &blockers,
+        });
+        quadrature::link_coefficients_occluded(
+            basis,
+            &self.geoms,
+            recv,
+            src,
+            visibility,
+            tolerance,
+            occlusion,
+        )
     }
     fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64) {
         let (lo, w) = key.param_box(2);

@@ -88,8 +88,19 @@
 //! graded tensor rule above (down to 2^{-8}, Gauss 4/3/2). Accurate to about 1e-6
 //! relative on touching unit squares (tests/quad.rs).
 //!
+//! **Partial visibility.** For a pair that some quad may block
+//! ([`Occlusion`], from `quad::visibility`), the separated Gauss rules
+//! weight each kernel sample by the visibility of its own segment (one ray
+//! per sample pair), so that a shadow's gradient across the pair reaches
+//! the M_M coefficients; the other rules (touching and nearly touching
+//! pairs, boxes with the exact inner integral) multiply by the pair's
+//! jittered-ray fraction, as before. In the office the per-link fraction
+//! left steps of up to 22% between neighbouring elements along a penumbra;
+//! in tests/quad.rs's half-plane penumbra the M2 error at L = 4 fell from
+//! 3.6e-2 to 4.3e-3.
+//!
 //! Kernel evaluations count every G sample, every Lambert evaluation and
-//! every closed-form edge integral.
+//! every closed-form edge integral (not the rays).
 
 use super::geom::{
     add, cross, dot, norm, point_polygon, point_segment, polygon_diameter, polygon_polygon,
@@ -167,8 +178,20 @@ struct Ctx<'a> {
     recv_jacobian: Option<f64>,
     /// Allowed absolute error in `∫∫ G dA dA` of the current sub-pair.
     tolerance: f64,
+    /// Partial visibility sampled per Gauss point pair (the separated
+    /// rules); the other rules take the pair's fraction, `scale`.
+    occlusion: Option<Occlusion<'a>>,
+    scale: f64,
     k: Vec<f64>,
     evals: u64,
+    rays: u64,
+}
+
+/// The quads that may block segments between a pair (none: all visible).
+#[derive(Debug, Clone, Copy)]
+pub struct Occlusion<'a> {
+    pub bvh: &'a super::bvh::Bvh,
+    pub blockers: &'a [usize],
 }
 
 /// The constant Jacobian of a parallelogram (`c0 + c2 = c1 + c3`), else None.
@@ -203,6 +226,22 @@ pub fn link_coefficients_within(
     visibility: f64,
     tolerance: f64,
 ) -> PairCoefficients {
+    link_coefficients_occluded(basis, quads, recv, src, visibility, tolerance, None)
+}
+
+/// [`link_coefficients_within`] of a partly visible pair: the separated
+/// Gauss rules weight each kernel sample by the visibility of its segment
+/// (one ray per sample pair), so that a shadow's gradient across the pair
+/// reaches the coefficients; the other rules take the fraction `visibility`.
+pub fn link_coefficients_occluded(
+    basis: &Basis,
+    quads: &[QuadGeom],
+    recv: NodeKey,
+    src: NodeKey,
+    visibility: f64,
+    tolerance: f64,
+    occlusion: Option<Occlusion<'_>>,
+) -> PairCoefficients {
     let m = basis.m();
     let n = m * m;
     let box_inner = m == 1 || basis.family() == Family::Flatlet;
@@ -222,8 +261,11 @@ pub fn link_coefficients_within(
             None
         },
         tolerance: tolerance.max(0.0),
+        occlusion,
+        scale: if occlusion.is_some() { visibility } else { 1.0 },
         k: vec![0.0; n * n],
         evals: 0,
+        rays: 0,
     };
     let boxes = |key: NodeKey| -> Vec<SubBox> {
         let (lo, w) = key.param_box(2);
@@ -255,7 +297,9 @@ pub fn link_coefficients_within(
     }
     let evals = ctx.evals;
     let mut k = ctx.k;
-    k.iter_mut().for_each(|x| *x *= visibility);
+    if ctx.occlusion.is_none() {
+        k.iter_mut().for_each(|x| *x *= visibility);
+    }
     PairCoefficients {
         k,
         kernel_evaluations: evals,
@@ -400,13 +444,23 @@ impl Ctx<'_> {
                 let x = self.rq.point(u);
                 h.fill(0.0);
                 for ((y, ws), ph) in ys[..k].iter().zip(&wts[..k]).zip(phis.chunks_exact(n)) {
-                    let gk = g_kernel(x, nr, *y, ns) * ws;
+                    let mut gk = g_kernel(x, nr, *y, ns) * ws;
+                    if gk != 0.0 {
+                        if let Some(o) = &self.occlusion {
+                            self.rays += 1;
+                            if o.bvh.segment_blocked_among(x, *y, o.blockers) {
+                                gk = 0.0;
+                            }
+                        }
+                    }
                     if gk != 0.0 {
                         h.iter_mut().zip(ph).for_each(|(hb, f)| *hb += gk * f);
                     }
                 }
                 node_functions(self.basis, self.rkey, u, phr);
+                let scale = std::mem::replace(&mut self.scale, 1.0);
                 self.accumulate(wr, phr, h);
+                self.scale = scale;
             }
         }
         self.evals += (np * np * np * np) as u64;
@@ -414,6 +468,7 @@ impl Ctx<'_> {
 
     fn accumulate(&mut self, w: f64, phr: &[f64], h: &[f64]) {
         let n = self.n;
+        let w = w * self.scale;
         for (a, &fa) in phr.iter().enumerate() {
             if fa == 0.0 {
                 continue;

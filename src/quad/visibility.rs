@@ -13,7 +13,9 @@
 //! box, paired with a randomly permuted k×k grid on the source box, each
 //! point jittered in its stratum). The generator is seeded only from (run
 //! seed, receiver key, source key) through SplitMix64, so the fraction does
-//! not depend on call order or thread count.
+//! not depend on call order or thread count. The oracle uses this
+//! fraction; the link quadrature uses it only where it cannot sample
+//! visibility per kernel sample (`quad::quadrature`, "Partial visibility").
 
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -122,12 +124,7 @@ pub fn estimate(
         ];
         let x = quads[rs].point(u);
         let y = quads[ss].point(v);
-        let blocked = if blockers.len() <= 32 {
-            bvh.segment_blocked_by(x, y, blockers)
-        } else {
-            bvh.segment_blocked(x, y, [rs, ss], Some(blockers))
-        };
-        if !blocked {
+        if !bvh.segment_blocked_among(x, y, blockers) {
             clear += 1;
         }
     }
