@@ -57,18 +57,18 @@
 //! [`OFFICE_DEFAULT_EPS`] and [`OFFICE_DEFAULT_LEVEL`] are the refinement
 //! settings the renderer and the figures use for this scene.
 //!
-//! **Cost and look** (measured with `wavrad render --scene office --basis
-//! m2 --eps E` at L = 3, wall seconds of refine + solve on the idle 2-core
-//! machine): eps = 1e-3: 7.5 s, 111 544 links, 1585 leaves, visible steps
-//! between the 1 m wall tiles' elements; 2e-4: 12.8 s, 152 153 links, 4156
-//! leaves, still steps; 5e-5: 20.0 s, 276 762 links, 7642 leaves, the
-//! default. Steps between elements are inherent to rendering the
-//! discontinuous M2 basis directly (no smoothing, as in the paper); at
-//! 5e-5 they are small but can still be seen on the walls. For M2 every
-//! touching pair whose light could exceed the budget (ρ B_q min(A_p, A_q) >
-//! eps Φ) is split down to L; the touching links' quadrature follows the
-//! oracle's tolerance (`quad::quadrature`, `SingularRule`), which took the
-//! cost at eps = 1e-3, L = 0 from 69 s to 7 s.
+//! **Cost and look** (`wavrad bench quad --case office-m2 --eps E`, refine
+//! + solve on the idle 2-core machine, L = 3): eps = 5e-5, the default:
+//! 17.9 s on 2 threads, 34.0 s on 1, 268 961 links, 7825 leaves. Before
+//! partly visible links sampled visibility per kernel sample
+//! (`quad::quadrature`), neighbouring wall elements along the bookcase's
+//! and the partition's penumbrae differed by up to 22% and the picture
+//! showed steps at every eps tried (1e-3: 7.5 s, 2e-4: 12.8 s, 5e-5, 2e-5:
+//! 22.2 s); with it the same line across a wall tile edge steps by 3.5%.
+//! For M2 every touching pair whose light could exceed the budget
+//! (ρ B_q min(A_p, A_q) > eps Φ) is split down to L; the touching links'
+//! quadrature follows the oracle's tolerance (`SingularRule`), which took
+//! eps = 1e-3, L = 0 from 69 s to 7 s.
 
 use crate::colour::Colour;
 
