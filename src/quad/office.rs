@@ -58,7 +58,7 @@
 //! settings the renderer and the figures use for this scene.
 //!
 //! **Cost and look** (`wavrad bench quad --case office-m2 --eps E`, refine
-//! + solve on the idle 2-core machine, L = 3): eps = 5e-5, the default:
+//! and solve on the idle 2-core machine, L = 3): eps = 5e-5, the default:
 //! 17.9 s on 2 threads, 34.0 s on 1, 268 961 links, 7825 leaves. Before
 //! partly visible links sampled visibility per kernel sample
 //! (`quad::quadrature`), neighbouring wall elements along the bookcase's
