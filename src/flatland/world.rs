@@ -110,6 +110,8 @@ impl World for FlatlandWorld {
         PairCoefficients {
             k: c.k,
             kernel_evaluations: c.kernel_evaluations as u64,
+            // The flatland estimator is a per-world table, cast once.
+            rays: 0,
         }
     }
 

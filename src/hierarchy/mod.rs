@@ -48,6 +48,8 @@ pub struct PairCoefficients {
     /// with n = M^D.
     pub k: Vec<f64>,
     pub kernel_evaluations: u64,
+    /// Visibility rays the integrator cast for this pair.
+    pub rays: u64,
 }
 
 /// What the shared core needs from a world (flatland or quads).

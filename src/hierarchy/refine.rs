@@ -167,6 +167,7 @@ fn link<W: World + ?Sized>(
             .world
             .link_coefficients_within(ctx.basis, p, q, tolerance);
         cache.kernel_evaluations += c.kernel_evaluations;
+        cache.rays += c.rays;
         cache.coeffs.insert((p, q), (tolerance, c.k));
     }
     push_link(cache, p, q, rho, out);
@@ -402,6 +403,7 @@ fn project_surface<W: World + ?Sized>(
         .collect();
     for (&(key, t), c) in todo.iter().zip(computed) {
         cache.kernel_evaluations += c.kernel_evaluations;
+        cache.rays += c.rays;
         cache.coeffs.insert(key, (t, c.k));
     }
     let mut links = Vec::with_capacity(linked.len());

@@ -202,20 +202,22 @@ impl World for QuadWorld {
         tolerance: f64,
     ) -> PairCoefficients {
         let blockers = self.blockers(recv, src);
-        let visibility = self.estimate(recv, src, &blockers).fraction;
+        let estimate = self.estimate(recv, src, &blockers);
         let occlusion = (!blockers.is_empty()).then_some(quadrature::Occlusion {
             bvh: &self.bvh,
             blockers: &blockers,
         });
-        quadrature::link_coefficients_occluded(
+        let mut c = quadrature::link_coefficients_occluded(
             basis,
             &self.geoms,
             recv,
             src,
-            visibility,
+            estimate.fraction,
             tolerance,
             occlusion,
-        )
+        );
+        c.rays += estimate.rays;
+        c
     }
     fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64) {
         let (lo, w) = key.param_box(2);

@@ -303,6 +303,7 @@ pub fn link_coefficients_occluded(
     PairCoefficients {
         k,
         kernel_evaluations: evals,
+        rays: ctx.rays,
     }
 }
 
