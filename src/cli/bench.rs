@@ -193,6 +193,39 @@ fn flat_bench(a: FlatBenchArgs) -> anyhow::Result<()> {
 
 fn quad_bench(a: QuadBenchArgs) -> anyhow::Result<()> {
     use wavrad::study::quad_bench::{cube_haar, parallel_m2, PARALLEL_M2_EPS};
+    // The checks of `wavrad solve`: the level, eps, and the full matrix at
+    // eps = 0.
+    use wavrad::quad::office::{OFFICE_DEFAULT_EPS, OFFICE_DEFAULT_LEVEL};
+    let (scene, basis, level, eps) = match a.case.as_str() {
+        "parallel-m2" => (
+            "parallel",
+            "m2",
+            5,
+            wavrad::study::quad_bench::PARALLEL_M2_EPS,
+        ),
+        "cube-haar" => ("cube", "haar", 6, 1e-5),
+        "office-m2" => ("office", "m2", OFFICE_DEFAULT_LEVEL, OFFICE_DEFAULT_EPS),
+        other => {
+            return Err(input_error(format!(
+                "--case `{other}`: expected parallel-m2, cube-haar or office-m2"
+            )))
+        }
+    };
+    let (level, eps) = (a.max_level.unwrap_or(level), a.eps.unwrap_or(eps));
+    if level > super::solve::MAX_LEVEL {
+        return Err(input_error(format!(
+            "--max-level {level}: at most {} is supported",
+            super::solve::MAX_LEVEL
+        )));
+    }
+    if !(eps >= 0.0 && eps.is_finite()) {
+        return Err(input_error(format!("--eps {eps}: expected a number >= 0")));
+    }
+    if eps == 0.0 {
+        let surfaces = wavrad::quad::Scene::builtin(scene)?.quads.len();
+        let basis = wavrad::basis::Basis::from_name(basis).expect("built-in basis");
+        super::solve::link_cap(surfaces, level, &basis, eps, None)?;
+    }
     println!("name,level,eps,seconds,relative_l1_error,floor_l1_error");
     match a.case.as_str() {
         "parallel-m2" => {

@@ -16,7 +16,7 @@ use wavrad::quad::office::{OFFICE_DEFAULT_EPS, OFFICE_DEFAULT_LEVEL};
 use wavrad::quad::{QuadWorld, Scene};
 use wavrad::render::{self, ply, tone, Camera, RenderParams, Tracer};
 
-use super::progress::{bar, say, warn, RefineBar};
+use super::progress::{bar, say, RefineBar};
 use super::solve::MAX_LEVEL;
 use super::{
     ensure_dir, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_positive,
@@ -46,7 +46,7 @@ const DEFAULT_LEVEL: u8 = 4;
     Default --eps and --max-level: 1e-3 and 3 for the office (its documented defaults),\n\
     1e-4 and 4 otherwise.")]
 pub struct Args {
-    /// Built-in scene (parallel, perpendicular, cube, office) or a scene file.
+    /// Built-in scene (parallel, perpendicular, cube, office) or a scene file (.json or .obj).
     #[arg(long)]
     pub scene: String,
     /// Basis: haar (= m1 = f1), m2, m3, m4, f2, f3.
@@ -118,8 +118,11 @@ pub fn image_size(width: usize, height: usize, spp: usize) -> anyhow::Result<()>
 pub struct Setup {
     pub scene: Scene,
     pub basis: Basis,
+    /// `max_links` is the cap in force: `--max-links` or the memory's.
     pub params: RefineParams,
     pub solve_params: SolveParams,
+    /// `--max-links` as given.
+    pub max_links_given: Option<usize>,
 }
 
 /// Validates the solve options as `wavrad solve` does (one-line errors);
@@ -155,7 +158,8 @@ pub fn setup(
             "--max-level {max_level}: at most {MAX_LEVEL} is supported"
         )));
     }
-    let max_links = super::solve::link_cap(scene.quads.len(), max_level, &basis, eps, max_links)?;
+    let given = max_links;
+    let max_links = super::solve::link_cap(scene.quads.len(), max_level, &basis, eps, given)?;
     Ok(Setup {
         scene,
         basis,
@@ -167,6 +171,7 @@ pub fn setup(
             max_passes: 8,
             max_links,
         },
+        max_links_given: given,
         solve_params: SolveParams {
             tol,
             ..SolveParams::default()
@@ -183,11 +188,11 @@ impl Setup {
             project_kernel_observed(&world, &self.basis, &self.params, &self.solve_params, &bar);
         bar.finish();
         if hs.budget_cut {
-            warn(format!(
-                "--max-links {}: refinement stopped at the budget ({} links); coarser than eps asks",
+            super::solve::warn_budget_cut(
+                self.max_links_given,
                 self.params.max_links.unwrap_or(0),
-                hs.links.len()
-            ));
+                hs.links.len(),
+            );
         }
         hs
     }

@@ -33,7 +33,7 @@ pub const MAX_SAMPLES: usize = 4096;
     cell centres of every surface; colour scenes add r,g,b and radiosity is the\n\
     Rec. 709 luminance) and DIR/render.png (every surface's radiosity).")]
 pub struct Args {
-    /// Built-in scene (parallel, perpendicular, cube) or a .json scene file.
+    /// Built-in scene (parallel, perpendicular, cube, office) or a scene file (.json or .obj).
     #[arg(long)]
     pub scene: String,
     /// Basis: haar (= m1 = f1), m2, m3, m4, f2, f3.
@@ -70,9 +70,12 @@ pub fn full_matrix_bytes(surfaces: usize, level: u8, m: usize) -> u128 {
     (surfaces as u128).pow(2) * per * (m as u128).pow(4) * 8
 }
 
-/// Bytes of one 2D link of basis M: M⁴ coefficients and its keys.
+/// Bytes of one 2D link of basis M while refinement runs: its M⁴
+/// coefficients and keys, about five times over (the coefficient cache,
+/// the last pass's links kept for reuse, the pass's links, the operator's
+/// copy and the result).
 fn link_bytes(m: usize) -> u128 {
-    (m as u128).pow(4) * 8 + 64
+    5 * ((m as u128).pow(4) * 8 + 64)
 }
 
 /// The cap on the links of a 3D solve. `--max-links N` is that cap, when
@@ -123,6 +126,24 @@ pub fn link_cap(
     Ok(Some(cap))
 }
 
+/// The warning when a link cap (`--max-links`, `given`, or the memory's)
+/// cut refinement short.
+pub fn warn_budget_cut(given: Option<usize>, cap: usize, links: usize) {
+    let what = match given {
+        Some(n) => format!("--max-links {n}"),
+        None => format!("the memory cap of {cap} links"),
+    };
+    if links > cap {
+        warn(format!(
+            "{what}: below the {links} links of the unrefined surface pairs, which every solve needs; nothing was refined"
+        ));
+    } else {
+        warn(format!(
+            "{what}: refinement stopped at the budget ({links} links); coarser than eps asks"
+        ));
+    }
+}
+
 pub fn run(a: Args) -> anyhow::Result<()> {
     // Validate everything before creating the output directory; every
     // message is one line (clap's own errors add usage lines).
@@ -169,18 +190,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let hs = project_kernel_observed(&world, &basis, &params, &solve_params, &bar);
     bar.finish();
     if hs.budget_cut {
-        let cap = max_links.unwrap_or(0);
-        if hs.links.len() > cap {
-            warn(format!(
-                "--max-links {cap}: below the {} links of the unrefined surface pairs, which every solve needs; nothing was refined",
-                hs.links.len()
-            ));
-        } else {
-            warn(format!(
-                "--max-links {cap}: refinement stopped at the budget ({} links); coarser than eps asks",
-                hs.links.len()
-            ));
-        }
+        warn_budget_cut(a.max_links, max_links.unwrap_or(0), hs.links.len());
     }
     let memory = hs.memory();
     let c = hs.counters;
@@ -201,7 +211,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         "solve_seconds": c.solve_seconds,
         "converged": hs.converged,
         "channels": hs.channels.len(),
-        "max_links": a.max_links,
+        "max_links": max_links,
         "budget_cut": hs.budget_cut,
         "node_bytes": memory.node_bytes,
         "link_bytes": memory.link_bytes,

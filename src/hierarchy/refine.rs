@@ -116,9 +116,9 @@ struct SurfaceCache {
     /// Link coefficients and the quadrature tolerance they were computed to.
     coeffs: HashMap<(NodeKey, NodeKey), (f64, Vec<f64>)>,
     brightness: HashMap<NodeKey, f64>,
-    /// The links of the last unbudgeted pass, kept to be reused as they are
-    /// when no brightness it read has changed.
-    last_links: Option<Vec<Link>>,
+    /// The links (and linked pairs) of the last unbudgeted pass, kept to
+    /// be reused as they are when no brightness it read has changed.
+    last_links: Option<(Vec<Link>, usize)>,
     kernel_evaluations: u64,
     rays: u64,
 }
@@ -357,7 +357,7 @@ fn project_surface<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     cache: &mut SurfaceCache,
     ps: usize,
-) -> Vec<Link> {
+) -> (Vec<Link>, usize) {
     let world = ctx.world;
     let (dim, l) = (world.dim(), ctx.params.max_level);
     let mut frontier: Vec<(NodeKey, NodeKey)> = (0..world.surface_count())
@@ -410,7 +410,7 @@ fn project_surface<W: World + ?Sized>(
     for &(p, q) in &linked {
         push_link(cache, p, q, rho, &mut links);
     }
-    links
+    (links, linked.len())
 }
 
 /// A pair waiting in the budgeted refinement queue: largest δ first, ties
@@ -542,7 +542,8 @@ fn refine_pass_budgeted<W: World + ?Sized>(
 /// cached). When each of those is bit for bit what the last pass read, the
 /// last pass's links are reused: the same links the traversal would build.
 ///
-/// With `cap`, the pass is abandoned (None) as soon as its links pass
+/// With `cap`, the pass is abandoned (None) as soon as its linked pairs
+/// (counted as the budgeted queue counts them, zero links included) pass
 /// `cap`; whether that happens does not depend on the thread count.
 fn refine_pass<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
@@ -569,16 +570,16 @@ fn refine_pass<W: World + ?Sized>(
                     .brightness
                     .par_iter()
                     .all(|(&q, &b)| ctx.brightness(q).to_bits() == b.to_bits());
-            let links = match (unchanged, &cache.last_links) {
-                (true, Some(links)) => links.clone(),
+            let (links, pairs) = match (unchanged, &cache.last_links) {
+                (true, Some((links, n))) => (links.clone(), *n),
                 _ => {
                     cache.brightness.clear();
-                    let links = project_surface(ctx, cache, p);
-                    cache.last_links = Some(links.clone());
-                    links
+                    let (links, n) = project_surface(ctx, cache, p);
+                    cache.last_links = Some((links.clone(), n));
+                    (links, n)
                 }
             };
-            total.fetch_add(links.len(), std::sync::atomic::Ordering::Relaxed);
+            total.fetch_add(pairs, std::sync::atomic::Ordering::Relaxed);
             observer.surface_refined();
             (links, unchanged)
         })
@@ -954,7 +955,7 @@ pub fn project_kernel_observed<W: World>(
     let mut previous_keys: Option<Vec<(NodeKey, NodeKey)>> = None;
     let mut result = None;
     let mut budget_cut = false;
-    let (mut dropped_evaluations, mut dropped_rays) = (0, 0);
+    let mut queue_only = false;
     for pass in 0..params.max_passes.max(1) {
         let t0 = Instant::now();
         observer.pass_started(pass, surfaces);
@@ -971,7 +972,12 @@ pub fn project_kernel_observed<W: World>(
         // cuts then, tests/refine_budget.rs), and it is faster. When it
         // passes the budget, it is abandoned and every cache is dropped, so
         // that the budgeted pass sees the same state for any thread count.
-        let links = match refine_pass(&ctx, &mut caches, observer, params.max_links) {
+        let attempt = if queue_only {
+            None
+        } else {
+            refine_pass(&ctx, &mut caches, observer, params.max_links)
+        };
+        let links = match attempt {
             Some((links, reused)) => {
                 budget_cut = false;
                 if reused && result.is_some() {
@@ -983,10 +989,14 @@ pub fn project_kernel_observed<W: World>(
             }
             None => {
                 let max = params.max_links.expect("only a capped pass is abandoned");
-                for c in caches.iter_mut() {
-                    dropped_evaluations += c.kernel_evaluations;
-                    dropped_rays += c.rays;
-                    *c = SurfaceCache::default();
+                if !queue_only {
+                    // Its work is not counted either: how far it got
+                    // depends on the thread count, and the counters must
+                    // not. Later passes go straight to the queue.
+                    for c in caches.iter_mut() {
+                        *c = SurfaceCache::default();
+                    }
+                    queue_only = true;
                 }
                 let (links, cut) = refine_pass_budgeted(&ctx, &mut caches, max);
                 budget_cut = cut;
@@ -1057,9 +1067,8 @@ pub fn project_kernel_observed<W: World>(
             break;
         }
     }
-    counters.kernel_evaluations =
-        dropped_evaluations + caches.iter().map(|c| c.kernel_evaluations).sum::<u64>();
-    counters.visibility_rays = dropped_rays + caches.iter().map(|c| c.rays).sum::<u64>();
+    counters.kernel_evaluations = caches.iter().map(|c| c.kernel_evaluations).sum();
+    counters.visibility_rays = caches.iter().map(|c| c.rays).sum();
     let (links, converged) = result.expect("at least one pass");
     let channels = previous.expect("at least one pass");
     HierarchicalSolve {

@@ -75,7 +75,6 @@ impl QuadWorld {
         self.geoms[key.surface as usize].box_polygon(lo, w)
     }
 
-    /// Is the segment x→y blocked by a quad other than the two given ones?
     /// The quads that may block segments between two nodes
     /// ([`visibility::potential_blockers`]).
     fn blockers(&self, recv: NodeKey, src: NodeKey) -> Vec<usize> {
@@ -103,6 +102,7 @@ impl QuadWorld {
         )
     }
 
+    /// Is the segment x→y blocked by a quad other than the two given ones?
     pub fn segment_blocked(&self, x: V3, y: V3, exclude: [usize; 2]) -> bool {
         self.bvh.segment_blocked(x, y, exclude, None)
     }

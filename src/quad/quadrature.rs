@@ -86,7 +86,10 @@
 //! than half its diameter and the cell is larger than twice x's distance
 //! to Q and than 1e-3 diam Q, at most 8 levels), (M+1)² Gauss points per cell. The outer rule is the
 //! graded tensor rule above (down to 2^{-8}, Gauss 4/3/2). Accurate to about 1e-6
-//! relative on touching unit squares (tests/quad.rs).
+//! relative on touching unit squares (tests/quad.rs). That is the full
+//! rule; given a tolerance, [`SingularRule::for_relative`] picks a coarser
+//! grading and quadtree from the tolerance relative to the pair's exact
+//! transport (the contour form), down to about 2e3 evaluations per pair.
 //!
 //! **Partial visibility.** For a pair that some quad may block
 //! ([`Occlusion`], from `quad::visibility`), the separated Gauss rules
@@ -213,11 +216,12 @@ pub fn link_coefficients(
 }
 
 /// [`link_coefficients`] allowed an absolute error of about `tolerance` in
-/// the pair's transport `∫∫ G dA dA` (0: full accuracy). Only the
-/// separated rule uses it: its points per axis follow the relative
-/// tolerance `tolerance / (A_P A_Q / π d²)` (an upper bound of the pair's
-/// transport), never more than at full accuracy nor fewer than the basis's
-/// sample rule. Touching and nearly touching pairs keep their rules.
+/// the pair's transport `∫∫ G dA dA` (0: full accuracy). The separated
+/// rule's points per axis follow the relative tolerance `tolerance / (A_P
+/// A_Q / π d²)` (an upper bound of the pair's transport), never more than
+/// at full accuracy nor fewer than the basis's sample rule; the touching
+/// M_M rule's resolution follows it too ([`SingularRule`]). The box rules
+/// for touching and nearly touching pairs keep their accuracy.
 pub fn link_coefficients_within(
     basis: &Basis,
     quads: &[QuadGeom],
@@ -233,6 +237,9 @@ pub fn link_coefficients_within(
 /// Gauss rules weight each kernel sample by the visibility of its segment
 /// (one ray per sample pair), so that a shadow's gradient across the pair
 /// reaches the coefficients; the other rules take the fraction `visibility`.
+/// The tolerance does not cover visibility: a binary integrand is not what
+/// the separated rule's error model assumes. A pair whose estimate is 0
+/// gets no coefficients, as before.
 pub fn link_coefficients_occluded(
     basis: &Basis,
     quads: &[QuadGeom],
