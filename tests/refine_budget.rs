@@ -35,13 +35,20 @@ fn a_budget_that_does_not_bind_changes_nothing() {
     let free = cube(None);
     let n = free.links.len();
     assert!(n > 300, "{n} links");
-    let roomy = cube(Some(usize::MAX));
-    assert!(!free.budget_cut && !roomy.budget_cut);
-    assert_eq!(keys(&free), keys(&roomy));
-    for s in 0..6 {
-        let p = [0.3, 0.6];
-        assert_eq!(free.solution.eval(s, p), roomy.solution.eval(s, p));
+    // The cube is unoccluded, so every linked pair is a link: a budget of
+    // exactly the unbudgeted links does not bind either, and one less does.
+    for cap in [usize::MAX, n] {
+        let roomy = cube(Some(cap));
+        assert!(!free.budget_cut && !roomy.budget_cut, "cap {cap}");
+        assert_eq!(keys(&free), keys(&roomy), "cap {cap}");
+        for s in 0..6 {
+            let p = [0.3, 0.6];
+            assert_eq!(free.solution.eval(s, p), roomy.solution.eval(s, p));
+        }
     }
+    let tight = cube(Some(n - 1));
+    assert!(tight.budget_cut);
+    assert!(tight.links.len() < n);
 }
 
 #[test]
