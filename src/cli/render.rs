@@ -10,7 +10,7 @@ use wavrad::basis::Basis;
 use wavrad::hierarchy::{
     project_kernel_observed, HierarchicalSolve, Oracle, RefineParams, SolveParams, Split,
 };
-use wavrad::io::{peak_resident_bytes, write_atomic};
+use wavrad::io::write_atomic;
 use wavrad::quad::analytic::{exact_receiver, relative_l1_error};
 use wavrad::quad::office::{OFFICE_DEFAULT_EPS, OFFICE_DEFAULT_LEVEL};
 use wavrad::quad::{QuadWorld, Scene};
@@ -262,21 +262,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let png_path = a.out.join("render.png");
     write_atomic(&png_path, &png)?;
 
-    let memory = hs.memory();
-    let mut stats = serde_json::json!({
-        "scene": a.scene,
-        "basis": setup.basis.name(),
-        "eps": setup.params.eps,
-        "max_level": setup.params.max_level,
-        "seed": a.seed,
-        "tol": setup.solve_params.tol,
-        "converged": hs.converged,
-        "channels": hs.channels.len(),
-        "max_links": setup.params.max_links,
-        "budget_cut": hs.budget_cut,
-        "node_bytes": memory.node_bytes,
-        "link_bytes": memory.link_bytes,
-        "peak_resident_bytes": peak_resident_bytes(),
+    let mut stats = super::solve::solve_stats(
+        &a.scene,
+        &setup.basis,
+        &setup.params,
+        setup.solve_params.tol,
+        a.seed,
+        &hs,
+    );
+    let view = serde_json::json!({
         "width": a.width,
         "height": a.height,
         "spp": a.spp,
@@ -285,17 +279,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         "exposure_mode": if exposure.is_some() { "given" } else { "auto" },
         "render_seconds": render_seconds,
     });
+    if let (Some(obj), serde_json::Value::Object(view)) = (stats.as_object_mut(), view) {
+        obj.extend(view);
+    }
     // The receiver's error where the scene has an exact solution, as in `wavrad solve`.
     let error = exact_receiver(&a.scene, &setup.scene)
         .map(|exact| relative_l1_error(|u| hs.solution.eval(0, u), &exact, setup.params.max_level));
     if let Some(e) = error {
         stats["relative_l1_error"] = serde_json::json!(e);
-    }
-    // The solve's work counters, under the names `wavrad solve` uses.
-    if let (Some(obj), serde_json::Value::Object(counters)) =
-        (stats.as_object_mut(), serde_json::to_value(c)?)
-    {
-        obj.extend(counters);
     }
     if let Some(p) = &a.export_ply {
         let cells = ply::default_cells(setup.basis.m());

@@ -6,7 +6,9 @@ use std::path::PathBuf;
 use clap::Args as ClapArgs;
 use wavrad::basis::Basis;
 use wavrad::colour::{radiosity_columns, radiosity_header};
-use wavrad::hierarchy::{project_kernel_observed, Oracle, RefineParams, SolveParams, Split};
+use wavrad::hierarchy::{
+    project_kernel_observed, HierarchicalSolve, Oracle, RefineParams, SolveParams, Split,
+};
 use wavrad::io::{fmt_f64, peak_resident_bytes, write_atomic, write_csv_atomic};
 use wavrad::plot::{image_plot, ImagePanel, ImagePlot};
 use wavrad::quad::analytic::{exact_receiver, floor_l1_error, relative_l1_error};
@@ -126,6 +128,43 @@ pub fn link_cap(
     Ok(Some(cap))
 }
 
+/// The `stats.json` fields that `solve` and `render` share: the settings
+/// (`max_links` is the cap in force), the solve's work counters, the memory.
+pub fn solve_stats(
+    scene: &str,
+    basis: &Basis,
+    params: &RefineParams,
+    tol: f64,
+    seed: u64,
+    hs: &HierarchicalSolve,
+) -> serde_json::Value {
+    let memory = hs.memory();
+    let c = hs.counters;
+    serde_json::json!({
+        "scene": scene,
+        "basis": basis.name(),
+        "eps": params.eps,
+        "max_level": params.max_level,
+        "seed": seed,
+        "tol": tol,
+        "links": c.links,
+        "kernel_evaluations": c.kernel_evaluations,
+        "visibility_rays": c.visibility_rays,
+        "leaves": c.leaves,
+        "iterations": c.iterations,
+        "refine_passes": c.refine_passes,
+        "refine_seconds": c.refine_seconds,
+        "solve_seconds": c.solve_seconds,
+        "converged": hs.converged,
+        "channels": hs.channels.len(),
+        "max_links": params.max_links,
+        "budget_cut": hs.budget_cut,
+        "node_bytes": memory.node_bytes,
+        "link_bytes": memory.link_bytes,
+        "peak_resident_bytes": peak_resident_bytes(),
+    })
+}
+
 /// The warning when a link cap (`--max-links`, `given`, or the memory's)
 /// cut refinement short.
 pub fn warn_budget_cut(given: Option<usize>, cap: usize, links: usize) {
@@ -192,31 +231,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if hs.budget_cut {
         warn_budget_cut(a.max_links, max_links.unwrap_or(0), hs.links.len());
     }
-    let memory = hs.memory();
     let c = hs.counters;
-    let mut stats = serde_json::json!({
-        "scene": name,
-        "basis": basis.name(),
-        "eps": eps,
-        "max_level": a.max_level,
-        "seed": a.seed,
-        "tol": tol,
-        "links": c.links,
-        "kernel_evaluations": c.kernel_evaluations,
-        "visibility_rays": c.visibility_rays,
-        "leaves": c.leaves,
-        "iterations": c.iterations,
-        "refine_passes": c.refine_passes,
-        "refine_seconds": c.refine_seconds,
-        "solve_seconds": c.solve_seconds,
-        "converged": hs.converged,
-        "channels": hs.channels.len(),
-        "max_links": max_links,
-        "budget_cut": hs.budget_cut,
-        "node_bytes": memory.node_bytes,
-        "link_bytes": memory.link_bytes,
-        "peak_resident_bytes": peak_resident_bytes(),
-    });
+    let mut stats = solve_stats(&name, &basis, &params, tol, a.seed, &hs);
     if let Some(exact) = exact_receiver(&name, &scene) {
         let err = relative_l1_error(|u| hs.solution.eval(0, u), &exact, a.max_level);
         let floor = floor_l1_error(&basis, &exact, a.max_level);
