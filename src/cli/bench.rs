@@ -5,9 +5,8 @@
 use std::time::Instant;
 
 use clap::{Args as ClapArgs, Subcommand};
-use ndarray::Array2;
 use wavrad::basis::Basis;
-use wavrad::transform::{nonstandard_up, CoeffKind};
+use wavrad::study::bench_suite;
 
 use super::{input_error, parse_basis, parse_pow2};
 
@@ -75,20 +74,6 @@ pub struct TransformArgs {
     pub repeat: usize,
 }
 
-/// Median of `repeat` timings of `f` (after one warm-up run).
-pub fn median_seconds(repeat: usize, mut f: impl FnMut()) -> f64 {
-    f();
-    let mut t: Vec<f64> = (0..repeat.max(1))
-        .map(|_| {
-            let t0 = Instant::now();
-            f();
-            t0.elapsed().as_secs_f64()
-        })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    t[t.len() / 2]
-}
-
 pub fn run(cmd: Command) -> anyhow::Result<()> {
     match cmd {
         Command::Assembly(a) => {
@@ -100,15 +85,7 @@ pub fn run(cmd: Command) -> anyhow::Result<()> {
                     super::human_bytes(need)
                 )));
             }
-            let scene = wavrad::flatland::Scene::from_json_str(
-                wavrad::study::figures::PARALLEL_JSON,
-                "flatland_scenes/parallel.json",
-            )?;
-            let vis = wavrad::flatland::Visibility::default();
-            let secs = median_seconds(a.repeat, || {
-                let pm = wavrad::study::sparsity::pair_matrices(&scene, &a.basis, 0, 1, a.n, &vis);
-                std::hint::black_box(&pm);
-            });
+            let secs = bench_suite::assembly(a.n, &a.basis, a.repeat)?;
             println!("name,n,basis,seconds");
             println!("assembly+transform,{},{},{:.6}", a.n, a.basis.name(), secs);
             Ok(())
@@ -126,26 +103,10 @@ pub fn run(cmd: Command) -> anyhow::Result<()> {
                     super::human_bytes(bytes)
                 )));
             }
-            // A smooth kernel-like matrix; the transform's cost does not depend on values.
-            let base = Array2::from_shape_fn((size, size), |(i, j)| {
-                1.0 / (1.0 + (i as f64 - j as f64).abs() / size as f64)
-            });
-            let secs = median_seconds(a.repeat, || {
-                let mut m = base.clone();
-                nonstandard_up(&a.basis, CoeffKind::Dual, &mut m);
-                std::hint::black_box(&m);
-            });
-            // The clone is part of each timing; measure it alone and subtract.
-            let clone = median_seconds(a.repeat, || {
-                std::hint::black_box(base.clone());
-            });
+            // The clone of the matrix is timed alone and subtracted.
+            let secs = bench_suite::transform(a.n, &a.basis, a.repeat);
             println!("name,n,basis,seconds");
-            println!(
-                "transform,{},{},{:.6}",
-                a.n,
-                a.basis.name(),
-                (secs - clone).max(0.0)
-            );
+            println!("transform,{},{},{:.6}", a.n, a.basis.name(), secs);
             Ok(())
         }
     }
@@ -243,19 +204,13 @@ fn quad_bench(a: QuadBenchArgs) -> anyhow::Result<()> {
         }
         "cube-haar" => {
             let (l, eps) = (a.max_level.unwrap_or(6), a.eps.unwrap_or(1e-5));
-            let mut runs: Vec<f64> = (0..a.repeat.max(1)).map(|_| cube_haar(l, eps)).collect();
-            runs.sort_by(f64::total_cmp);
-            println!(
-                "cube-haar,{l},{},{:.6},,",
-                wavrad::io::fmt_f64(eps),
-                runs[runs.len() / 2]
-            );
+            let s = bench_suite::median((0..a.repeat.max(1)).map(|_| cube_haar(l, eps)).collect());
+            println!("cube-haar,{l},{},{s:.6},,", wavrad::io::fmt_f64(eps));
         }
         "office-m2" => {
             // Refine + solve at the office's defaults on every thread and
             // on one, alternating, so that both medians see the same machine.
             use wavrad::quad::office::{OFFICE_DEFAULT_EPS, OFFICE_DEFAULT_LEVEL};
-            use wavrad::study::bench_suite::office_solve;
             let (l, eps) = (
                 a.max_level.unwrap_or(OFFICE_DEFAULT_LEVEL),
                 a.eps.unwrap_or(OFFICE_DEFAULT_EPS),
@@ -265,16 +220,12 @@ fn quad_bench(a: QuadBenchArgs) -> anyhow::Result<()> {
             let (mut all, mut one) = (Vec::new(), Vec::new());
             let mut links = 0;
             for _ in 0..a.repeat.max(1) {
-                let (s, hs) = office_solve(&basis, eps, l, None)?;
+                let (s, hs) = bench_suite::office_solve(&basis, eps, l, None)?;
                 links = hs.counters.links;
                 all.push(s);
-                one.push(office_solve(&basis, eps, l, Some(1))?.0);
+                one.push(bench_suite::office_solve(&basis, eps, l, Some(1))?.0);
             }
-            let median = |v: &mut Vec<f64>| {
-                v.sort_by(f64::total_cmp);
-                v[v.len() / 2]
-            };
-            let (s_all, s_one) = (median(&mut all), median(&mut one));
+            let (s_all, s_one) = (bench_suite::median(all), bench_suite::median(one));
             println!(
                 "office-m2,{l},{},{s_all:.6},,\n# {links} links; {threads} threads; 1 thread {s_one:.3} s; speed-up {:.2}x",
                 wavrad::io::fmt_f64(eps),

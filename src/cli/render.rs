@@ -400,7 +400,7 @@ pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
         seed: a.seed,
     };
     let cpu0 = process_cpu_seconds();
-    let secs = super::bench::median_seconds(a.repeat, || {
+    let secs = wavrad::study::bench_suite::median_seconds(a.repeat, || {
         let img = render::render(&tracer, &frame, &hs.channels, &params);
         let rgb8 = tone::to_rgb8(&img, tone::auto_exposure(&img));
         std::hint::black_box(rgb8);

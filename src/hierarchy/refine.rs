@@ -151,28 +151,6 @@ impl<W: World + ?Sized> Ctx<'_, W> {
     }
 }
 
-/// Creates the link (p, q) with ρ_p times the world's coefficients. The
-/// world's integrator applies the shared visibility estimate itself; a pair
-/// it finds fully hidden, or with G ≡ 0, gets no link.
-fn link<W: World + ?Sized>(
-    ctx: &Ctx<'_, W>,
-    cache: &mut SurfaceCache,
-    p: NodeKey,
-    q: NodeKey,
-    rho: f64,
-    out: &mut Vec<Link>,
-) {
-    if let Some(tolerance) = coefficients_needed(ctx, cache, p, q, rho) {
-        let c = ctx
-            .world
-            .link_coefficients_within(ctx.basis, p, q, tolerance);
-        cache.kernel_evaluations += c.kernel_evaluations;
-        cache.rays += c.rays;
-        cache.coeffs.insert((p, q), (tolerance, c.k));
-    }
-    push_link(cache, p, q, rho, out);
-}
-
 /// The quadrature tolerance to compute (p, q)'s coefficients to, or None
 /// when the cached ones suffice. The quadrature may err by a tenth of the
 /// power the oracle lets a link neglect: eps · Φ / (10 ρ max|B_q|) in
@@ -391,7 +369,21 @@ fn project_surface<W: World + ?Sized>(
         frontier = next;
     }
     linked.sort_unstable();
-    let rho = world.reflectance(ps);
+    (links_of(ctx, cache, ps, &linked), linked.len())
+}
+
+/// The links of the sorted pairs `linked` of receiver surface `ps`: ρ_p
+/// times the world's coefficients, those not cached to the tolerance the
+/// pass needs computed in parallel (each depends on its pair and tolerance
+/// alone). The world's integrator applies visibility itself; a pair it
+/// finds fully hidden, or with G ≡ 0, gets no link.
+fn links_of<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    ps: usize,
+    linked: &[(NodeKey, NodeKey)],
+) -> Vec<Link> {
+    let rho = ctx.world.reflectance(ps);
     prefetch_brightness(ctx, cache, linked.iter().map(|&(_, q)| q));
     let todo: Vec<((NodeKey, NodeKey), f64)> = linked
         .iter()
@@ -407,10 +399,10 @@ fn project_surface<W: World + ?Sized>(
         cache.coeffs.insert(key, (t, c.k));
     }
     let mut links = Vec::with_capacity(linked.len());
-    for &(p, q) in &linked {
+    for &(p, q) in linked {
         push_link(cache, p, q, rho, &mut links);
     }
-    (links, linked.len())
+    links
 }
 
 /// A pair waiting in the budgeted refinement queue: largest δ first, ties
@@ -520,14 +512,10 @@ fn refine_pass_budgeted<W: World + ?Sized>(
     let links = caches
         .par_iter_mut()
         .zip(linked.par_iter_mut())
-        .map(|(cache, pairs)| {
+        .enumerate()
+        .map(|(ps, (cache, pairs))| {
             pairs.sort();
-            let mut out = Vec::with_capacity(pairs.len());
-            for &(p, q) in pairs.iter() {
-                let rho = world.reflectance(p.surface as usize);
-                link(ctx, cache, p, q, rho, &mut out);
-            }
-            out
+            links_of(ctx, cache, ps, pairs)
         })
         .collect();
     (links, cut)

@@ -170,44 +170,47 @@ pub fn point_segment(p: V3, a: V3, b: V3) -> f64 {
 
 /// Distance between segments `p0p1` and `q0q1` (clamped closest points).
 pub fn segment_segment(p0: V3, p1: V3, q0: V3, q1: V3) -> f64 {
+    let (s, t) = segment_segment_params(p0, p1, q0, q1);
+    norm(sub(
+        add(p0, scale(sub(p1, p0), s)),
+        add(q0, scale(sub(q1, q0), t)),
+    ))
+}
+
+/// Parameters `(s, t)` in [0, 1] of the closest points of segments `p0p1`
+/// and `q0q1` (one such pair when the segments are parallel; 0 on a
+/// degenerate segment).
+pub fn segment_segment_params(p0: V3, p1: V3, q0: V3, q1: V3) -> (f64, f64) {
     let d1 = sub(p1, p0);
     let d2 = sub(q1, q0);
     let r = sub(p0, q0);
     let (a, e, f) = (dot(d1, d1), dot(d2, d2), dot(d2, r));
     let tiny = 1e-300;
     if a <= tiny && e <= tiny {
-        return norm(r);
+        return (0.0, 0.0);
     }
-    let (s, t);
     if a <= tiny {
-        s = 0.0;
-        t = (f / e).clamp(0.0, 1.0);
-    } else {
-        let c = dot(d1, r);
-        if e <= tiny {
-            t = 0.0;
-            s = (-c / a).clamp(0.0, 1.0);
-        } else {
-            let b = dot(d1, d2);
-            let denom = a * e - b * b;
-            let mut s0 = if denom > 1e-14 * a * e {
-                ((b * f - c * e) / denom).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let mut t0 = (b * s0 + f) / e;
-            if t0 < 0.0 {
-                t0 = 0.0;
-                s0 = (-c / a).clamp(0.0, 1.0);
-            } else if t0 > 1.0 {
-                t0 = 1.0;
-                s0 = ((b - c) / a).clamp(0.0, 1.0);
-            }
-            s = s0;
-            t = t0;
-        }
+        return (0.0, (f / e).clamp(0.0, 1.0));
     }
-    norm(sub(add(p0, scale(d1, s)), add(q0, scale(d2, t))))
+    let c = dot(d1, r);
+    if e <= tiny {
+        return ((-c / a).clamp(0.0, 1.0), 0.0);
+    }
+    let b = dot(d1, d2);
+    let denom = a * e - b * b;
+    let s = if denom > 1e-14 * a * e {
+        ((b * f - c * e) / denom).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let t = (b * s + f) / e;
+    if t < 0.0 {
+        ((-c / a).clamp(0.0, 1.0), 0.0)
+    } else if t > 1.0 {
+        (((b - c) / a).clamp(0.0, 1.0), 1.0)
+    } else {
+        (s, t)
+    }
 }
 
 /// Distance from `p` to a planar convex polygon (vertices in order).

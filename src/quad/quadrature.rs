@@ -107,7 +107,7 @@
 
 use super::geom::{
     add, cross, dot, norm, point_polygon, point_segment, polygon_diameter, polygon_polygon,
-    scale as scale3, segment_polygon, sub, QuadGeom, V3,
+    scale as scale3, segment_polygon, segment_segment_params, sub, QuadGeom, V3,
 };
 use super::kernel::{clip_to_front, g_kernel, lambert};
 use crate::basis::{Basis, Family};
@@ -802,36 +802,6 @@ fn log_segment(p: V3, a: V3, e: V3, len: f64, ln_scale: f64) -> f64 {
     prim(len - tau) - prim(-tau) - len * ln_scale
 }
 
-/// Parameter in [0, 1] of the point of segment `p0p1` closest to segment
-/// `q0q1` (any one of them when the segments are parallel).
-fn closest_param(p0: V3, p1: V3, q0: V3, q1: V3) -> f64 {
-    let d1 = sub(p1, p0);
-    let d2 = sub(q1, q0);
-    let r = sub(p0, q0);
-    let (a, e, f) = (dot(d1, d1), dot(d2, d2), dot(d2, r));
-    if a <= 1e-300 {
-        return 0.0;
-    }
-    let c = dot(d1, r);
-    if e <= 1e-300 {
-        return (-c / a).clamp(0.0, 1.0);
-    }
-    let b = dot(d1, d2);
-    let denom = a * e - b * b;
-    let mut s = if denom > 1e-14 * a * e {
-        ((b * f - c * e) / denom).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let t = (b * s + f) / e;
-    if t < 0.0 {
-        s = (-c / a).clamp(0.0, 1.0);
-    } else if t > 1.0 {
-        s = ((b - c) / a).clamp(0.0, 1.0);
-    }
-    s
-}
-
 /// `A_P F_PQ = ∫_P ∫_Q G dA dA` of two planar convex polygons, each wholly
 /// in front of the other's plane (clip them first), by Stokes' theorem:
 /// `(1/2π) Σ_i Σ_j (e_i·e_j) ∫_{edge i} ∫_{edge j} ln r dt ds`, the contours
@@ -868,7 +838,7 @@ pub fn contour_area_form_factor(pc: &[V3], qc: &[V3]) -> (f64, u64) {
             }
             singular.clear();
             let proj = |y: V3| (dot(sub(y, a), ei) / li).clamp(0.0, 1.0);
-            for s in [proj(c), proj(d), closest_param(a, b, c, d)] {
+            for s in [proj(c), proj(d), segment_segment_params(a, b, c, d).0] {
                 let x = add(a, scale3(ei, s * li));
                 let gap = point_segment(x, c, d) / li;
                 if gap < 1.0 {

@@ -65,15 +65,21 @@ pub struct BenchSuite {
 /// Median of `repeat` timings of `f` (after one untimed warm-up run).
 pub fn median_seconds(repeat: usize, mut f: impl FnMut()) -> f64 {
     f();
-    let mut t: Vec<f64> = (0..repeat.max(1))
-        .map(|_| {
-            let t0 = Instant::now();
-            f();
-            t0.elapsed().as_secs_f64()
-        })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    t[t.len() / 2]
+    median(
+        (0..repeat.max(1))
+            .map(|_| {
+                let t0 = Instant::now();
+                f();
+                t0.elapsed().as_secs_f64()
+            })
+            .collect(),
+    )
+}
+
+/// The median of a non-empty list (the upper one of an even count).
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
 }
 
 /// `wavrad bench transform`: median seconds of the non-standard 2D
@@ -344,11 +350,11 @@ pub fn run_suite(
     });
     let (level, eps) = if quick { (3, 1e-4) } else { (6, 1e-5) };
     progress(format!("bench: quad cube-haar L = {level}"));
-    let mut runs: Vec<f64> = (0..repeat)
-        .map(|_| quad_bench::cube_haar(level, eps))
-        .collect();
-    runs.sort_by(f64::total_cmp);
-    let s = runs[runs.len() / 2];
+    let s = median(
+        (0..repeat)
+            .map(|_| quad_bench::cube_haar(level, eps))
+            .collect(),
+    );
     rows.push(BenchRow {
         name: "quad".into(),
         case: "3D cube, refine + solve".into(),
