@@ -225,3 +225,34 @@ fn cli_reports_a_bad_obj_in_one_line_with_exit_code_2() {
     assert!(err.contains("nonplanar.obj:14: face 2:"), "{err}");
     assert!(!out.exists(), "nothing written");
 }
+
+#[test]
+fn the_shipped_sample_obj_is_the_cube_room_and_solves_from_the_cli() {
+    // README's OBJ example: docs/scenes/cube_room.obj with its .mtl.
+    let sample = format!("{}/docs/scenes/cube_room.obj", env!("CARGO_MANIFEST_DIR"));
+    let imported = Scene::by_name_or_path(&sample).unwrap();
+    assert_eq!(imported, Scene::builtin("cube").unwrap());
+    let out = std::env::temp_dir().join(format!("wavrad-obj-sample-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let r = Command::new(env!("CARGO_BIN_EXE_wavrad"))
+        .args([
+            "--quiet",
+            "solve",
+            "--scene",
+            &sample,
+            "--basis",
+            "haar",
+            "--max-level",
+            "3",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let stats: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("stats.json")).unwrap()).unwrap();
+    assert!(stats["links"].as_u64().unwrap() > 0, "{stats}");
+    assert!(out.join("samples.csv").exists());
+    let _ = std::fs::remove_dir_all(&out);
+}

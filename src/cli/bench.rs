@@ -20,14 +20,25 @@ use super::{input_error, parse_basis, parse_pow2};
     wavrad bench render --scene cube --width 800 --height 600 --spp 4")]
 pub enum Command {
     /// The non-standard 2D transform of an (n·M)² kernel matrix alone.
+    #[command(after_help = "Example:\n  wavrad bench transform --n 2048 --basis haar")]
     Transform(TransformArgs),
     /// Dense Galerkin assembly of the parallel-segments pair plus its transform.
+    #[command(after_help = "Example:\n  wavrad bench assembly --n 1024 --basis m2")]
     Assembly(TransformArgs),
     /// Flatland top-down refine + solve: prints both phases (refine case).
+    #[command(
+        after_help = "Example:\n  wavrad bench refine --scene flatland_scenes/room.json --basis m2 --eps 1e-6 --max-level 7 --reference-level 10"
+    )]
     Refine(FlatBenchArgs),
     /// Flatland top-down refine + solve: prints both phases (solve case).
+    #[command(
+        after_help = "Example:\n  wavrad bench solve --scene flatland_scenes/room.json --basis haar --eps 1e-6 --max-level 12"
+    )]
     Solve(FlatBenchArgs),
     /// 3D refine + solve: `parallel-m2` (L = 5), `cube-haar` (L = 6, eps = 1e-5) or `office-m2` (its defaults, all threads and 1).
+    #[command(
+        after_help = "Examples:\n  wavrad bench quad --case parallel-m2\n  wavrad bench quad --case cube-haar\n  wavrad bench quad --case office-m2 --repeat 1"
+    )]
     Quad(QuadBenchArgs),
     /// Render phase alone (solve once, untimed): `--scene S --width 800 --height 600 --spp 4`.
     Render(super::render::BenchArgs),

@@ -52,7 +52,13 @@ pub enum Command {
     /// Shapes of φ and ψ (Figs 2–4) and the filter matrices as CSV.
     Basis(basis::Args),
     /// Flatland (2D radiosity on segments): kernel matrices, solves, comparisons.
-    #[command(subcommand)]
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  \
+            wavrad flatland matrix --scene flatland_scenes/parallel.json --n 64 --basis f2 --out out/f2\n  \
+            wavrad flatland solve --scene flatland_scenes/room.json --basis m2 --eps 1e-6 --max-level 8 --out out/room\n  \
+            wavrad flatland compare --scene flatland_scenes/room.json --basis m2 --max-level 7 --out out/cmp"
+    )]
     Flatland(flatland::Command),
     /// Median seconds of a phase, no I/O, as CSV `name,...,seconds`.
     #[command(subcommand)]
@@ -62,12 +68,20 @@ pub enum Command {
     /// One hierarchical solve of a 3D quad scene: stats.json, samples.csv, render.png.
     Solve(solve::Args),
     /// The paper's error studies of the 3D configurations (Figs 9–13).
-    #[command(subcommand)]
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  \
+            wavrad study convergence --config parallel --bases haar,m2 --levels 3,4 --out out/conv\n  \
+            wavrad study heightfield --config perpendicular --bases haar,f2,f3 --interactions 8000 --out out/hf"
+    )]
     Study(study::Command),
     /// A picture of a solved quad scene, evaluated from the basis functions.
     Render(render::Args),
     /// Built-in scenes as files (`wavrad scene export office --out office.json`).
-    #[command(subcommand)]
+    #[command(
+        subcommand,
+        after_help = "Example:\n  wavrad scene export office --out office.json"
+    )]
     Scene(scene::Command),
 }
 

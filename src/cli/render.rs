@@ -43,7 +43,7 @@ const DEFAULT_LEVEL: u8 = 4;
     from one corner at eye height across the room, an open scene from outside its\n\
     bounding box. --exposure auto maps the 95th percentile of the luminance of the lit\n\
     (non-emitting) surfaces to 0.6 before the sRGB gamma; lights come out white.\n\
-    Default --eps and --max-level: 1e-3 and 3 for the office (its documented defaults),\n\
+    Default --eps and --max-level: 5e-5 and 3 for the office (its documented defaults),\n\
     1e-4 and 4 otherwise.")]
 pub struct Args {
     /// Built-in scene (parallel, perpendicular, cube, office) or a scene file (.json or .obj).
@@ -53,7 +53,7 @@ pub struct Args {
     #[arg(long)]
     pub basis: String,
     /// Refinement threshold; 0 links every pair at the finest level
-    /// (default: 1e-3 for the office, 1e-4 otherwise).
+    /// (default: 5e-5 for the office, 1e-4 otherwise).
     #[arg(long, allow_hyphen_values = true)]
     pub eps: Option<String>,
     /// Finest level L, elements of parameter size h = 2^-L (default: 3 for
@@ -329,31 +329,41 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 }
 
 #[derive(Debug, ClapArgs)]
+#[command(after_help = "Examples:\n  \
+    wavrad bench render --scene cube --width 800 --height 600 --spp 4\n  \
+    wavrad bench render --scene office --basis m2 --eps 5e-5 --max-level 3 --width 800 --height 600 --spp 4")]
 pub struct BenchArgs {
-    /// Built-in scene or a scene file.
+    /// Built-in scene (parallel, perpendicular, cube, office) or a scene file (.json or .obj).
     #[arg(long)]
     pub scene: String,
+    /// Basis of the (untimed) solve: haar (= m1 = f1), m2, m3, m4, f2, f3.
     #[arg(long, default_value = "m2")]
     pub basis: String,
-    /// Default as for `wavrad render`.
+    /// Refinement threshold of the solve (default as for `wavrad render`).
     #[arg(long, allow_hyphen_values = true)]
     pub eps: Option<String>,
-    /// Default as for `wavrad render`.
+    /// Finest level L of the solve (default as for `wavrad render`).
     #[arg(long)]
     pub max_level: Option<u8>,
+    /// Relative tolerance of the iterative solver.
     #[arg(long, default_value = "1e-6", allow_hyphen_values = true)]
     pub tol: String,
+    /// Cap on the links of the solve (memory).
     #[arg(long)]
     pub max_links: Option<usize>,
     /// Camera as for `wavrad render` (default: the scene's default view).
     #[arg(long, allow_hyphen_values = true)]
     pub camera: Option<String>,
+    /// Image width in pixels.
     #[arg(long, default_value_t = 800)]
     pub width: usize,
+    /// Image height in pixels.
     #[arg(long, default_value_t = 600)]
     pub height: usize,
+    /// Jittered samples per pixel (stratified when a perfect square).
     #[arg(long, default_value_t = 4)]
     pub spp: usize,
+    /// Seed of the visibility rays and of the pixel jitter.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Timed repetitions (the median is reported).

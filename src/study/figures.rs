@@ -563,10 +563,11 @@ fn basis_figures(out: &Path, nb: &mut Notebook) -> anyhow::Result<()> {
         command: "wavrad basis --basis haar --out out/basis_haar".into(),
     });
     // Figs 3–4 and extras: basis shapes.
+    // Page order: Fig 3 (M2) with its extra M3, then Fig 4 (F2) with its extra F3.
     for (fig, name) in [
         ("fig03", "m2"),
-        ("fig04", "f2"),
         ("fig03", "m3"),
+        ("fig04", "f2"),
         ("fig04", "f3"),
     ] {
         let basis = Basis::from_name(name)?;
@@ -593,11 +594,15 @@ fn basis_figures(out: &Path, nb: &mut Notebook) -> anyhow::Result<()> {
         nb.entries.push(Entry {
             image: format!("{stem}.png"),
             csv: vec![format!("{stem}.csv")],
-            title: format!(
-                "{} basis {}",
-                if fig == "fig03" { "Fig 3:" } else { "Fig 4:" },
-                name.to_uppercase()
-            ),
+            title: match name {
+                "m2" => "Fig 3: the M2 basis".to_string(),
+                "f2" => "Fig 4: the F2 basis".to_string(),
+                _ => format!(
+                    "(extra, beside {}) the {} basis",
+                    if fig == "fig03" { "Fig 3" } else { "Fig 4" },
+                    name.to_uppercase()
+                ),
+            },
             paper: paper.into(),
             measured: format!(
                 "{} Tests check orthonormality (M_M), vanishing moments and S·Dᵀ = I to 1e-12.",

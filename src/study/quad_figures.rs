@@ -91,7 +91,7 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
         budget.seconds
     );
     let cmd_fig9 = format!(
-        "wavrad study convergence --config parallel --bases haar --levels {} --eps {} {budget_args} --out DIR",
+        "wavrad study convergence --config parallel --bases haar --levels {} --eps {} {budget_args} --out out/conv",
         haar_levels
             .iter()
             .map(|l| l.to_string())
@@ -100,7 +100,7 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
         join(&eps_haar)
     );
     let cmd_conv = format!(
-        "wavrad study convergence --config parallel --bases haar,m2,m3,m4 --levels {m_level} --eps {} {budget_args} --out DIR",
+        "wavrad study convergence --config parallel --bases haar,m2,m3,m4 --levels {m_level} --eps {} {budget_args} --out out/conv",
         join(&eps_m)
     );
     let mut claims: Vec<Claim> = Vec::new();
@@ -311,7 +311,7 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
         hf_ok,
     ));
     let cmd_hf = format!(
-        "wavrad study heightfield --config perpendicular --bases haar,f2,f3 --interactions {target} --level {hf_level} --grid {grid} --out DIR"
+        "wavrad study heightfield --config perpendicular --bases haar,f2,f3 --interactions {target} --level {hf_level} --grid {grid} --out out/hf"
     );
     entries.push(Entry {
         image: "fig12_perpendicular_images.png".into(),
