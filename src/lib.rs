@@ -15,6 +15,7 @@ pub mod colour;
 pub mod flatland;
 pub mod hierarchy;
 pub mod io;
+pub mod outdir;
 pub mod plot;
 pub mod quad;
 pub mod quadrature;

@@ -9,8 +9,34 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
+/// Joins `--opt -4` and `--tol -1e-6` into `--opt=-4`, so that a negative
+/// number is read as the option's value and refused by that option's own
+/// check (naming it), not taken for an unknown flag `-4`.
+fn join_negative_values(args: impl Iterator<Item = std::ffi::OsString>) -> Vec<std::ffi::OsString> {
+    let mut out: Vec<std::ffi::OsString> = Vec::new();
+    for a in args {
+        let negative_number = a
+            .to_str()
+            .is_some_and(|s| s.starts_with('-') && s.parse::<f64>().is_ok());
+        let joins = out.len() > 1
+            && out
+                .last()
+                .and_then(|p| p.to_str())
+                .is_some_and(|p| p.starts_with("--") && p.len() > 2 && !p.contains('='));
+        if negative_number && joins {
+            let mut prev = out.pop().unwrap_or_default();
+            prev.push("=");
+            prev.push(&a);
+            out.push(prev);
+        } else {
+            out.push(a);
+        }
+    }
+    out
+}
+
 fn main() -> ExitCode {
-    let args = match cli::Cli::try_parse() {
+    let args = match cli::Cli::try_parse_from(join_negative_values(std::env::args_os())) {
         Ok(a) => a,
         Err(e) if e.use_stderr() => {
             // One line: clap's message without its usage hint.

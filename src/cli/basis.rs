@@ -6,7 +6,7 @@ use clap::Args as ClapArgs;
 use wavrad::basis::Basis;
 use wavrad::study::basis::{basis_caption, filter_rows};
 
-use super::{ensure_dir, parse_basis};
+use super::{commit, parse_basis, stage};
 
 #[derive(Debug, ClapArgs)]
 #[command(after_help = "Example:\n  wavrad basis --basis m2 --out out/m2")]
@@ -20,19 +20,25 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    ensure_dir(&a.out)?;
+    let staged = stage(&a.out)?;
+    let out = staged.path().to_path_buf();
     let name = a.basis.name();
-    let png = a.out.join(format!("basis_{name}.png"));
+    let png = out.join(format!("basis_{name}.png"));
     wavrad::plot::basis_plot(&png, &a.basis, &basis_caption(&a.basis))?;
-    let csv = a.out.join(format!("filters_{name}.csv"));
+    let csv = out.join(format!("filters_{name}.csv"));
     wavrad::io::write_csv_atomic(
         &csv,
         Some(&["matrix", "row", "col", "value"]),
         filter_rows(&a.basis),
     )?;
     if a.basis.m() == 1 {
-        wavrad::plot::haar_construction_plot(&a.out.join("haar_construction.png"), 8)?;
+        wavrad::plot::haar_construction_plot(&out.join("haar_construction.png"), 8)?;
     }
-    eprintln!("wrote {} and {}", png.display(), csv.display());
+    commit(staged)?;
+    eprintln!(
+        "wrote {} and {}",
+        a.out.join(png.file_name().unwrap_or_default()).display(),
+        a.out.join(csv.file_name().unwrap_or_default()).display()
+    );
     Ok(())
 }

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use clap::Args as ClapArgs;
 use wavrad::study::figures::{run_with, Options, Part};
 
-use super::input_error;
 use super::progress::say;
+use super::{commit, input_error, stage_with};
 
 #[derive(Debug, ClapArgs)]
 #[command(after_help = "Examples:\n  \
@@ -40,11 +40,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             only.push(p);
         }
     }
+    // `--only` remakes part of the directory: the rest of the last run stays.
+    let staged = stage_with(&a.out, !only.is_empty())?;
     let opts = Options {
         quick: a.quick,
         only,
+        out_label: Some(a.out.display().to_string()),
     };
-    let s = run_with(&a.out, &opts, &mut |m| say(format!("figures: {m}")))?;
+    let s = run_with(staged.path(), &opts, &mut |m| say(format!("figures: {m}")))?;
+    commit(staged)?;
     say(format!(
         "figures: {} figures, {} claims ({} hold, {} do not), {:.0} s, {}",
         s.figures,

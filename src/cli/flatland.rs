@@ -14,8 +14,8 @@ use wavrad::study::sparsity::{pair_matrices, tableau_edges};
 
 use super::progress::{say, warn};
 use super::{
-    ensure_dir, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_positive,
-    parse_pow2,
+    commit, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_positive,
+    parse_pow2, stage,
 };
 
 #[derive(Debug, Subcommand)]
@@ -109,12 +109,13 @@ fn matrix(a: MatrixArgs) -> anyhow::Result<()> {
             human_bytes(budget)
         )));
     }
+    let staged = stage(&a.out)?;
+    let out = staged.path().to_path_buf();
     let pm = pair_matrices(&scene, &a.basis, recv, src, a.n, &Visibility::default());
-    ensure_dir(&a.out)?;
-    write_matrix_csv_atomic(&a.out.join("kernel.csv"), &pm.kernel)?;
-    write_matrix_csv_atomic(&a.out.join("wavelet.csv"), &pm.wavelet)?;
+    write_matrix_csv_atomic(&out.join("kernel.csv"), &pm.kernel)?;
+    write_matrix_csv_atomic(&out.join("wavelet.csv"), &pm.wavelet)?;
     write_csv_atomic(
-        &a.out.join("sparsity.csv"),
+        &out.join("sparsity.csv"),
         Some(&["eps", "significant", "total"]),
         pm.sparsity.iter().map(|r| {
             vec![
@@ -127,7 +128,7 @@ fn matrix(a: MatrixArgs) -> anyhow::Result<()> {
     let (rn, sn) = (&scene.segments[recv].name, &scene.segments[src].name);
     let size = a.n * m;
     dot_plot_with_blocks(
-        &a.out.join("dots_kernel.png"),
+        &out.join("dots_kernel.png"),
         &pm.kernel,
         &format!("Kernel matrix K/ρ ({} basis)", a.basis.name()),
         &format!(
@@ -142,7 +143,7 @@ fn matrix(a: MatrixArgs) -> anyhow::Result<()> {
         .find(|r| r.eps == 1e-3)
         .map(|r| r.significant);
     dot_plot_with_blocks(
-        &a.out.join("dots_wavelet.png"),
+        &out.join("dots_wavelet.png"),
         &pm.wavelet,
         &format!("Non-standard {} transform", a.basis.name()),
         &format!(
@@ -152,6 +153,7 @@ fn matrix(a: MatrixArgs) -> anyhow::Result<()> {
         ),
         &tableau_edges(size, m),
     )?;
+    commit(staged)?;
     eprintln!(
         "wrote {} (kernel.csv, wavelet.csv, sparsity.csv, dots_kernel.png, dots_wavelet.png)",
         a.out.display()
@@ -339,6 +341,8 @@ fn solve(a: SolveArgs) -> anyhow::Result<()> {
             a.opts.scene.display()
         );
     }
+    let staged = stage(&a.out)?;
+    let out = staged.path().to_path_buf();
     let t0 = std::time::Instant::now();
     let result = wavrad::flatland::solve_scene(&scene, &config, memory_budget())
         .map_err(|e| input_error(e.to_string()))?;
@@ -355,14 +359,14 @@ fn solve(a: SolveArgs) -> anyhow::Result<()> {
             result.links.len()
         ));
     }
-    ensure_dir(&a.out)?;
     write_solve_outputs(
-        &a.out,
+        &out,
         &a.opts.scene.display().to_string(),
         &scene,
         &config,
         &result,
     )?;
+    commit(staged)?;
     say(format!(
         "flatland solve: {} links, {} leaves, {} iterations, {:.3} s -> {}",
         result.counters.links,
@@ -396,9 +400,11 @@ fn compare(a: CompareArgs) -> anyhow::Result<()> {
         eps: a.eps.clone(),
         reference_level: a.reference_level,
     };
+    let staged = stage(&a.out)?;
+    let out = staged.path().to_path_buf();
     let study = compare_study(&scene, &cfg, &mut |msg| eprintln!("{msg}"), None)?;
-    ensure_dir(&a.out)?;
-    study.write(&a.out, &scene)?;
+    study.write(&out, &scene)?;
+    commit(staged)?;
     eprintln!("wrote {}", a.out.display());
     Ok(())
 }

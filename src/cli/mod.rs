@@ -10,10 +10,11 @@ mod scene;
 mod solve;
 mod study;
 
-use std::path::PathBuf;
+use std::path::Path;
 
 use clap::{Parser, Subcommand};
 use wavrad::basis::Basis;
+use wavrad::outdir::{StageOptions, StagedDir};
 
 /// Bad input: reported in one line, exit code 2, nothing written.
 #[derive(Debug, thiserror::Error)]
@@ -43,6 +44,10 @@ pub struct Cli {
     /// No progress bars or summaries on stderr (errors and warnings remain).
     #[arg(long, global = true)]
     pub quiet: bool,
+    /// Write into an --out directory that holds files wavrad did not write
+    /// (files of the same names are replaced one by one; nothing else is touched).
+    #[arg(long, global = true)]
+    pub force: bool,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -87,6 +92,7 @@ pub enum Command {
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     progress::set_quiet(cli.quiet);
+    FORCE.store(cli.force, std::sync::atomic::Ordering::Relaxed);
     match cli.command {
         Command::Basis(a) => basis::run(a),
         Command::Flatland(c) => flatland::run(c),
@@ -133,10 +139,30 @@ pub fn parse_pow2(s: &str) -> Result<usize, String> {
     Ok(n)
 }
 
-/// Creates the output directory (reported as an error naming it).
-pub fn ensure_dir(dir: &PathBuf) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| anyhow::anyhow!("cannot create output directory {}: {e}", dir.display()))
+static FORCE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Stages the `--out` directory (see [`wavrad::outdir`]): the command writes
+/// into the returned staging directory and calls [`commit`] when it is done.
+/// A file, a foreign or a locked directory is a usage error (exit 2).
+pub fn stage(out: &Path) -> anyhow::Result<StagedDir> {
+    stage_with(out, false)
+}
+
+/// [`stage`], starting from the files of the last run when `keep_existing`.
+pub fn stage_with(out: &Path, keep_existing: bool) -> anyhow::Result<StagedDir> {
+    StagedDir::begin(
+        out,
+        StageOptions {
+            keep_existing,
+            allow_foreign: FORCE.load(std::sync::atomic::Ordering::Relaxed),
+        },
+    )
+    .map_err(|e| input_error(e.to_string()))
+}
+
+/// Moves the staged outputs into place (a failure is reported like a bad `--out`).
+pub fn commit(staged: StagedDir) -> anyhow::Result<()> {
+    staged.commit().map_err(|e| input_error(e.to_string()))
 }
 
 /// Bytes of memory this machine may give one dense matrix: half the physical

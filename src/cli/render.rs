@@ -19,7 +19,8 @@ use wavrad::render::{self, ply, tone, Camera, RenderParams, Tracer};
 use super::progress::{bar, say, RefineBar};
 use super::solve::MAX_LEVEL;
 use super::{
-    ensure_dir, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_positive,
+    commit, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_positive,
+    stage,
 };
 
 /// Largest accepted `--width` and `--height`.
@@ -236,7 +237,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             )));
         }
     }
-    ensure_dir(&a.out)?;
+    let staged = stage(&a.out)?;
+    let out = staged.path().to_path_buf();
 
     let hs = setup.solve(a.seed);
     let c = hs.counters;
@@ -259,8 +261,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let rgb8 = tone::to_rgb8(&img, x);
     let render_seconds = t0.elapsed().as_secs_f64();
     let png = tone::png_bytes(a.width, a.height, &rgb8)?;
+    write_atomic(&out.join("render.png"), &png)?;
     let png_path = a.out.join("render.png");
-    write_atomic(&png_path, &png)?;
 
     let mut stats = super::solve::solve_stats(
         &a.scene,
@@ -302,7 +304,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         write_atomic(
             p,
             &ply::ply_bytes(tracer.geoms(), &hs.channels, x, cells, &comment),
-        )?;
+        )
+        .map_err(|e| {
+            input_error(format!(
+                "--export-ply {}: {e}; nothing was written",
+                p.display()
+            ))
+        })?;
         stats["ply"] = serde_json::json!({
             "path": p.display().to_string(),
             "vertices": nv,
@@ -311,7 +319,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         });
     }
     let text = serde_json::to_string_pretty(&stats)? + "\n";
-    write_atomic(&a.out.join("stats.json"), text.as_bytes())?;
+    write_atomic(&out.join("stats.json"), text.as_bytes())?;
+    commit(staged).map_err(|e| match &a.export_ply {
+        Some(p) => input_error(format!("{e:#} (the PLY {} was written)", p.display())),
+        None => e,
+    })?;
     let solve_seconds = c.refine_seconds + c.solve_seconds;
     say(format!(
         "render: {} links{}, solve {solve_seconds:.3} s, render {render_seconds:.3} s -> {}{}",

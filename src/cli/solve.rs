@@ -16,7 +16,8 @@ use wavrad::quad::{QuadWorld, Scene};
 
 use super::progress::{say, warn, RefineBar};
 use super::{
-    ensure_dir, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_positive,
+    commit, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_positive,
+    stage,
 };
 
 /// Largest accepted `--max-level` (node indices and memory, even for eps > 0).
@@ -224,7 +225,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         tol,
         ..SolveParams::default()
     };
-    ensure_dir(&a.out)?;
+    let staged = stage(&a.out)?;
+    let out = staged.path().to_path_buf();
     let bar = RefineBar::new();
     let hs = project_kernel_observed(&world, &basis, &params, &solve_params, &bar);
     bar.finish();
@@ -275,7 +277,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let mut header = vec!["surface", "u", "v", "x", "y", "z"];
     header.extend(radiosity_header(hs.channels.len()));
-    write_csv_atomic(&a.out.join("samples.csv"), Some(&header), rows)?;
+    write_csv_atomic(&out.join("samples.csv"), Some(&header), rows)?;
     let mut subtitle = format!(
         "{} basis, eps {}, L {}: {} links; u across, v up",
         basis.name(),
@@ -294,7 +296,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         panels.truncate(MAX_PANELS);
     }
     image_plot(
-        &a.out.join("render.png"),
+        &out.join("render.png"),
         &ImagePlot {
             title: format!("wavrad solve: {name}, radiosity per surface"),
             subtitle,
@@ -302,7 +304,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         },
     )?;
     let text = serde_json::to_string_pretty(&stats)? + "\n";
-    write_atomic(&a.out.join("stats.json"), text.as_bytes())?;
+    write_atomic(&out.join("stats.json"), text.as_bytes())?;
+    commit(staged)?;
     let error = stats
         .get("relative_l1_error")
         .and_then(|v| v.as_f64())

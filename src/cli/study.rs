@@ -7,7 +7,7 @@ use wavrad::basis::Basis;
 use wavrad::study::convergence::{self, Budget};
 use wavrad::study::heightfield;
 
-use super::{ensure_dir, input_error};
+use super::{commit, input_error, stage};
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
@@ -137,7 +137,8 @@ fn run_convergence(a: ConvergenceArgs) -> anyhow::Result<()> {
         bytes: (a.budget_mib as u128) << 20,
         seconds: a.budget_seconds,
     };
-    ensure_dir(&a.out)?;
+    let staged = stage(&a.out)?;
+    let out = staged.path().to_path_buf();
     let (points, skipped) = convergence::sweep(&config, &bases, &levels, &eps, budget, |p| {
         eprintln!(
             "{} L{} eps {:e}: {} links, {} kernel evaluations, error {:.4e} (floor {:.4e}), {:.2} s",
@@ -151,7 +152,7 @@ fn run_convergence(a: ConvergenceArgs) -> anyhow::Result<()> {
             p.seconds
         )
     });
-    let summary = convergence::write_outputs(&a.out, &config, &points, &skipped, None)?;
+    let summary = convergence::write_outputs(&out, &config, &points, &skipped, None)?;
     for s in &summary.slopes_links {
         eprintln!(
             "slope {} L{} vs links: {} over {} points",
@@ -164,6 +165,7 @@ fn run_convergence(a: ConvergenceArgs) -> anyhow::Result<()> {
     for n in &summary.notes {
         eprintln!("note: {n}");
     }
+    commit(staged)?;
     eprintln!(
         "wrote {} (fig09_haar_convergence.png/.csv, fig10_multiwavelet_convergence.png/.csv, fig10_multiwavelet_slopes.csv, fig11_error_vs_work.png/.csv, fig11_error_vs_work_slopes.csv)",
         a.out.display()
@@ -181,14 +183,16 @@ fn run_heightfield(a: HeightfieldArgs) -> anyhow::Result<()> {
     if a.grid == 0 || a.grid > 1024 {
         return Err(input_error(format!("--grid {}: expected 1..=1024", a.grid)));
     }
-    ensure_dir(&a.out)?;
+    let staged = stage(&a.out)?;
+    let out = staged.path().to_path_buf();
     let study = heightfield::run(&config, &bases, a.interactions, level, a.grid, |r| {
         eprintln!(
             "{}: eps {:e}, {} links, relative L1 {:.4e} (floor {:.4e}); tried {:?}",
             r.basis, r.eps, r.links, r.relative_l1_error, r.floor_l1_error, r.tried
         )
     });
-    heightfield::write_outputs(&a.out, &study)?;
+    heightfield::write_outputs(&out, &study)?;
+    commit(staged)?;
     eprintln!(
         "wrote {} (fig12_perpendicular_images.png/.csv, fig13_heightfields.png/.csv, fig13_heightfields_runs.csv)",
         a.out.display()

@@ -72,6 +72,9 @@ pub struct Options {
     pub quick: bool,
     /// The parts to make; all of them when empty.
     pub only: Vec<Part>,
+    /// The output directory as the user named it, for the page's command line
+    /// (`out` itself may be a staging directory; see `crate::outdir`).
+    pub out_label: Option<String>,
 }
 
 /// What `run_with` wrote.
@@ -99,6 +102,7 @@ pub fn run(out: &Path, quick: bool) -> anyhow::Result<()> {
         &Options {
             quick,
             only: Vec::new(),
+            out_label: None,
         },
         &mut |_| {},
     )
@@ -196,7 +200,9 @@ pub fn run_with(
                             .join(",")
                     )
                 },
-                out.display()
+                opts.out_label
+                    .clone()
+                    .unwrap_or_else(|| out.display().to_string())
             ),
         ),
         (
