@@ -42,7 +42,14 @@ fn temp_sibling(path: &Path) -> io::Result<PathBuf> {
 /// Creates missing parent directories, writes a temporary file beside `path`
 /// and renames it into place. On any error the temporary file is removed and
 /// `path` is left as it was.
+///
+/// The error names `path` (a full disk says which file it could not write).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_atomic_inner(path, bytes)
+        .map_err(|e| io::Error::new(e.kind(), format!("cannot write {}: {e}", path.display())))
+}
+
+fn write_atomic_inner(path: &Path, bytes: &[u8]) -> io::Result<()> {
     if let Some(parent) = path.parent() {
         if !parent.as_os_str().is_empty() {
             fs::create_dir_all(parent)?;
@@ -117,10 +124,34 @@ where
 }
 
 /// Writes a CSV file whole or not at all (see [`csv_bytes`] and [`write_atomic`]).
+///
+/// A field that is a non-finite number (`NaN`, `inf`, `-inf`, as [`fmt_f64`]
+/// writes them) is refused: no output file of wavrad holds one.
 pub fn write_csv_atomic<I>(path: &Path, header: Option<&[&str]>, rows: I) -> io::Result<()>
 where
     I: IntoIterator<Item = Vec<String>>,
 {
+    let rows: Vec<Vec<String>> = rows.into_iter().collect();
+    for (r, row) in rows.iter().enumerate() {
+        if let Some(c) = row
+            .iter()
+            .position(|f| matches!(f.as_str(), "NaN" | "inf" | "-inf"))
+        {
+            let column = header
+                .and_then(|h| h.get(c))
+                .map(|h| format!("`{h}`"))
+                .unwrap_or_else(|| format!("{}", c + 1));
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidData,
+                format!(
+                    "refusing to write {}: row {}, column {column} is {} (not a finite number)",
+                    path.display(),
+                    r + 1,
+                    row[c]
+                ),
+            ));
+        }
+    }
     write_atomic(path, &csv_bytes(header, rows))
 }
 
@@ -224,6 +255,19 @@ mod tests {
         let text = fs::read_to_string(&path).unwrap();
         assert_eq!(text, "name,value\n1,0.25\n\"a,b\",\"say \"\"hi\"\"\"\n");
         fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn non_finite_fields_are_refused_and_nothing_is_written() {
+        let dir = scratch("nonfinite");
+        let path = dir.join("t.csv");
+        let rows = vec![vec!["1".to_string(), fmt_f64(f64::INFINITY)]];
+        let e = write_csv_atomic(&path, Some(&["a", "x"]), rows).unwrap_err();
+        assert!(e.to_string().contains("row 1, column `x` is inf"), "{e}");
+        assert!(!path.exists());
+        let m = ndarray::array![[1.0, f64::NAN]];
+        assert!(write_matrix_csv_atomic(&path, &m).is_err());
+        assert!(!path.exists());
     }
 
     #[test]

@@ -12,6 +12,7 @@
 
 pub mod basis;
 pub mod colour;
+pub mod enclosure;
 pub mod flatland;
 pub mod hierarchy;
 pub mod io;

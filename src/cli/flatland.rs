@@ -334,6 +334,10 @@ pub struct CompareArgs {
 
 fn solve(a: SolveArgs) -> anyhow::Result<()> {
     let scene = load_scene(&a.opts.scene)?;
+    super::refuse_lossless(
+        &a.opts.scene.display().to_string(),
+        scene.lossless_enclosure(),
+    )?;
     let config = a.opts.config(scene.segments.len())?;
     if !scene.has_emitter() {
         eprintln!(
@@ -347,10 +351,11 @@ fn solve(a: SolveArgs) -> anyhow::Result<()> {
     let result = wavrad::flatland::solve_scene(&scene, &config, memory_budget())
         .map_err(|e| input_error(e.to_string()))?;
     if !result.converged {
-        anyhow::bail!(
-            "the solver did not converge to --tol {} (a closed room with reflectance 1 everywhere has no solution)",
-            config.tol
-        );
+        return Err(super::not_converged(
+            config.tol,
+            result.counters.iterations,
+            result.counters.residual,
+        ));
     }
     if result.budget_cut {
         warn(format!(

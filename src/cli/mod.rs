@@ -139,6 +139,28 @@ pub fn parse_pow2(s: &str) -> Result<usize, String> {
     Ok(n)
 }
 
+/// The refusal of a closed room that reflects all light and emits, named by
+/// its `--scene` (exit code 2: no solution exists to be found).
+pub fn refuse_lossless(scene: &str, channel: Option<usize>) -> anyhow::Result<()> {
+    match channel {
+        None => Ok(()),
+        Some(c) => Err(input_error(format!(
+            "--scene {scene}: a closed room with reflectance 1 on every surface{} that emits light \
+             has no steady state (its radiosity grows without bound); lower a reflectance below 1",
+            if c == 0 { String::new() } else { format!(" (channel {})", ["r", "g", "b"][c]) }
+        ))),
+    }
+}
+
+/// The failure of a solve that did not converge (exit code 1: the input was
+/// valid, the run failed).
+pub fn not_converged(tol: f64, iterations: u64, residual: f64) -> anyhow::Error {
+    anyhow::anyhow!(
+        "the solver did not converge: after {iterations} iterations the relative change of B \
+         per sweep was still {residual:.3e}, above --tol {tol:e}"
+    )
+}
+
 static FORCE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 /// Stages the `--out` directory (see [`wavrad::outdir`]): the command writes

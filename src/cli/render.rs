@@ -154,6 +154,7 @@ pub fn setup(
     }
     let scene =
         Scene::by_name_or_path(scene_arg).map_err(|e| input_error(format!("--scene: {e}")))?;
+    super::refuse_lossless(scene_arg, scene.lossless_enclosure())?;
     if max_level > MAX_LEVEL {
         return Err(input_error(format!(
             "--max-level {max_level}: at most {MAX_LEVEL} is supported"
@@ -242,6 +243,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 
     let hs = setup.solve(a.seed);
     let c = hs.counters;
+    if !hs.converged {
+        return Err(super::not_converged(
+            setup.solve_params.tol,
+            c.iterations,
+            c.residual,
+        ));
+    }
     let tracer = Tracer::new(&setup.scene);
     let camera = camera.unwrap_or_else(|| render::default_camera(tracer.geoms(), tracer.bvh()));
     let frame = camera

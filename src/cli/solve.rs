@@ -192,6 +192,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let tol = parse_positive(&a.tol).map_err(|e| input_error(format!("--tol: {e}")))?;
     let scene =
         Scene::by_name_or_path(&a.scene).map_err(|e| input_error(format!("--scene: {e}")))?;
+    super::refuse_lossless(&a.scene, scene.lossless_enclosure())?;
     if a.max_level > MAX_LEVEL {
         return Err(input_error(format!(
             "--max-level {}: at most {MAX_LEVEL} is supported",
@@ -230,6 +231,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let bar = RefineBar::new();
     let hs = project_kernel_observed(&world, &basis, &params, &solve_params, &bar);
     bar.finish();
+    if !hs.converged {
+        return Err(super::not_converged(
+            tol,
+            hs.counters.iterations,
+            hs.counters.residual,
+        ));
+    }
     if hs.budget_cut {
         warn_budget_cut(a.max_links, max_links.unwrap_or(0), hs.links.len());
     }

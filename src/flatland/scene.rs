@@ -214,6 +214,22 @@ impl Scene {
         )
     }
 
+    /// The colour channel (0, 1, 2) in which this scene is a closed room
+    /// that reflects all light and emits: it has no solution
+    /// ([`crate::enclosure`]).
+    pub fn lossless_enclosure(&self) -> Option<usize> {
+        let ends: Vec<[[f64; 2]; 2]> = self.segments.iter().map(|s| [s.from, s.to]).collect();
+        if !crate::enclosure::segments_closed(&ends) {
+            return None;
+        }
+        let rho_e: Vec<_> = self
+            .segments
+            .iter()
+            .map(|s| (s.reflectance, s.emission))
+            .collect();
+        crate::enclosure::lossless_channel(&rho_e, 3)
+    }
+
     /// Whether any segment emits.
     pub fn has_emitter(&self) -> bool {
         self.segments.iter().any(|s| s.emission.max() > 0.0)

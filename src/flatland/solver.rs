@@ -211,6 +211,7 @@ pub fn solve_scene(
                 refine_passes: 0,
                 refine_seconds,
                 solve_seconds: t1.elapsed().as_secs_f64(),
+                residual: rep.last_change,
             };
             Ok(FlatlandSolve {
                 solution: solutions[0].clone(),
@@ -264,6 +265,7 @@ pub fn solve_scene(
                 refine_passes: 0,
                 refine_seconds,
                 solve_seconds: t1.elapsed().as_secs_f64(),
+                residual: rep.last_change,
             };
             Ok(FlatlandSolve {
                 solution: solutions[0].clone(),

@@ -141,6 +141,9 @@ pub struct Counters {
     pub refine_passes: u64,
     pub refine_seconds: f64,
     pub solve_seconds: f64,
+    /// The relative change of B in the last sweep of the last solve (the
+    /// largest over the colour channels): below `tol` when it converged.
+    pub residual: f64,
 }
 
 /// `M^D`: coefficients per node.

@@ -1002,6 +1002,7 @@ pub fn project_kernel_observed<W: World>(
         let n = coeffs_per_node(basis, dim);
         let mut solutions = Vec::with_capacity(channels);
         let mut converged = true;
+        let mut residual = 0.0f64;
         for c in 0..channels {
             observer.solving(pass, keys.len(), c, channels);
             let rho_scale: Vec<f64> = (0..surfaces)
@@ -1021,6 +1022,7 @@ pub fn project_kernel_observed<W: World>(
             let report = solve_from(&op_c, &e, x0.as_deref(), solve_params);
             counters.iterations += report.iterations as u64;
             converged &= report.converged;
+            residual = residual.max(report.last_change);
             let b_nodes = op.pull(&report.x);
             let mut g_nodes = vec![0.0; op.tree.len() * n];
             for s in 0..surfaces {
@@ -1045,6 +1047,7 @@ pub fn project_kernel_observed<W: World>(
             ));
         }
         counters.solve_seconds += t1.elapsed().as_secs_f64();
+        counters.residual = residual;
         let unchanged = previous_keys.as_ref() == Some(&keys);
         counters.links = keys.len() as u64;
         counters.leaves = op.leaves.iter().map(|l| l.len() as u64).sum();

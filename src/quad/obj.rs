@@ -191,14 +191,22 @@ fn scan_obj(text: &str, file: &str) -> Result<Vec<FaceLine>, ObjError> {
                 }
             }
             "usemtl" => {
-                let name = raw.split_once(' ').map(|x| x.1.trim()).unwrap_or("");
+                let name = raw
+                    .trim_start()
+                    .split_once(char::is_whitespace)
+                    .map(|x| x.1.trim())
+                    .unwrap_or("");
                 if name.is_empty() {
                     return Err(at(line, "`usemtl` without a material name".into()));
                 }
                 material = Some(name.to_string());
             }
             "mtllib" => {
-                let name = raw.split_once(' ').map(|x| x.1.trim()).unwrap_or("");
+                let name = raw
+                    .trim_start()
+                    .split_once(char::is_whitespace)
+                    .map(|x| x.1.trim())
+                    .unwrap_or("");
                 if name.is_empty() {
                     return Err(at(line, "`mtllib` without a file name".into()));
                 }
@@ -295,7 +303,10 @@ pub fn parse(text: &str, file: &str, dir: &Path) -> Result<Scene, ObjError> {
         ignore_points: true,
         ignore_lines: true,
     };
-    let loaded = tobj::load_obj_buf(&mut Cursor::new(text.as_bytes()), &options, |p| {
+    // Tabs separate words as spaces do (`usemtl<TAB>name`); tobj is given
+    // the text with them made spaces (line numbers are unchanged).
+    let spaced = text.replace('\t', " ");
+    let loaded = tobj::load_obj_buf(&mut Cursor::new(spaced.as_bytes()), &options, |p| {
         let full: PathBuf = dir.join(p);
         let name = full.display().to_string();
         let record = |e: ObjError| {
@@ -315,7 +326,7 @@ pub fn parse(text: &str, file: &str, dir: &Path) -> Result<Scene, ObjError> {
             record(e);
             return Err(tobj::LoadError::MaterialParseError);
         }
-        tobj::load_mtl_buf(&mut Cursor::new(mtl.as_bytes())).inspect_err(|e| {
+        tobj::load_mtl_buf(&mut Cursor::new(mtl.replace('\t', " ").as_bytes())).inspect_err(|e| {
             record(ObjError::File {
                 file: name.clone(),
                 message: format!("cannot read material library: {e}"),

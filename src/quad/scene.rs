@@ -196,6 +196,22 @@ fn quad(name: &str, c: [V3; 4], e: f64, r: f64) -> Quad {
 }
 
 impl Scene {
+    /// The colour channel (0, 1, 2) in which this scene is a closed room
+    /// that reflects all light and emits: it has no solution
+    /// ([`crate::enclosure`]).
+    pub fn lossless_enclosure(&self) -> Option<usize> {
+        let quads: Vec<[[f64; 3]; 4]> = self.quads.iter().map(|q| q.geom.corners).collect();
+        if !crate::enclosure::quads_closed(&quads) {
+            return None;
+        }
+        let rho_e: Vec<_> = self
+            .quads
+            .iter()
+            .map(|q| (q.reflectance, q.emission))
+            .collect();
+        crate::enclosure::lossless_channel(&rho_e, 3)
+    }
+
     /// The built-in configurations: `parallel`, `perpendicular`, `cube`,
     /// and the `office` of Fig 14 ([`super::office`]).
     pub fn builtin(name: &str) -> Result<Scene, SceneError> {
@@ -297,9 +313,10 @@ impl Scene {
     /// A built-in name, or a path to a `.json` scene or an `.obj` mesh
     /// ([`super::obj`]).
     pub fn by_name_or_path(s: &str) -> Result<Scene, SceneError> {
-        if s.to_ascii_lowercase().ends_with(".obj") {
+        let lower = s.to_ascii_lowercase();
+        if lower.ends_with(".obj") {
             Ok(super::obj::load(s)?)
-        } else if s.ends_with(".json") {
+        } else if lower.ends_with(".json") {
             Scene::load(s)
         } else {
             Scene::builtin(s)
