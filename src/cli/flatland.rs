@@ -225,6 +225,37 @@ pub enum SweepArg {
 /// Deepest level a tree may reach: node indices are 64-bit.
 pub const MAX_LEVEL: u8 = 40;
 
+/// Most Galerkin entries a dense or bottom-up assembly may take on: about a
+/// minute or two on this kind of machine (the closed room's bottom-up Haar
+/// matrices at L = 10 are 31 M entries and take ~30 s on 2 busy cores).
+pub const MAX_DENSE_ENTRIES: u128 = 1 << 27;
+
+/// Most segment pairs a top-down solve may start from (flatland has no
+/// clustering: every pair of segments is linked or refined).
+pub const MAX_ROOT_PAIRS: u128 = 10_000_000;
+
+/// Bytes a top-down link of `m` functions holds while refinement runs
+/// (its M² coefficients and bookkeeping, five copies: as in 3D).
+fn link_bytes(m: u128) -> u128 {
+    5 * (m * m * 8 + 64)
+}
+
+/// The Galerkin entries of `what` (every reflecting pair's dense block, or
+/// the whole scene matrix): refused beyond [`MAX_DENSE_ENTRIES`], with the
+/// estimate.
+pub fn check_dense_work(option: &str, level: u8, what: &str, entries: u128) -> anyhow::Result<()> {
+    if entries > MAX_DENSE_ENTRIES {
+        return Err(input_error(format!(
+            "{option} {level}: the {what} would assemble {} M Galerkin entries (about {} min at ~1 M \
+             entries/s), more than the {} M wavrad accepts; use a lower level or the top-down projection",
+            entries / 1_000_000,
+            (entries / 1_000_000).div_ceil(60),
+            MAX_DENSE_ENTRIES / 1_000_000
+        )));
+    }
+    Ok(())
+}
+
 impl SolveOptions {
     /// The library configuration, after checking the level against memory.
     pub fn config(&self, segments: usize) -> anyhow::Result<SolveConfig> {
@@ -249,6 +280,28 @@ impl SolveOptions {
             Projection::TopDown => 0,
         };
         let budget = memory_budget();
+        let pairs = s * s.saturating_sub(1);
+        match self.projection {
+            Projection::Dense => check_dense_work(
+                "--max-level",
+                self.max_level,
+                "dense projection",
+                (s * n * m).pow(2),
+            )?,
+            Projection::BottomUp => check_dense_work(
+                "--max-level",
+                self.max_level,
+                "bottom-up projection",
+                pairs * (n * m).pow(2),
+            )?,
+            Projection::TopDown if pairs > MAX_ROOT_PAIRS => {
+                return Err(input_error(format!(
+                    "--scene: {segments} segments make {pairs} segment pairs to link before any refinement, \
+                     more than the {MAX_ROOT_PAIRS} the flatland solver (which has no clustering) accepts"
+                )));
+            }
+            Projection::TopDown => {}
+        }
         if need > budget {
             return Err(input_error(format!(
                 "--max-level {}: the {} projection{} would need {}, more than the {} this machine allows",
@@ -274,6 +327,21 @@ impl SolveOptions {
         }
         let mut c = SolveConfig::new(self.basis.clone());
         c.max_links = self.max_links;
+        // eps > 0: the links are capped at what fits, as in 3D.
+        let worst = pairs * n * n * link_bytes(m);
+        if self.projection == Projection::TopDown
+            && self.eps > 0.0
+            && self.max_links.is_none()
+            && worst > budget
+        {
+            let cap = (budget / link_bytes(m)).min(usize::MAX as u128) as usize;
+            say(format!(
+                "note: every pair at --max-level {} would not fit in memory; refinement stops at \
+                 {cap} links if it gets there (--max-links sets the cap)",
+                self.max_level
+            ));
+            c.max_links = Some(cap);
+        }
         c.projection = self.projection;
         c.eps = self.eps;
         c.max_level = self.max_level;
@@ -348,8 +416,11 @@ fn solve(a: SolveArgs) -> anyhow::Result<()> {
     let staged = stage(&a.out)?;
     let out = staged.path().to_path_buf();
     let t0 = std::time::Instant::now();
-    let result = wavrad::flatland::solve_scene(&scene, &config, memory_budget())
-        .map_err(|e| input_error(e.to_string()))?;
+    let bar = super::progress::RefineBar::new();
+    let result = wavrad::flatland::solve_scene_observed(&scene, &config, memory_budget(), &bar)
+        .map_err(|e| input_error(e.to_string()));
+    bar.finish();
+    let result = result?;
     if !result.converged {
         return Err(super::not_converged(
             config.tol,
@@ -391,6 +462,33 @@ fn compare(a: CompareArgs) -> anyhow::Result<()> {
             a.scene.display()
         )));
     }
+    if a.max_level > MAX_LEVEL {
+        return Err(input_error(format!(
+            "--max-level {}: at most {MAX_LEVEL} levels are supported",
+            a.max_level
+        )));
+    }
+    if a.reference_level > MAX_LEVEL {
+        return Err(input_error(format!(
+            "--reference-level {}: at most {MAX_LEVEL} levels are supported",
+            a.reference_level
+        )));
+    }
+    let s = scene.segments.len() as u128;
+    let m = a.basis.m() as u128;
+    let n = 1u128 << a.max_level;
+    check_dense_work(
+        "--max-level",
+        a.max_level,
+        "dense and bottom-up solves",
+        (s * n * m).pow(2),
+    )?;
+    check_dense_work(
+        "--reference-level",
+        a.reference_level,
+        "dense M2 reference",
+        (s * (2u128 << a.reference_level)).pow(2),
+    )?;
     let need = dense_bytes((scene.segments.len()) << a.reference_level, 2);
     if need > memory_budget() {
         return Err(input_error(format!(

@@ -27,6 +27,13 @@ const MAX_PANELS: usize = 36;
 /// Largest accepted `--samples`.
 pub const MAX_SAMPLES: usize = 4096;
 
+/// Most rows `samples.csv` may have (surfaces × samples²): about 1 GiB of
+/// rows held as text while they are written.
+pub const MAX_SAMPLE_ROWS: u128 = 1 << 22;
+
+/// Bytes a row of `samples.csv` takes in memory while it is assembled.
+const SAMPLE_ROW_BYTES: u128 = 256;
+
 #[derive(Debug, ClapArgs)]
 #[command(after_help = "Examples:\n  \
     wavrad solve --scene parallel --basis m2 --eps 1e-5 --max-level 5 --out out/parallel\n  \
@@ -207,10 +214,20 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "--samples {samples}: expected 1..={MAX_SAMPLES}",
         )));
     }
+    let surfaces = scene.quads.len();
+    let rows = surfaces as u128 * (samples as u128).pow(2);
+    if rows > MAX_SAMPLE_ROWS {
+        let most = ((MAX_SAMPLE_ROWS / surfaces.max(1) as u128) as f64).sqrt() as usize;
+        return Err(input_error(format!(
+            "--samples {samples}: {surfaces} surfaces × {samples}² = {rows} rows of samples.csv \
+             (about {} of text), more than the {MAX_SAMPLE_ROWS} rows wavrad writes; at most \
+             --samples {most} for this scene",
+            human_bytes(rows * SAMPLE_ROW_BYTES)
+        )));
+    }
     if a.max_links == Some(0) {
         return Err(input_error("--max-links 0: expected at least 1"));
     }
-    let surfaces = scene.quads.len();
     let max_links = link_cap(surfaces, a.max_level, &basis, eps, a.max_links)?;
     let name = a.scene.clone();
     let world = QuadWorld::new(scene.clone(), a.seed);

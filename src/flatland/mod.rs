@@ -31,6 +31,6 @@ pub use galerkin::{
 pub use kernel::{exchange, form_factor, point_kernel, point_to_segment};
 pub use node::NodeRef;
 pub use scene::{Scene, SceneError, Segment};
-pub use solver::{solve_scene, FlatlandSolve, Projection, SolveConfig};
+pub use solver::{solve_scene, solve_scene_observed, FlatlandSolve, Projection, SolveConfig};
 pub use visibility::{Visibility, VisibilityEstimate};
 pub use world::FlatlandWorld;

@@ -18,7 +18,7 @@ use crate::basis::Basis;
 use crate::hierarchy::refine::Link;
 use crate::hierarchy::solve::{scale_blocks, solve, Operator, ScaledOperator, SolveReport, Sweep};
 use crate::hierarchy::{
-    project_kernel, Counters, DenseOperator, Oracle, RefineParams, Solution, SolveParams, Split,
+    Counters, DenseOperator, Oracle, RefineParams, Solution, SolveParams, Split,
 };
 use crate::transform::BottomUpOperator;
 
@@ -116,6 +116,16 @@ pub fn solve_scene(
     config: &SolveConfig,
     memory_budget: u128,
 ) -> Result<FlatlandSolve, FlatlandSolveError> {
+    solve_scene_observed(scene, config, memory_budget, &crate::hierarchy::Silent)
+}
+
+/// [`solve_scene`], telling `observer` how the top-down refinement goes.
+pub fn solve_scene_observed(
+    scene: &Scene,
+    config: &SolveConfig,
+    memory_budget: u128,
+    observer: &dyn crate::hierarchy::Observer,
+) -> Result<FlatlandSolve, FlatlandSolveError> {
     let basis = &config.basis;
     let vis = Visibility::new(config.rays, config.seed);
     let sp = SolveParams {
@@ -164,7 +174,7 @@ pub fn solve_scene(
                 max_passes: 8,
                 max_links: config.max_links,
             };
-            let r = project_kernel(&world, basis, &rp, &sp);
+            let r = crate::hierarchy::project_kernel_observed(&world, basis, &rp, &sp, observer);
             Ok(FlatlandSolve {
                 solution: r.solution,
                 channels: r.channels,
