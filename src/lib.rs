@@ -14,6 +14,7 @@ pub mod basis;
 pub mod colour;
 pub mod enclosure;
 pub mod flatland;
+pub mod geometry_scale;
 pub mod hierarchy;
 pub mod io;
 pub mod outdir;

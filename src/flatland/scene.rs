@@ -177,6 +177,9 @@ impl Scene {
                 .iter()
                 .chain(&r.to)
                 .fold(0.0f64, |m, v| m.max(v.abs()));
+            if let Err(m) = crate::geometry_scale::check(scale, len, "segment", "long") {
+                return Err(invalid(at("from"), format!("{who}: {m}")));
+            }
             if len <= 1e-12 * scale.max(1e-300) || len == 0.0 {
                 return Err(invalid(
                     at("to"),

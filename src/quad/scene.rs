@@ -107,6 +107,8 @@ fn validate_corners(c: &[V3; 4]) -> Result<(), String> {
         return Err("every coordinate must be a finite number".into());
     }
     let diam = polygon_diameter(c);
+    let extent = c.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    crate::geometry_scale::check(extent, diam, "quad", "across")?;
     let turns: Vec<V3> = (0..4)
         .map(|i| {
             cross(
