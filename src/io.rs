@@ -86,6 +86,24 @@ pub fn fmt_f64(x: f64) -> String {
     }
 }
 
+/// `s` on one line: control characters (a newline inside a JSON string that a
+/// message quotes, say) are written as escapes, so that every error stays one
+/// line.
+pub fn one_line(s: &str) -> String {
+    if !s.chars().any(char::is_control) {
+        return s.to_string();
+    }
+    s.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
 /// Quotes a CSV field when it contains a comma, quote, or line break (RFC 4180).
 pub fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) {

@@ -40,9 +40,16 @@ fn export(a: ExportArgs) -> anyhow::Result<()> {
             a.name
         ))
     })?;
+    if a.out.is_dir() {
+        return Err(input_error(format!(
+            "--out {}: is a directory; give the scene file's name (for example {}/{}.json)",
+            a.out.display(),
+            a.out.display(),
+            a.name
+        )));
+    }
     let text = scene.to_json() + "\n";
-    write_atomic(&a.out, text.as_bytes())
-        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", a.out.display()))?;
+    write_atomic(&a.out, text.as_bytes()).map_err(|e| input_error(format!("--out: {e}")))?;
     eprintln!(
         "wrote {}: scene `{}`, {} quads",
         a.out.display(),

@@ -40,7 +40,7 @@ pub enum SceneError {
         source: std::io::Error,
     },
     /// Malformed JSON, an unknown or missing field, a wrong type.
-    #[error("{file}:{line}:{column}: {message}")]
+    #[error("{file}:{line}:{column}: {}", crate::io::one_line(.message))]
     Parse {
         file: String,
         line: usize,
@@ -48,7 +48,7 @@ pub enum SceneError {
         message: String,
     },
     /// Well-formed JSON describing an invalid scene.
-    #[error("{file}:{line}:{column}: {message}")]
+    #[error("{file}:{line}:{column}: {}", crate::io::one_line(.message))]
     Invalid {
         file: String,
         line: usize,

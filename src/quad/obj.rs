@@ -45,16 +45,16 @@ use super::scene::{Quad, Scene};
 /// An OBJ or MTL file that cannot be imported.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ObjError {
-    #[error("{file}: cannot read: {message}")]
+    #[error("{file}: cannot read: {}", crate::io::one_line(.message))]
     Io { file: String, message: String },
     /// A problem at one line of the OBJ (a face) or MTL file.
-    #[error("{file}:{line}: {message}")]
+    #[error("{file}:{line}: {}", crate::io::one_line(.message))]
     Line {
         file: String,
         line: usize,
         message: String,
     },
-    #[error("{file}: {message}")]
+    #[error("{file}: {}", crate::io::one_line(.message))]
     File { file: String, message: String },
 }
 

@@ -38,14 +38,14 @@ pub enum SceneError {
         #[source]
         source: std::io::Error,
     },
-    #[error("{file}:{line}:{column}: {message}")]
+    #[error("{file}:{line}:{column}: {}", crate::io::one_line(.message))]
     Parse {
         file: String,
         line: usize,
         column: usize,
         message: String,
     },
-    #[error("{file}:{line}:{column}: {message}")]
+    #[error("{file}:{line}:{column}: {}", crate::io::one_line(.message))]
     Invalid {
         file: String,
         line: usize,
