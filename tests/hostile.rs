@@ -1330,9 +1330,19 @@ fn every_bad_input_is_one_line_exit_2_and_leaves_out_unchanged() {
     assert!(cases.len() >= 100, "only {} cases", cases.len());
 
     let mut failures = Vec::new();
+    // WAVRAD_HOSTILE_REPORT=FILE lists every case with what it printed.
+    let mut report = String::new();
     for c in &cases {
         let o = run(&c.args);
         let err = String::from_utf8_lossy(&o.stderr);
+        report.push_str(&format!(
+            "| {} | {:?} | {} |\n",
+            c.name,
+            o.status.code(),
+            err.trim()
+                .replace(dir.to_str().unwrap(), "DIR")
+                .replace('|', "\\|")
+        ));
         let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
         let mut why = Vec::new();
         if o.status.code() != Some(2) {
@@ -1360,6 +1370,9 @@ fn every_bad_input_is_one_line_exit_2_and_leaves_out_unchanged() {
                 err.trim()
             ));
         }
+    }
+    if let Ok(path) = std::env::var("WAVRAD_HOSTILE_REPORT") {
+        std::fs::write(path, report).unwrap();
     }
     // Nothing left beside the outputs: no staging directory or lock.
     let leftovers: Vec<String> = std::fs::read_dir(&dir)
