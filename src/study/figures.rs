@@ -246,6 +246,22 @@ pub fn run_with(
         entries: nb.entries.clone(),
     };
     write_atomic(&out.join("index.html"), render_page(&page).as_bytes())?;
+    // The directory's README lists every file in it (this run's and, under
+    // --only, those kept from the last run).
+    let mut files: Vec<String> = std::fs::read_dir(out)
+        .with_context(|| format!("listing {}", out.display()))?
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.starts_with('.') && !n.ends_with(".tmp"))
+        .collect();
+    if !files.iter().any(|f| f == "README.md") {
+        files.push("README.md".into());
+    }
+    files.sort();
+    write_atomic(
+        &out.join("README.md"),
+        super::notebook::render_readme(&page, &files).as_bytes(),
+    )?;
     let hold = nb.claims.rows.iter().filter(|r| r.3 == Some(true)).count();
     let fail = nb.claims.rows.iter().filter(|r| r.3 == Some(false)).count();
     Ok(Summary {

@@ -260,3 +260,45 @@ pub fn anchor(image: &str) -> String {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default()
 }
+
+/// `README.md` of the output directory: what made it, and every file in it
+/// (`files`, sorted) with what it holds, from the page's entries and sections.
+pub fn render_readme(p: &Page, files: &[String]) -> String {
+    let mut what: std::collections::BTreeMap<&str, String> = Default::default();
+    for e in &p.entries {
+        what.insert(e.image.as_str(), e.title.clone());
+        for c in &e.csv {
+            what.entry(c.as_str())
+                .or_insert_with(|| format!("the numbers of “{}”", e.title));
+        }
+    }
+    for s in &p.sections {
+        for c in &s.csv {
+            what.entry(c.as_str())
+                .or_insert_with(|| format!("the table “{}”", s.title));
+        }
+    }
+    let mut out = String::from(
+        "# notebooks_out\n\nEverything here is written by `cargo run --release -- figures` \
+         (and nothing else; this file too): open `index.html` to read it. Every PNG has its \
+         numbers in a CSV beside it.\n\n",
+    );
+    for (k, v) in &p.run {
+        if k == "command" || k == "sizes" {
+            out.push_str(&format!("- {k}: `{v}`\n"));
+        }
+    }
+    out.push_str("\n| file | what it holds |\n|---|---|\n");
+    for f in files {
+        let desc = match what.get(f.as_str()) {
+            Some(d) => d.clone(),
+            None if f == "index.html" => "the notebook page: every figure with the paper's \
+                                          claim, the measured numbers and the command"
+                .into(),
+            None if f == "README.md" => "this list".into(),
+            None => "written by an earlier `figures --only` run".into(),
+        };
+        out.push_str(&format!("| `{f}` | {} |\n", desc.replace('|', "\\|")));
+    }
+    out
+}
