@@ -79,6 +79,39 @@ pub fn fmt_f64(x: f64) -> String {
     }
 }
 
+/// `x` rounded to `sig` significant digits (1–17), as the `f64` nearest that
+/// decimal: `round_sig(9.999999999999997e-6, 3)` is `1e-5`, which
+/// [`fmt_f64`] and [`fmt_short`] then print short. Non-finite `x` is kept.
+pub fn round_sig(x: f64, sig: usize) -> f64 {
+    if !x.is_finite() || x == 0.0 {
+        return x;
+    }
+    let sig = sig.clamp(1, 17);
+    format!("{:.*e}", sig - 1, x).parse().unwrap_or(x)
+}
+
+/// A float for people to read, at most 3 significant digits: plain in
+/// [0.001, 10000) (`0.05`, `12.3`, `1500`), else in e-notation without
+/// trailing zeros (`1e-5`, `2.15e-6`, `3.2e7`); `0`, `NaN`, `inf` as such.
+/// For messages and labels; data files use [`fmt_f64`].
+pub fn fmt_short(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let r = round_sig(x, 3);
+    if (1e-3..1e4).contains(&r.abs()) {
+        format!("{r}")
+    } else {
+        let s = format!("{r:.2e}");
+        match s.split_once('e') {
+            Some((m, e)) if m.contains('.') => {
+                format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+            }
+            _ => s,
+        }
+    }
+}
+
 /// Quotes a CSV field when it contains a comma, quote, or line break (RFC 4180).
 pub fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) {
@@ -145,6 +178,21 @@ pub fn peak_resident_bytes() -> Option<u64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn short_numbers() {
+        assert_eq!(round_sig(9.999999999999997e-6, 3), 1e-5);
+        assert_eq!(round_sig(3.6704000000000003, 5), 3.6704);
+        assert_eq!(fmt_short(9.999999999999997e-6), "1e-5");
+        assert_eq!(fmt_short(2.1544346900318843e-6), "2.15e-6");
+        assert_eq!(fmt_short(0.05), "0.05");
+        assert_eq!(fmt_short(3.6704000000000003), "3.67");
+        assert_eq!(fmt_short(-1234.5), "-1230");
+        assert_eq!(fmt_short(32000000.0), "3.2e7");
+        assert_eq!(fmt_short(0.0), "0");
+        assert_eq!(fmt_short(f64::NAN), "NaN");
+        assert!(round_sig(f64::INFINITY, 3).is_infinite());
+    }
 
     fn scratch(name: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!("wavrad-io-{}-{}", name, std::process::id()));

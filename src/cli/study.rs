@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args as ClapArgs, Subcommand};
 use wavrad::basis::Basis;
+use wavrad::io::fmt_short;
 use wavrad::study::convergence::{self, Budget};
 use wavrad::study::heightfield;
 
@@ -183,9 +184,19 @@ fn run_heightfield(a: HeightfieldArgs) -> anyhow::Result<()> {
     }
     ensure_dir(&a.out)?;
     let study = heightfield::run(&config, &bases, a.interactions, level, a.grid, |r| {
+        let tried: Vec<String> = r
+            .tried
+            .iter()
+            .map(|&(eps, links)| format!("{} → {links}", fmt_short(eps)))
+            .collect();
         eprintln!(
-            "{}: eps {:e}, {} links, relative L1 {:.4e} (floor {:.4e}); tried {:?}",
-            r.basis, r.eps, r.links, r.relative_l1_error, r.floor_l1_error, r.tried
+            "{}: eps {}, {} links, relative L1 {} (floor {}); eps tried → links: {}",
+            r.basis,
+            fmt_short(r.eps),
+            r.links,
+            fmt_short(r.relative_l1_error),
+            fmt_short(r.floor_l1_error),
+            tried.join(", ")
         )
     });
     heightfield::write_outputs(&a.out, &study)?;

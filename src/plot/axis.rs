@@ -2,11 +2,15 @@
 //! plotters' `Ranged`, a linear or base-10 logarithmic map with its own tick
 //! choice and labels.
 //!
-//! On a log axis the major ticks are whole decades (every k-th decade when
-//! there are many), labelled `10ⁿ` when any tick lies outside [0.01, 1000]
-//! and as plain numbers otherwise, with light minor grid lines at
-//! 2..9 × 10ⁿ; a range under about a decade and a half falls back to 1–2–5
-//! ticks. A linear axis gets about seven round (1, 2, 2.5, 5 × 10ᵏ) steps.
+//! On a log axis spanning three or more whole decades the major ticks are
+//! the decades (every k-th when there are many), with light minor grid lines
+//! at 2..9 × 10ⁿ. A shorter range labels the sparsest of 1–2–5, 1–2–3–5,
+//! 1–2–3–4–5–6–8 and 1…9 × 10ⁿ that gives at least four labels (round linear
+//! steps on a range too short for those), and its ends are widened to the
+//! nearest k × 10ⁿ when that costs little: every log axis carries at least
+//! three labels across its data. Labels read `10ⁿ` / `2×10ⁿ` when any tick
+//! lies outside [0.01, 1000] and plain numbers otherwise. A linear axis gets
+//! about seven round (1, 2, 2.5, 5 × 10ᵏ) steps.
 
 use std::ops::Range;
 
@@ -36,6 +40,20 @@ impl Axis {
         }
     }
 
+    /// Where `v` falls on the axis: 0 at `lo`, 1 at `hi` (linear in log10 v
+    /// on a log axis), clamped to [−10, 10] as the pixel map is.
+    pub(crate) fn frac(&self, v: f64) -> f64 {
+        let (a, b) = (self.t(self.lo), self.t(self.hi));
+        let f = (self.t(v) - a) / (b - a);
+        if f.is_finite() {
+            f.clamp(-10.0, 10.0)
+        } else if v > self.lo {
+            10.0
+        } else {
+            -10.0
+        }
+    }
+
     /// An axis covering `values` (already filtered to be valid for it).
     pub(crate) fn covering(values: &[f64], log: bool) -> Axis {
         let (mut a, mut b) = values
@@ -52,7 +70,7 @@ impl Axis {
             let mid = 0.5 * (la + lb);
             let (la, lb) = (mid - 0.5 * span, mid + 0.5 * span);
             let pad = 0.04 * span;
-            let (la, lb) = (la - pad, lb + pad);
+            let (la, lb) = snap_log(la - pad, lb + pad);
             let (major, minor) = log_ticks(la, lb);
             let sci = major.iter().any(|&v| !(0.00999..=1000.1).contains(&v));
             Axis {
@@ -155,26 +173,46 @@ fn multiples(lo: f64, hi: f64, step: f64) -> Vec<f64> {
 }
 
 /// Major and minor ticks of a log axis spanning [10^la, 10^lb].
+///
+/// Three or more whole decades: the decades are the labelled ticks (every
+/// k-th when there are many). Fewer: the sparsest of the mantissa sets
+/// 1–2–5, 1–2–3–5, 1–2–3–4–5–6–8 and 1…9 giving at least [`MIN_LABELS`]
+/// labelled ticks (or, on a range too short even for 1…9, round linear
+/// steps), so that every log axis has at least three labels across its data.
 fn log_ticks(la: f64, lb: f64) -> (Vec<f64>, Vec<f64>) {
     let (d0, d1) = (la.ceil() as i32, lb.floor() as i32);
     let decades = d1 - d0 + 1;
     let inside = |v: f64| v.log10() >= la - 1e-12 && v.log10() <= lb + 1e-12;
-    if lb - la < 1.5 {
-        // Too few decades: 1–2–5 ticks and minor ticks at every integer multiple.
-        let mut major = Vec::new();
-        let mut minor = Vec::new();
-        for e in (la.floor() as i32)..=(lb.ceil() as i32) {
-            let base = 10f64.powi(e);
-            for k in 1..10 {
-                let v = k as f64 * base;
-                if inside(v) {
-                    minor.push(v);
-                    if matches!(k, 1 | 2 | 5) || (lb - la < 0.5 && matches!(k, 3 | 4 | 6 | 8)) {
-                        major.push(v);
-                    }
-                }
+    // Every integer multiple k × 10^e in the range.
+    let multiples_in = |keep: &dyn Fn(u32) -> bool| -> Vec<f64> {
+        ((la.floor() as i32)..=(lb.ceil() as i32))
+            .flat_map(|e| (1..10u32).filter(|&k| keep(k)).map(move |k| tick(k, e)))
+            .filter(|&v| inside(v))
+            .collect()
+    };
+    if decades < 3 {
+        let minor = multiples_in(&|_| true);
+        const SETS: [&[u32]; 4] = [&[1, 2, 5], &[1, 2, 3, 5], &[1, 2, 3, 4, 5, 6, 8], &[]];
+        for set in SETS {
+            let major = multiples_in(&|k| set.is_empty() || set.contains(&k));
+            if major.len() >= MIN_LABELS {
+                return (major, minor);
             }
         }
+        // Under about a fifth of a decade: round linear steps.
+        let (lo, hi) = (10f64.powf(la), 10f64.powf(lb));
+        let mut step = nice_step((hi - lo) / 5.0);
+        for _ in 0..10 {
+            if multiples(lo, hi, step).len() >= 3 {
+                break;
+            }
+            step = nice_step(0.45 * step);
+        }
+        let major = multiples(lo, hi, step).into_iter().map(round_sig).collect();
+        let minor = multiples(lo, hi, step / 2.0)
+            .into_iter()
+            .map(round_sig)
+            .collect();
         return (major, minor);
     }
     let every = ((decades as f64) / 8.0).ceil().max(1.0) as i32;
@@ -183,20 +221,71 @@ fn log_ticks(la: f64, lb: f64) -> (Vec<f64>, Vec<f64>) {
         .map(|e| 10f64.powi(e))
         .collect();
     let minor: Vec<f64> = if decades <= 9 {
-        ((la.floor() as i32)..=(lb.ceil() as i32))
-            .flat_map(|e| (1..10).map(move |k| k as f64 * 10f64.powi(e)))
-            .filter(|&v| inside(v))
-            .collect()
+        multiples_in(&|_| true)
     } else {
         (d0..=d1).map(|e| 10f64.powi(e)).collect()
     };
     (major, minor)
 }
 
-/// A log-axis tick label: plain (`0.01`, `1`, `200`) unless `sci`, then a
-/// power of ten (`10⁻³`, `10⁰`, `2×10⁻³`).
+/// The fewest labelled ticks a log axis of under three decades gets.
+const MIN_LABELS: usize = 4;
+
+/// `k × 10^e` as the f64 nearest the decimal (so it prints short).
+fn tick(k: u32, e: i32) -> f64 {
+    format!("{k}e{e}")
+        .parse()
+        .unwrap_or(k as f64 * 10f64.powi(e))
+}
+
+/// `v` rounded to 12 significant digits (drops the noise of `k × step`).
+fn round_sig(v: f64) -> f64 {
+    format!("{v:.11e}").parse().unwrap_or(v)
+}
+
+/// Widens the log range [la, lb] (log10 units) to the integer multiples
+/// k × 10^e just outside it when that costs little (at most 8% of the span
+/// and 0.05 decade), so the data sit between labelled or gridded values.
+fn snap_log(la: f64, lb: f64) -> (f64, f64) {
+    let span = lb - la;
+    let budget = (0.08 * span).min(0.05);
+    let below = {
+        let e = la.floor() as i32;
+        let k = (10f64.powf(la - e as f64) + 1e-9).floor().clamp(1.0, 9.0) as u32;
+        tick(k, e).log10()
+    };
+    let above = {
+        let e = lb.floor() as i32;
+        let k = (10f64.powf(lb - e as f64) - 1e-9).ceil().clamp(1.0, 10.0) as u32;
+        tick(k, e).log10()
+    };
+    (
+        if la - below <= budget { below } else { la },
+        if above - lb <= budget { above } else { lb },
+    )
+}
+
+/// The shortest plain decimal of `v` that reads back within 1e-9 of it.
+fn shortest(v: f64) -> String {
+    for d in 0..=15 {
+        let s = format!("{v:.d$}");
+        if s.parse::<f64>()
+            .is_ok_and(|x| (x - v).abs() <= 1e-9 * v.abs())
+        {
+            return s;
+        }
+    }
+    format!("{v}")
+}
+
+/// A log-axis tick label: plain (`0.01`, `1`, `200`, `0.06`) unless `sci`,
+/// then a power of ten (`10⁻³`, `10⁰`, `2×10⁻³`).
 fn log_label(v: f64, sci: bool) -> String {
     const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    if !sci {
+        // Plain numbers read better near 1.
+        return shortest(v);
+    }
     let e = v.log10().floor();
     let mant = v / 10f64.powf(e);
     let (mant, e) = if (mant - 10.0).abs() < 1e-9 {
@@ -205,13 +294,9 @@ fn log_label(v: f64, sci: bool) -> String {
         (mant, e)
     };
     let e = e as i32;
-    if !sci {
-        // Plain numbers read better near 1.
-        return trim(&format!("{:.*}", (-e).max(0) as usize + 1, v));
-    }
     let mut s = String::new();
     if (mant - 1.0).abs() > 1e-9 {
-        s.push_str(&trim(&format!("{:.1}", mant)));
+        s.push_str(&shortest((mant * 1e6).round() / 1e6));
         s.push('×');
     }
     s.push_str("10");
@@ -271,7 +356,51 @@ mod tests {
         assert_eq!(log_label(0.01, false), "0.01");
         assert_eq!(log_label(200.0, false), "200");
         assert_eq!(log_label(2e-7, true), "2×10⁻⁷");
+        assert_eq!(log_label(0.06, false), "0.06");
+        assert_eq!(log_label(3e-4, true), "3×10⁻⁴");
         assert_eq!(linear_label(0.5, 0.5), "0.5");
         assert_eq!(linear_label(1500.0, 500.0), "1500");
+    }
+
+    /// Fig 9's y data (the h = 1/32 curve at 0.055, the h = 1/4 one at
+    /// 0.36): before, only 0.1 and 0.2 were labelled.
+    #[test]
+    fn short_log_range_has_labels_below_the_data() {
+        let a = Axis::covering(&[0.055, 0.06, 0.2, 0.36], true);
+        let labels: Vec<String> = a.major.iter().map(|&v| a.label(v)).collect();
+        assert_eq!(labels, ["0.05", "0.1", "0.2", "0.3"], "{a:?}");
+        assert!(a.lo <= 0.055 && a.hi >= 0.36);
+        assert!(
+            (a.lo - 0.05).abs() < 1e-12 && (a.hi - 0.4).abs() < 1e-12,
+            "{a:?}"
+        );
+    }
+
+    /// Any data range: at least three distinct labels inside the axis, not
+    /// too many, and the data inside the axis.
+    #[test]
+    fn every_log_range_has_three_labels() {
+        for i in 0..400 {
+            let lo = 10f64.powf(-9.0 + 0.047 * i as f64);
+            for span in [
+                0.0, 0.01, 0.1, 0.2, 0.35, 0.5, 0.8, 1.0, 1.3, 1.6, 2.0, 2.4, 3.0, 5.0, 12.0,
+            ] {
+                let hi = lo * 10f64.powf(span);
+                let a = Axis::covering(&[lo, hi], true);
+                assert!(a.lo <= lo && a.hi >= hi, "{lo} {hi}: {a:?}");
+                assert!((3..=12).contains(&a.major.len()), "{lo} {hi}: {a:?}");
+                let labels: Vec<String> = a.major.iter().map(|&v| a.label(v)).collect();
+                let mut dedup = labels.clone();
+                dedup.dedup();
+                assert_eq!(dedup, labels, "{lo} {hi}");
+                for &v in &a.major {
+                    assert!(
+                        v >= a.lo * (1.0 - 1e-9) && v <= a.hi * (1.0 + 1e-9),
+                        "{v}: {a:?}"
+                    );
+                }
+                assert!(a.major.windows(2).all(|w| w[0] < w[1]));
+            }
+        }
     }
 }

@@ -5,14 +5,20 @@
 //! Axes and ticks come from [`super::axis`]. Non-positive values cannot be
 //! shown on a log axis: they are dropped, and the curve is broken there
 //! rather than drawn across the gap. The legend and the notes sit in white
-//! boxes in corners of the plotting area; [`Corner::Auto`] picks the corner
-//! covering the fewest curve points.
+//! boxes; [`Corner::Auto`] puts each where it covers no curve, nearest a
+//! corner of the plotting area, or below the plot when no such place exists
+//! (see [`super::boxes`]). Lines are antialiased strokes through sub-pixel
+//! positions (see [`super::stroke`]), so densely sampled curves stay smooth.
 
 use std::path::Path;
 
 use plotters::prelude::*;
 
 use super::axis::Axis;
+use super::boxes::{
+    box_size, corner_origin, draw_box, fewest_hits_corner, free_spot, BoxRow, Occupancy, BOX_MARGIN,
+};
+use super::stroke::stroke;
 use super::{bold, render_png, Area, PlotError, FONT};
 
 /// One curve of a [`LinePlot`].
@@ -36,17 +42,21 @@ impl Series {
     }
 }
 
-/// A corner of the plotting area, for the legend and the notes.
+/// Where the legend or the notes go: a corner of the plotting area, below
+/// the plot, or [`Corner::Auto`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Corner {
-    /// The corner whose box covers the fewest curve points (the legend picks
-    /// first; the notes then avoid the legend's corner).
+    /// A place inside the plotting area where the box covers no curve or
+    /// marker, nearest a corner (the legend picks first, the notes then keep
+    /// clear of it); below the plot when there is none.
     #[default]
     Auto,
     UpperRight,
     UpperLeft,
     LowerRight,
     LowerLeft,
+    /// Under the plot, outside the axes (the plotting area shrinks to make room).
+    Below,
 }
 
 /// A line plot: several [`Series`], optional log axes, a legend and a few
@@ -161,7 +171,9 @@ pub fn line_plot(path: &Path, plot: &LinePlot) -> Result<(), PlotError> {
     )
 }
 
-/// The body of [`line_plot`], a named function so its lifetimes are explicit.
+/// The body of [`line_plot`]: draws the chart with every [`Corner::Auto`]
+/// box inside the plotting area, and when one finds no free place, draws it
+/// again with that box below the plot.
 fn draw_lines<'a>(
     root: &Area<'a>,
     plot: &LinePlot,
@@ -169,111 +181,246 @@ fn draw_lines<'a>(
     x_axis: &Axis,
     y_axis: &Axis,
 ) -> Result<(), PlotError> {
-    {
-        let mut builder = ChartBuilder::on(root);
-        if !plot.title.is_empty() {
-            builder.caption(&plot.title, bold(24.0));
+    let legend: Vec<BoxRow> = plot
+        .series
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| !s.name.is_empty())
+        .map(|(i, s)| BoxRow {
+            text: s.name.clone(),
+            key: Some((i, s.marker)),
+        })
+        .collect();
+    let notes: Vec<BoxRow> = plot
+        .notes
+        .iter()
+        .map(|n| BoxRow {
+            text: n.clone(),
+            key: None,
+        })
+        .collect();
+    let boxes = [
+        (legend.as_slice(), plot.legend_corner),
+        (notes.as_slice(), plot.notes_corner),
+    ];
+    let mut below = boxes.map(|(rows, c)| c == Corner::Below && !rows.is_empty());
+    // Each pass moves at least one more box below, so three passes suffice;
+    // the last one places a box that still fits nowhere in its least-covered corner.
+    for pass in 0..3 {
+        if pass > 0 {
+            root.fill(&WHITE)?;
         }
-        let mut chart = builder
-            .margin(18)
-            .margin_right(30)
-            .x_label_area_size(62)
-            .y_label_area_size(92)
-            .build_cartesian_2d(x_axis.clone(), y_axis.clone())?;
-        chart
-            .configure_mesh()
-            .light_line_style(RGBColor(236, 236, 236))
-            .bold_line_style(RGBColor(200, 200, 200))
-            .label_style((FONT, 16))
-            .axis_desc_style((FONT, 18))
-            .x_desc(plot.x_label.as_str())
-            .y_desc(plot.y_label.as_str())
-            .draw()?;
-
-        for (i, (series, runs)) in plot.series.iter().zip(runs).enumerate() {
-            let color = series_color(i);
-            for run in runs {
-                chart.draw_series(LineSeries::new(run.iter().copied(), color.stroke_width(3)))?;
-                if series.marker {
-                    let style = color.filled();
-                    let s = MARKER_SIZE;
-                    match i % 4 {
-                        0 => chart.draw_series(run.iter().map(|&p| Circle::new(p, s, style)))?,
-                        1 => chart.draw_series(run.iter().map(|&p| {
-                            EmptyElement::at(p) + Rectangle::new([(-s, -s), (s, s)], style)
-                        }))?,
-                        2 => chart.draw_series(
-                            run.iter().map(|&p| TriangleMarker::new(p, s + 1, style)),
-                        )?,
-                        _ => chart.draw_series(run.iter().map(|&p| {
-                            EmptyElement::at(p) + Polygon::new(diamond((0, 0), s + 1), style)
-                        }))?,
-                    };
-                }
-            }
+        let failed = draw_chart(root, plot, runs, (x_axis, y_axis), &boxes, below, pass == 2)?;
+        if failed == [false, false] {
+            break;
         }
-
-        let area = chart.plotting_area().strip_coord_spec();
-        let base = chart.plotting_area().get_base_pixel();
-        let mut occupied: Vec<(i32, i32)> = Vec::new();
-        for run in runs.iter().flatten() {
-            for w in run.windows(2) {
-                let (a, b) = (chart.backend_coord(&w[0]), chart.backend_coord(&w[1]));
-                let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) / 6).max(1);
-                for k in 0..=steps {
-                    let t = k as f64 / steps as f64;
-                    occupied.push((
-                        (a.0 as f64 + t * (b.0 - a.0) as f64) as i32 - base.0,
-                        (a.1 as f64 + t * (b.1 - a.1) as f64) as i32 - base.1,
-                    ));
-                }
-            }
-            if let [p] = run.as_slice() {
-                let q = chart.backend_coord(p);
-                occupied.push((q.0 - base.0, q.1 - base.1));
-            }
+        for k in 0..2 {
+            below[k] |= failed[k];
         }
-        let legend: Vec<BoxRow> = plot
-            .series
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| !s.name.is_empty())
-            .map(|(i, s)| BoxRow {
-                text: s.name.clone(),
-                key: Some((i, s.marker)),
-            })
-            .collect();
-        let legend_corner = choose_corner(&area, &legend, plot.legend_corner, &occupied, None);
-        let legend_h = corner_box(&area, &legend, legend_corner, 0)?;
-        let notes: Vec<BoxRow> = plot
-            .notes
-            .iter()
-            .map(|n| BoxRow {
-                text: n.clone(),
-                key: None,
-            })
-            .collect();
-        let avoid = (legend_h > 0).then_some(legend_corner);
-        let notes_corner = choose_corner(&area, &notes, plot.notes_corner, &occupied, avoid);
-        let offset = if notes_corner == legend_corner && legend_h > 0 {
-            legend_h + 10
-        } else {
-            0
-        };
-        corner_box(&area, &notes, notes_corner, offset)?;
-        Ok(())
     }
+    Ok(())
 }
 
-/// One line of a legend or notes box: text, and for a legend entry the
-/// series index and whether it has markers.
-struct BoxRow {
-    text: String,
-    key: Option<(usize, bool)>,
+/// The runs of one series joined into strokes where a break between two
+/// runs is under a pixel wide (the end of one and the start of the next in
+/// the same or a neighbouring pixel): such a break, e.g. the jump of a
+/// discontinuous function between two elements too small to see, would only
+/// show as the round ends of two short strokes. Takes and returns pixel
+/// positions.
+fn strokes(pixels: &[Vec<(f64, f64)>]) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+    for px in pixels {
+        let joins = match (out.last().and_then(|p| p.last()), px.first()) {
+            (Some(&b), Some(&a)) => (a.0 - b.0).abs() <= 1.0 && (a.1 - b.1).abs() <= 1.0,
+            _ => false,
+        };
+        match out.last_mut() {
+            Some(p) if joins => p.extend_from_slice(px),
+            _ => out.push(px.clone()),
+        }
+    }
+    out
+}
+
+/// One drawing of the line plot with the boxes of `below` under the plot.
+/// Returns which Auto boxes found no free place inside (nothing was left
+/// half-done that matters: the caller redraws); with `force` every box is
+/// drawn somewhere and the result is all false.
+fn draw_chart<'a>(
+    root: &Area<'a>,
+    plot: &LinePlot,
+    runs: &[Vec<Vec<(f64, f64)>>],
+    (x_axis, y_axis): (&Axis, &Axis),
+    boxes: &[(&[BoxRow], Corner); 2],
+    below: [bool; 2],
+    force: bool,
+) -> Result<[bool; 2], PlotError> {
+    // The strip under the plot for the boxes that go below: side by side if
+    // they fit, else stacked.
+    let (root_w, root_h) = root.dim_in_pixel();
+    let (root_w, root_h) = (root_w as i32, root_h as i32);
+    let strip: Vec<(&[BoxRow], (i32, i32))> = boxes
+        .iter()
+        .zip(below)
+        .filter(|(_, b)| *b)
+        .map(|((rows, _), _)| (*rows, box_size(root, rows)))
+        .collect();
+    let gap = 2 * BOX_MARGIN;
+    let row_w: i32 =
+        strip.iter().map(|s| s.1 .0).sum::<i32>() + gap * (strip.len() as i32 - 1).max(0);
+    let side_by_side = row_w <= root_w - 2 * BOX_MARGIN;
+    let strip_h = if strip.is_empty() {
+        0
+    } else if side_by_side {
+        strip.iter().map(|s| s.1 .1).max().unwrap_or(0) + BOX_MARGIN
+    } else {
+        strip.iter().map(|s| s.1 .1 + BOX_MARGIN).sum()
+    };
+    let (top, bottom) = root.split_vertically(root_h - strip_h);
+
+    let mut builder = ChartBuilder::on(&top);
+    if !plot.title.is_empty() {
+        builder.caption(&plot.title, bold(24.0));
+    }
+    let mut chart = builder
+        .margin(18)
+        .margin_right(30)
+        .x_label_area_size(62)
+        .y_label_area_size(92)
+        .build_cartesian_2d(x_axis.clone(), y_axis.clone())?;
+    chart
+        .configure_mesh()
+        .light_line_style(RGBColor(236, 236, 236))
+        .bold_line_style(RGBColor(200, 200, 200))
+        .label_style((FONT, 16))
+        .axis_desc_style((FONT, 18))
+        .x_desc(plot.x_label.as_str())
+        .y_desc(plot.y_label.as_str())
+        .draw()?;
+
+    let area = chart.plotting_area().strip_coord_spec();
+    let base = chart.plotting_area().get_base_pixel();
+    let (aw, ah) = area.dim_in_pixel();
+    let mut occ = Occupancy::new((aw as i32, ah as i32));
+    // Data to sub-pixel positions in `area`, from the pixels of the axis ends
+    // (where the chart's own rounding map is exact).
+    let (p_lo, p_hi) = (
+        chart.backend_coord(&(x_axis.range().start, y_axis.range().start)),
+        chart.backend_coord(&(x_axis.range().end, y_axis.range().end)),
+    );
+    let to_px = |x: f64, y: f64| {
+        (
+            p_lo.0 as f64 + x_axis.frac(x) * (p_hi.0 - p_lo.0) as f64 - base.0 as f64,
+            p_lo.1 as f64 + y_axis.frac(y) * (p_hi.1 - p_lo.1) as f64 - base.1 as f64,
+        )
+    };
+    for (i, (series, runs)) in plot.series.iter().zip(runs).enumerate() {
+        let color = series_color(i);
+        // Sub-pixel positions in the plotting area, for the strokes; the
+        // rounded ones for the occupancy map.
+        let sub: Vec<Vec<(f64, f64)>> = runs
+            .iter()
+            .map(|run| run.iter().map(|&(x, y)| to_px(x, y)).collect())
+            .collect();
+        for stroke_px in strokes(&sub) {
+            stroke(&area, &stroke_px, color, 3.0)?;
+        }
+        for (run, run_px) in runs.iter().zip(&sub) {
+            let pixels: Vec<(i32, i32)> = run_px
+                .iter()
+                .map(|p| (p.0.round() as i32, p.1.round() as i32))
+                .collect();
+            for w in pixels.windows(2) {
+                occ.segment(w[0], w[1]);
+            }
+            if let [p] = pixels.as_slice() {
+                occ.square(*p, 1);
+            }
+            if series.marker {
+                for &p in &pixels {
+                    occ.square(p, MARKER_SIZE + 1);
+                }
+                let style = color.filled();
+                let s = MARKER_SIZE;
+                match i % 4 {
+                    0 => chart.draw_series(run.iter().map(|&p| Circle::new(p, s, style)))?,
+                    1 => chart.draw_series(run.iter().map(|&p| {
+                        EmptyElement::at(p) + Rectangle::new([(-s, -s), (s, s)], style)
+                    }))?,
+                    2 => chart
+                        .draw_series(run.iter().map(|&p| TriangleMarker::new(p, s + 1, style)))?,
+                    _ => chart.draw_series(run.iter().map(|&p| {
+                        EmptyElement::at(p) + Polygon::new(diamond((0, 0), s + 1), style)
+                    }))?,
+                };
+            }
+        }
+    }
+    occ.finish();
+
+    // The boxes inside: legend first, then the notes clear of it.
+    let mut failed = [false, false];
+    let mut placed: Vec<((i32, i32), (i32, i32))> = Vec::new();
+    let mut legend_corner = None;
+    for (k, &(rows, corner)) in boxes.iter().enumerate() {
+        if rows.is_empty() || below[k] {
+            continue;
+        }
+        let size = box_size(&area, rows);
+        let origin = match corner {
+            Corner::Auto => match free_spot(&occ, size, &placed) {
+                Some(o) => o,
+                None if force => corner_origin(
+                    occ.dims(),
+                    size,
+                    fewest_hits_corner(&occ, size, legend_corner),
+                    0,
+                ),
+                None => {
+                    failed[k] = true;
+                    continue;
+                }
+            },
+            c => {
+                // Stack under (or over) a legend in the same corner.
+                let offset = if k == 1 && legend_corner == Some(c) {
+                    placed.first().map_or(0, |p| p.1 .1 + 10)
+                } else {
+                    0
+                };
+                corner_origin(occ.dims(), size, c, offset)
+            }
+        };
+        if k == 0 {
+            legend_corner = Some(corner);
+        }
+        draw_box(&area, rows, origin)?;
+        placed.push((origin, size));
+    }
+    if failed != [false, false] && !force {
+        return Ok(failed);
+    }
+    // The boxes below.
+    let mut x = if side_by_side {
+        (root_w - row_w) / 2
+    } else {
+        0
+    };
+    let mut y = 0;
+    for (rows, (w, h)) in strip {
+        if side_by_side {
+            draw_box(&bottom, rows, (x, 0))?;
+            x += w + gap;
+        } else {
+            draw_box(&bottom, rows, ((root_w - w) / 2, y))?;
+            y += h + BOX_MARGIN;
+        }
+    }
+    Ok([false, false])
 }
 
 /// A marker of series `i`'s shape (circle, square, triangle, diamond) in pixels.
-fn draw_marker<DB: DrawingBackend>(
+pub(crate) fn draw_marker<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     i: usize,
     at: (i32, i32),
@@ -294,149 +441,6 @@ where
         _ => area.draw(&Polygon::new(diamond(at, s + 1), style)),
     }
     .map_err(|e| PlotError::Draw(e.to_string()))
-}
-
-/// Resolves [`Corner::Auto`]: the corner (other than `avoid`) whose box would
-/// cover the fewest of the `occupied` pixels; ties go to upper right, upper
-/// left, lower right, lower left in that order.
-fn choose_corner<DB: DrawingBackend>(
-    area: &DrawingArea<DB, plotters::coord::Shift>,
-    rows: &[BoxRow],
-    wanted: Corner,
-    occupied: &[(i32, i32)],
-    avoid: Option<Corner>,
-) -> Corner {
-    if wanted != Corner::Auto {
-        return wanted;
-    }
-    let candidates = [
-        Corner::UpperRight,
-        Corner::UpperLeft,
-        Corner::LowerRight,
-        Corner::LowerLeft,
-    ];
-    let (w, h) = box_size(area, rows);
-    let mut best = (usize::MAX, Corner::UpperRight);
-    for c in candidates.into_iter().filter(|&c| Some(c) != avoid) {
-        let (x0, y0) = box_origin(area, (w, h), c, 0);
-        let pad = 8;
-        let hits = occupied
-            .iter()
-            .filter(|&&(x, y)| {
-                x >= x0 - pad && x <= x0 + w + pad && y >= y0 - pad && y <= y0 + h + pad
-            })
-            .count();
-        if hits < best.0 {
-            best = (hits, c);
-        }
-    }
-    best.1
-}
-
-const BOX_LINE: i32 = 24;
-const BOX_PAD: i32 = 10;
-const BOX_MARGIN: i32 = 12;
-
-fn box_font() -> TextStyle<'static> {
-    (FONT, 16).into_font().color(&BLACK)
-}
-
-fn key_width(rows: &[BoxRow]) -> i32 {
-    if rows.iter().any(|r| r.key.is_some()) {
-        44
-    } else {
-        0
-    }
-}
-
-/// The (width, height) in pixels of the box holding `rows`.
-fn box_size<DB: DrawingBackend>(
-    area: &DrawingArea<DB, plotters::coord::Shift>,
-    rows: &[BoxRow],
-) -> (i32, i32) {
-    let font = box_font();
-    let text_w = rows
-        .iter()
-        .map(|r| {
-            area.estimate_text_size(&r.text, &font)
-                .map(|(w, _)| w)
-                .unwrap_or(0)
-        })
-        .max()
-        .unwrap_or(0) as i32;
-    (
-        key_width(rows) + text_w + 2 * BOX_PAD,
-        BOX_LINE * rows.len() as i32 + 2 * BOX_PAD - 6,
-    )
-}
-
-/// The upper-left pixel of a box of `size` in `corner`, `offset` further in.
-fn box_origin<DB: DrawingBackend>(
-    area: &DrawingArea<DB, plotters::coord::Shift>,
-    (box_w, box_h): (i32, i32),
-    corner: Corner,
-    offset: i32,
-) -> (i32, i32) {
-    let (w, h) = area.dim_in_pixel();
-    let (w, h) = (w as i32, h as i32);
-    let x0 = match corner {
-        Corner::UpperLeft | Corner::LowerLeft => BOX_MARGIN,
-        _ => w - BOX_MARGIN - box_w,
-    };
-    let y0 = match corner {
-        Corner::UpperLeft | Corner::UpperRight | Corner::Auto => BOX_MARGIN + offset,
-        _ => h - BOX_MARGIN - box_h - offset,
-    };
-    (x0, y0)
-}
-
-/// A white box of `rows` in `corner` of `area`, pushed `offset` pixels away
-/// from the corner vertically (to stack two boxes). Returns its height (0 for
-/// no rows).
-fn corner_box<DB: DrawingBackend>(
-    area: &DrawingArea<DB, plotters::coord::Shift>,
-    rows: &[BoxRow],
-    corner: Corner,
-    offset: i32,
-) -> Result<i32, PlotError>
-where
-    DB::ErrorType: 'static,
-{
-    if rows.is_empty() {
-        return Ok(0);
-    }
-    let font = box_font();
-    let (line_h, pad, key_w) = (BOX_LINE, BOX_PAD, key_width(rows));
-    let (box_w, box_h) = box_size(area, rows);
-    let (x0, y0) = box_origin(area, (box_w, box_h), corner, offset);
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw(e.to_string());
-    let rect = [(x0, y0), (x0 + box_w, y0 + box_h)];
-    area.draw(&Rectangle::new(rect, WHITE.mix(0.9).filled()))
-        .map_err(err)?;
-    area.draw(&Rectangle::new(rect, RGBColor(160, 160, 160)))
-        .map_err(err)?;
-    for (k, row) in rows.iter().enumerate() {
-        let y = y0 + pad + line_h * k as i32;
-        let mid = y + 9;
-        if let Some((i, with_marker)) = row.key {
-            let color = series_color(i);
-            area.draw(&PathElement::new(
-                vec![(x0 + pad, mid), (x0 + pad + 34, mid)],
-                color.stroke_width(3),
-            ))
-            .map_err(err)?;
-            if with_marker {
-                draw_marker(area, i, (x0 + pad + 17, mid), color)?;
-            }
-        }
-        area.draw(&Text::new(
-            row.text.clone(),
-            (x0 + pad + key_w, y),
-            font.clone(),
-        ))
-        .map_err(err)?;
-    }
-    Ok(box_h)
 }
 
 #[cfg(test)]

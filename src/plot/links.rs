@@ -7,11 +7,16 @@
 //! rectangles pile up where the kernel varies fast (near a shared edge), big
 //! ones cover the smooth far field.
 //!
-//! Rectangles are filled with a light colour for their level (coarse: pale
-//! yellow-green, fine: pale blue) and outlined with thin dark lines drawn
-//! after all fills, so edges shared by neighbours are one crisp pixel line;
-//! where the rectangles get smaller than a few pixels the outlines merge into
-//! a dark region, which is the dense part of the pattern.
+//! Rectangles are filled with a colour for their level, viridis from yellow
+//! (coarse) to dark violet (fine), spread over the levels present so that
+//! neighbouring levels differ clearly; the key under the panels names them.
+//! Outlines are one pixel wide and drawn after all fills, smaller blocks
+//! first, so an edge shared by neighbours is one line in the colour of the
+//! larger block. Their weight follows the block's size on screen: dark on
+//! blocks of [`OUTLINE_FULL_PX`] pixels and more, fading towards the fill
+//! below that, and none below [`OUTLINE_MIN_PX`] pixels, where outlines
+//! would only merge into a solid blot: there the fill colour alone shows the
+//! dense, finely refined part of the pattern.
 
 use std::path::Path;
 
@@ -89,18 +94,40 @@ pub fn links_plot_size(plot: &LinksPlot) -> (u32, u32) {
 }
 
 /// The fill colour of a link at `level`, with the levels `lo..=hi` present
-/// spread over a lightened viridis (the outline stays dark on every fill):
-/// coarse links yellow-green, fine ones blue-violet.
+/// spread evenly over viridis (slightly lightened): coarse links yellow,
+/// fine ones dark violet.
 fn level_fill(level: usize, (lo, hi): (usize, usize)) -> RGBColor {
     let t = if hi <= lo {
         0.5
     } else {
         1.0 - (level.saturating_sub(lo)) as f64 / (hi - lo) as f64
     };
-    lighten(viridis(0.05 + 0.9 * t), 0.5)
+    lighten(viridis(0.02 + 0.96 * t), 0.9)
 }
 
 const OUTLINE: RGBColor = RGBColor(35, 35, 45);
+
+/// Blocks narrower than this many pixels get no outline.
+pub const OUTLINE_MIN_PX: f64 = 4.0;
+/// Blocks at least this many pixels wide get the full dark outline.
+pub const OUTLINE_FULL_PX: f64 = 16.0;
+
+/// The outline of a block `px` pixels wide (its narrower side) filled with
+/// `fill`: None below [`OUTLINE_MIN_PX`], else [`OUTLINE`] mixed into the
+/// fill from 40% (at the minimum) to 90% (at [`OUTLINE_FULL_PX`] and above).
+fn outline_for(px: f64, fill: RGBColor) -> Option<RGBColor> {
+    if px.is_nan() || px < OUTLINE_MIN_PX {
+        return None;
+    }
+    let a =
+        0.4 + 0.5 * ((px - OUTLINE_MIN_PX) / (OUTLINE_FULL_PX - OUTLINE_MIN_PX)).clamp(0.0, 1.0);
+    let m = |f: u8, o: u8| (f as f64 + a * (o as f64 - f as f64)).round() as u8;
+    Some(RGBColor(
+        m(fill.0, OUTLINE.0),
+        m(fill.1, OUTLINE.1),
+        m(fill.2, OUTLINE.2),
+    ))
+}
 
 /// Fig 8: one panel per (receiver, source) pair of `plot.pairs`, each the
 /// (s, t) unit square with every link of that pair as an outlined rectangle,
@@ -243,10 +270,18 @@ fn panel(
             .iter()
             .map(|l| Rectangle::new([(l.t0, l.s0), (l.t1, l.s1)], fill(l).filled())),
     )?;
+    // Outlines by the block's size on screen, smallest first so the edges
+    // of larger blocks stay on top.
+    let px = |l: &LinkRect| (l.t1 - l.t0).min(l.s1 - l.s0) * side as f64;
+    let mut outlined: Vec<(&LinkRect, RGBColor)> = links
+        .iter()
+        .filter_map(|&l| outline_for(px(l), fill(l)).map(|c| (l, c)))
+        .collect();
+    outlined.sort_by(|a, b| px(a.0).total_cmp(&px(b.0)));
     chart.draw_series(
-        links
+        outlined
             .iter()
-            .map(|l| Rectangle::new([(l.t0, l.s0), (l.t1, l.s1)], OUTLINE.stroke_width(1))),
+            .map(|(l, c)| Rectangle::new([(l.t0, l.s0), (l.t1, l.s1)], c.stroke_width(1))),
     )?;
     chart.plotting_area().draw(&Rectangle::new(
         [(0.0, 0.0), (1.0, 1.0)],
@@ -262,7 +297,7 @@ fn legend(root: &Area, (lo, hi): (usize, usize), y: i32) -> Result<(), PlotError
     let levels = hi - lo + 1;
     let sw = 26;
     let item = sw + 36;
-    let head = "fill = link level  log₂(1/size):";
+    let head = "fill = link level  log₂(1/size)  (outlined from 4 px):";
     let head_w = root
         .estimate_text_size(head, &font)
         .map(|(w, _)| w as i32)
@@ -451,6 +486,75 @@ mod tests {
         // No links at all is fine: empty panels.
         links_plot(&p, &base).unwrap();
         check_png(&p, links_plot_size(&base));
+    }
+
+    #[test]
+    fn outlines_fade_with_block_size() {
+        let fill = RGBColor(200, 220, 60);
+        assert_eq!(outline_for(2.0, fill), None);
+        assert_eq!(outline_for(f64::NAN, fill), None);
+        let dark = |c: RGBColor| c.0 as u32 + c.1 as u32 + c.2 as u32;
+        let (small, mid, big) = (
+            outline_for(4.0, fill).unwrap(),
+            outline_for(10.0, fill).unwrap(),
+            outline_for(100.0, fill).unwrap(),
+        );
+        assert!(dark(small) > dark(mid) && dark(mid) > dark(big));
+        assert_eq!(big, outline_for(16.0, fill).unwrap());
+    }
+
+    /// CIELAB (D65) of an sRGB colour.
+    fn lab(c: RGBColor) -> [f64; 3] {
+        let lin = |v: u8| {
+            let v = v as f64 / 255.0;
+            if v <= 0.04045 {
+                v / 12.92
+            } else {
+                ((v + 0.055) / 1.055).powf(2.4)
+            }
+        };
+        let (r, g, b) = (lin(c.0), lin(c.1), lin(c.2));
+        let x = (0.4124 * r + 0.3576 * g + 0.1805 * b) / 0.95047;
+        let y = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+        let z = (0.0193 * r + 0.1192 * g + 0.9505 * b) / 1.08883;
+        let f = |t: f64| {
+            if t > 0.008856 {
+                t.cbrt()
+            } else {
+                7.787 * t + 16.0 / 116.0
+            }
+        };
+        [
+            116.0 * f(y) - 16.0,
+            500.0 * (f(x) - f(y)),
+            200.0 * (f(y) - f(z)),
+        ]
+    }
+
+    /// The levels are told apart: neighbouring fills of the nine levels
+    /// 2..=10 are at least ΔE = 15 apart in CIELAB. (The old half-lightened
+    /// ramp had levels 5–10 only 10–11 apart: hard to tell from each other.)
+    #[test]
+    fn level_fills_are_distinct() {
+        let fills: Vec<[f64; 3]> = (2..=10).map(|l| lab(level_fill(l, (2, 10)))).collect();
+        for (i, w) in fills.windows(2).enumerate() {
+            let de = (0..3)
+                .map(|k| (w[0][k] - w[1][k]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            assert!(de >= 15.0, "levels {} and {}: ΔE {de:.1}", i + 2, i + 3);
+        }
+        // The old ramp fails this.
+        let old = |l: usize| {
+            lab(lighten(
+                viridis(0.05 + 0.9 * (1.0 - (l - 2) as f64 / 8.0)),
+                0.5,
+            ))
+        };
+        assert!((2..10).any(|l| {
+            let (a, b) = (old(l), old(l + 1));
+            (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt() < 15.0
+        }));
     }
 
     #[test]

@@ -17,6 +17,7 @@
 //! - [`heightfield`]: [`heightfield_plot`] — 3D surface plots (Fig 13).
 
 mod axis;
+mod boxes;
 pub mod dots;
 mod field;
 pub mod heightfield;
@@ -25,6 +26,7 @@ pub mod links;
 pub mod picture;
 mod raster;
 pub mod shapes;
+mod stroke;
 
 use std::io::Cursor;
 use std::path::Path;

@@ -26,6 +26,11 @@
 //! A closed room therefore gets a view from one corner across the room, and
 //! an open configuration (`parallel`, `perpendicular`) a view from outside
 //! that sees the fronts of its surfaces.
+//!
+//! The candidates' coordinates are rounded to 5 significant digits of the
+//! box's largest extent (1 mm in a 10 m office), so the default camera
+//! prints short (`3.6704`, not `3.6704000000000003`) and the printed
+//! `--camera` value is exactly the camera used.
 
 use crate::quad::bvh::RayBvh;
 use crate::quad::geom::{add, cross, norm, normalize, scale, sub, Aabb, QuadGeom, V3};
@@ -221,7 +226,21 @@ pub fn candidates(b: &Aabb) -> Vec<Camera> {
             });
         }
     }
-    out
+    // Round every coordinate to 5 significant digits of the largest extent.
+    let decimals = if largest.is_finite() && largest > 0.0 {
+        (4 - largest.log10().floor() as i32).clamp(0, 15) as usize
+    } else {
+        4
+    };
+    let round = |v: V3| v.map(|x| format!("{x:.decimals$}").parse().unwrap_or(x));
+    out.into_iter()
+        .map(|c| Camera {
+            eye: round(c.eye),
+            target: round(c.target),
+            up: round(c.up),
+            fov: c.fov,
+        })
+        .collect()
 }
 
 /// Probe rays (32×24) of a camera that meet a quad's front side.
@@ -238,4 +257,28 @@ pub fn front_score(cam: &Camera, bvh: &RayBvh) -> usize {
         }
     }
     n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The candidates print short and read back as themselves.
+    #[test]
+    fn candidates_print_short() {
+        for (lo, hi) in [
+            ([0.0, 0.0, 0.0], [1.0, 1.0, 1.0]),
+            ([-0.3, 0.1, 0.0], [9.177, 6.3, 3.0]),
+            ([0.0, 0.0, 0.0], [1.0, 1.0, 0.01]),
+        ] {
+            let b = Aabb { lo, hi };
+            for c in candidates(&b) {
+                let arg = c.to_arg();
+                assert_eq!(Camera::parse(&arg).unwrap(), c, "{arg}");
+                for part in arg.split(',') {
+                    assert!(part.len() <= 8, "{part} in {arg}");
+                }
+            }
+        }
+    }
 }

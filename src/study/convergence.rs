@@ -372,6 +372,47 @@ fn note_for(p: &Point, skipped: &[Skipped], finest: bool) -> String {
     }
 }
 
+/// A basis as the paper names it in Figs 10–11: `haar` is M1, the
+/// piecewise-constant multiwavelet ("M1 (Haar)"); `m2` is M2, `f3` F3.
+pub fn display_name(basis: &str) -> String {
+    if basis == "haar" {
+        "M1 (Haar)".into()
+    } else {
+        basis.to_uppercase()
+    }
+}
+
+/// The bases of a plot for its title: `M1 (Haar)–M4` for a run of M1…Mk,
+/// else their [`display_name`]s joined by commas.
+pub fn bases_label(bases: &[String]) -> String {
+    let run = bases.len() >= 2
+        && bases.iter().enumerate().all(|(i, b)| {
+            *b == if i == 0 {
+                "haar".to_string()
+            } else {
+                format!("m{}", i + 1)
+            }
+        });
+    if run {
+        format!("M1 (Haar)–M{}", bases.len())
+    } else {
+        bases
+            .iter()
+            .map(|b| display_name(b))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// "1 point", "4 points".
+fn points_text(n: usize) -> String {
+    if n == 1 {
+        "1 point".into()
+    } else {
+        format!("{n} points")
+    }
+}
+
 /// Writes Figs 9–11, each PNG with the CSV of its points named after it
 /// (`fig10_multiwavelet_slopes.csv` and `fig11_error_vs_work_slopes.csv`
 /// hold the fitted slopes): `fig09_haar_convergence.png`, Haar at every level;
@@ -444,7 +485,9 @@ pub fn write_outputs(
                 .count();
             notes.push(format!(
                 "{} L{}: {n} finest eps not run ({})",
-                s.basis, s.level, s.reason
+                display_name(&s.basis),
+                s.level,
+                s.reason
             ));
         }
     }
@@ -465,7 +508,12 @@ pub fn write_outputs(
         })
         .collect();
     let mut notes9: Vec<String> = vec!["last point of each curve: eps = 0 (full matrix)".into()];
-    notes9.extend(notes.iter().filter(|n| n.starts_with("haar")).cloned());
+    notes9.extend(
+        notes
+            .iter()
+            .filter(|n| n.starts_with(&display_name("haar")))
+            .cloned(),
+    );
     line_plot(
         &out.join("fig09_haar_convergence.png"),
         &LinePlot {
@@ -511,17 +559,19 @@ pub fn write_outputs(
             sl.iter().map(slope_row),
         )?;
     }
-    for (file, fig, x_label, sl, links) in [
+    for (file, fig, x_label, x_short, sl, links) in [
         (
             "fig10_multiwavelet_convergence.png",
             "Fig 10",
             "interactions (links)",
+            "interactions",
             &slopes_links,
             true,
         ),
         (
             "fig11_error_vs_work.png",
             "Fig 11",
+            "kernel evaluations",
             "kernel evaluations",
             &slopes_work,
             false,
@@ -531,7 +581,7 @@ pub fn write_outputs(
             .iter()
             .map(|b| {
                 Series::new(
-                    b.clone(),
+                    display_name(b),
                     curve(points, b, level)
                         .iter()
                         .map(|p| {
@@ -550,8 +600,17 @@ pub fn write_outputs(
         let mut n: Vec<String> = sl
             .iter()
             .map(|s| match s.slope {
-                Some(v) => format!("{}: slope {:.2} ({} pts)", s.basis, v, s.points),
-                None => format!("{}: no slope ({} pts)", s.basis, s.points),
+                Some(v) => format!(
+                    "{}: slope {:.2} ({})",
+                    display_name(&s.basis),
+                    v,
+                    points_text(s.points)
+                ),
+                None => format!(
+                    "{}: no slope ({})",
+                    display_name(&s.basis),
+                    points_text(s.points)
+                ),
             })
             .collect();
         let base = sl.iter().find_map(|s| s.slope);
@@ -577,7 +636,8 @@ pub fn write_outputs(
             &out.join(file),
             &LinePlot {
                 title: format!(
-                    "{fig}: relative L1 error vs {x_label}, {} ({config})",
+                    "{fig}: {}, error vs {x_short}, {} ({config})",
+                    bases_label(&bases),
                     h(level)
                 ),
                 x_label: x_label.into(),

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use super::flatland_solve::{
-    compare_study, link_rects, reference_solution, samples, scene_l1, write_samples_csv,
+    compare_study, link_rects, reference_solution, scene_l1, solution_series, write_samples_csv,
     CompareConfig,
 };
 use super::notebook::Entry;
@@ -226,7 +226,6 @@ pub fn figures(
 
     // Solution plot.
     let r = top_down(&scene, "m2", 1e-6, level)?;
-    let pts = samples(&scene, &r.solution);
     write_samples_csv(&out.join("flatland_room_solution.csv"), &scene, &r.channels)?;
     let err = scene_l1(&scene, &r.solution, &reference, ref_level);
     line_plot(
@@ -236,21 +235,7 @@ pub fn figures(
             x_label: "segment parameter s".into(),
             y_label: "radiosity B (log)".into(),
             log_y: true,
-            series: scene
-                .segments
-                .iter()
-                .enumerate()
-                .map(|(i, seg)| {
-                    Series::new(
-                        seg.name.clone(),
-                        pts.iter()
-                            .filter(|q| q.0 == i)
-                            .map(|q| (q.1, q.3))
-                            .collect(),
-                        false,
-                    )
-                })
-                .collect(),
+            series: solution_series(&scene, &r.solution),
             notes: vec![format!(
                 "{} links; relative L1 error {err:.2e}",
                 r.counters.links

@@ -45,6 +45,36 @@ pub fn samples(scene: &Scene, sol: &Solution) -> Vec<(usize, f64, [f64; 2], f64)
     out
 }
 
+/// The radiosity of each segment as one plot series, named after it: every
+/// leaf element's piece is sampled at [`POINTS_PER_LEAF`] points from just
+/// inside its left end to just inside its right end, and the pieces are
+/// separated by a NaN point, which breaks the drawn curve. The bases are
+/// discontinuous between elements, so a jump there shows as a step between
+/// two pieces, never as a line drawn across it.
+pub fn solution_series(scene: &Scene, sol: &Solution) -> Vec<Series> {
+    scene
+        .segments
+        .iter()
+        .enumerate()
+        .map(|(i, seg)| {
+            let mut pts = Vec::new();
+            for key in leaves_in_order(sol, i) {
+                if !pts.is_empty() {
+                    pts.push((f64::NAN, f64::NAN));
+                }
+                let (lo, w) = key.param_box(1);
+                let inset = 1e-9;
+                for k in 0..POINTS_PER_LEAF {
+                    let f = k as f64 / (POINTS_PER_LEAF - 1) as f64;
+                    let s = lo[0] + w * (inset + (1.0 - 2.0 * inset) * f);
+                    pts.push((s, sol.eval(i, [s, 0.0])));
+                }
+            }
+            Series::new(seg.name.clone(), pts, false)
+        })
+        .collect()
+}
+
 /// Writes [`samples`] as `segment,s,x,y,radiosity`, or for colour solves
 /// (one solution per channel, sharing one tree) as
 /// `segment,s,x,y,radiosity,r,g,b` with `radiosity` the Rec. 709 luminance.
@@ -129,7 +159,6 @@ pub fn write_solve_outputs(
     config: &SolveConfig,
     r: &FlatlandSolve,
 ) -> anyhow::Result<()> {
-    let pts = samples(scene, &r.solution);
     write_samples_csv(&out.join("solution.csv"), scene, &r.channels)?;
     let c = &r.counters;
     let stats = Stats {
@@ -151,19 +180,7 @@ pub fn write_solve_outputs(
         &out.join("stats.json"),
         (serde_json::to_string_pretty(&stats)? + "\n").as_bytes(),
     )?;
-    let series: Vec<Series> = scene
-        .segments
-        .iter()
-        .enumerate()
-        .map(|(i, seg)| {
-            let p: Vec<(f64, f64)> = pts
-                .iter()
-                .filter(|q| q.0 == i)
-                .map(|q| (q.1, q.3))
-                .collect();
-            Series::new(seg.name.clone(), p, false)
-        })
-        .collect();
+    let series = solution_series(scene, &r.solution);
     line_plot(
         &out.join("solution.png"),
         &LinePlot {

@@ -3,7 +3,9 @@
 //!
 //! For each basis eps is bisected in log space (10 steps between 1e-9 and
 //! 1e-1) for the link count nearest the target; of every eps tried the one
-//! whose links are nearest (in ratio) is kept. The exact and computed
+//! whose links are nearest (in ratio) is kept. Each eps tried is the
+//! bisection point rounded to 3 significant digits, so the eps reported
+//! (`1e-5`, not `9.999999999999997e-6`) is exactly the one solved with. The exact and computed
 //! receiver radiosity are then sampled at the `grid × grid` cell centres.
 
 use crate::basis::Basis;
@@ -70,7 +72,7 @@ pub fn run(
         let dist = |l: u64| ((l.max(1) as f64) / target as f64).ln().abs();
         for _ in 0..STEPS {
             let mid = 0.5 * (lo + hi);
-            let eps = mid.exp();
+            let eps = crate::io::round_sig(mid.exp(), 3);
             let hs = solve(&world, basis, level, eps);
             let links = hs.counters.links;
             tried.push((eps, links));

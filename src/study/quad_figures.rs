@@ -163,7 +163,8 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
             let r = last.relative_l1_error / last.floor_l1_error;
             f10_ok &= r <= 1.5 && last.eps == 0.0;
             f10.push(format!(
-                "{b}: error {:.3e} at eps {}{} vs floor {:.3e} ({:.2}×)",
+                "{}: error {:.3e} at eps {}{} vs floor {:.3e} ({:.2}×)",
+                convergence::display_name(b),
                 last.relative_l1_error,
                 last.eps,
                 if last.eps == 0.0 {
@@ -187,9 +188,12 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
     ));
     let fmt_slopes = |sl: &[convergence::Slope]| {
         sl.iter()
-            .map(|s| match s.slope {
-                Some(v) => format!("{} {:.2} ({} pts)", s.basis, v, s.points),
-                None => format!("{} – ({} pts)", s.basis, s.points),
+            .map(|s| {
+                let name = convergence::display_name(&s.basis);
+                match s.slope {
+                    Some(v) => format!("{name} {:.2} ({} pts)", v, s.points),
+                    None => format!("{name} – ({} pts)", s.points),
+                }
             })
             .collect::<Vec<_>>()
             .join(", ")
@@ -233,7 +237,10 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
             "fig10_multiwavelet_convergence.csv".into(),
             "fig10_multiwavelet_slopes.csv".into(),
         ],
-        title: format!("Fig 10: M1–M4 convergence at h = {} (parallel)", h(m_level)),
+        title: format!(
+            "Fig 10: M1 (Haar)–M4 convergence at h = {} (parallel)",
+            h(m_level)
+        ),
         paper: "Relative L1 error vs interactions for M1…M4 at h = 1/32; the ratio of successive fitted slopes is almost precisely 1 : 2 : 3 : 4.".into(),
         measured: format!(
             "{}. Slopes vs links: {}; ratios {ratio_text}.{notes}",
@@ -247,8 +254,10 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
         .filter_map(|b| {
             curve(&points, b, m_level).last().map(|p| {
                 format!(
-                    "{b}: {:.3e} after {} kernel evaluations",
-                    p.relative_l1_error, p.kernel_evaluations
+                    "{}: {:.3e} after {} kernel evaluations",
+                    convergence::display_name(b),
+                    p.relative_l1_error,
+                    p.kernel_evaluations
                 )
             })
         })
@@ -285,8 +294,12 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
         .iter()
         .map(|r| {
             format!(
-                "{}: eps {:.3e}, {} links, relative L1 {:.4} (floor {:.4})",
-                r.basis, r.eps, r.links, r.relative_l1_error, r.floor_l1_error
+                "{}: eps {}, {} links, relative L1 {:.4} (floor {:.4})",
+                r.basis,
+                crate::io::fmt_short(r.eps),
+                r.links,
+                r.relative_l1_error,
+                r.floor_l1_error
             )
         })
         .collect();
