@@ -1,4 +1,4 @@
-//! `wavrad flatland matrix|solve|compare`.
+//! `wavrad flatland matrix|pyramid|solve|compare`.
 
 use std::path::{Path, PathBuf};
 
@@ -10,6 +10,7 @@ use wavrad::hierarchy::{Oracle, Split};
 use wavrad::io::{fmt_f64, write_csv_atomic, write_matrix_csv_atomic};
 use wavrad::plot::dot_plot_with_blocks;
 use wavrad::study::flatland_solve::{compare_study, write_solve_outputs, CompareConfig};
+use wavrad::study::pyramid_steps::write_steps;
 use wavrad::study::sparsity::{pair_matrices, tableau_edges};
 
 use super::progress::{say, warn};
@@ -23,6 +24,9 @@ pub enum Command {
     /// The finest-level kernel matrix of a segment pair, its non-standard
     /// wavelet transform, the sparsity table and dot plots (Figs 5–7).
     Matrix(MatrixArgs),
+    /// The non-standard PyramidUp step by step, from the kernel (Fig 5) to
+    /// its transform (Fig 6): one dot plot and CSV per XformUp, and a strip.
+    Pyramid(PyramidArgs),
     /// Solve a scene with one projection: solution.csv, stats.json,
     /// solution.png and links.png.
     Solve(SolveArgs),
@@ -55,6 +59,7 @@ pub struct MatrixArgs {
 pub fn run(cmd: Command) -> anyhow::Result<()> {
     match cmd {
         Command::Matrix(a) => matrix(a),
+        Command::Pyramid(a) => pyramid(a),
         Command::Solve(a) => solve(a),
         Command::Compare(a) => compare(a),
     }
@@ -156,6 +161,58 @@ fn matrix(a: MatrixArgs) -> anyhow::Result<()> {
         "wrote {} (kernel.csv, wavelet.csv, sparsity.csv, dots_kernel.png, dots_wavelet.png)",
         a.out.display()
     );
+    Ok(())
+}
+
+/// The largest `--n` of `flatland pyramid`: every step is drawn as a dot plot.
+pub const PYRAMID_MAX_N: usize = 256;
+
+#[derive(Debug, ClapArgs)]
+#[command(after_help = "Writes step_00_kernel.png, step_01_rows_level_L.png, step_02_columns_level_L.png, …\n\
+    (rows, then columns, level by level down to the root), step_XX.csv for each step\n\
+    (the format of `flatland matrix`'s wavelet.csv; the last equals it), steps.csv and\n\
+    pyramid_strip.png (all steps side by side).\n\n\
+    Example:\n  wavrad flatland pyramid --scene flatland_scenes/parallel.json --pair 0,1 --n 16 --basis f2 --out out/pyramid_f2")]
+pub struct PyramidArgs {
+    /// Flatland scene (JSON).
+    #[arg(long)]
+    pub scene: PathBuf,
+    /// Receiver and source segment, 0-based.
+    #[arg(long, default_value = "0,1")]
+    pub pair: String,
+    /// Elements per segment (a power of two, at most 256).
+    #[arg(long, value_parser = parse_pow2)]
+    pub n: usize,
+    /// Basis: haar, m2, m3, m4, f2, f3.
+    #[arg(long, value_parser = parse_basis)]
+    pub basis: Basis,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+fn pyramid(a: PyramidArgs) -> anyhow::Result<()> {
+    if a.n > PYRAMID_MAX_N {
+        return Err(input_error(format!(
+            "--n {}: at most {PYRAMID_MAX_N} elements per segment (each of the {} steps is drawn as a dot plot; use `flatland matrix` for larger n)",
+            a.n,
+            2 * (a.n * a.basis.m()).trailing_zeros() + 1
+        )));
+    }
+    let scene = load_scene(&a.scene)?;
+    let (recv, src) = parse_pair(&a.pair, scene.segments.len())?;
+    let pm = pair_matrices(&scene, &a.basis, recv, src, a.n, &Visibility::default());
+    ensure_dir(&a.out)?;
+    let (rn, sn) = (&scene.segments[recv].name, &scene.segments[src].name);
+    let what = format!("{rn} × {sn}, n = {}", a.n);
+    let w = write_steps(&a.out, &a.basis, &pm.kernel, &what)?;
+    say(format!(
+        "flatland pyramid: {} steps ({} … {}) -> {}",
+        w.stems.len(),
+        w.stems.first().map_or("", String::as_str),
+        w.stems.last().map_or("", String::as_str),
+        a.out.display()
+    ));
     Ok(())
 }
 

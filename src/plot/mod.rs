@@ -23,6 +23,7 @@ pub mod heightfield;
 pub mod lines;
 pub mod links;
 pub mod picture;
+pub mod pyramid;
 mod raster;
 pub mod shapes;
 
