@@ -8,8 +8,17 @@
 //! iframe and writes its verdict (JSON) into its own DOM; Chromium runs with
 //! `--dump-dom` and the test parses the verdict.
 //!
-//! Where chromium is not installed the tests print a line and return (CI
-//! installs it: see `.ci/run`). `WAVRAD_CHROMIUM` names another binary.
+//! The explorer (`explorer.html`) is driven the same way: a checker page
+//! sets its basis, pair, n and eps slider, reads the displayed count and
+//! error and hovers a dot; the server injects a console hook into
+//! explorer.html so that errors on its console are reported too.
+//!
+//! The tests are `#[ignore]`d: they need chromium, and a test that passes
+//! without it would say nothing. `.ci/run` runs them explicitly
+//! (`cargo test --release --test browser -- --ignored`) when chromium is
+//! installed, and prints `SKIPPED: browser tests (chromium not available)`
+//! otherwise. Run with `--ignored` and no chromium, they fail.
+//! `WAVRAD_CHROMIUM` names another binary.
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{TcpListener, TcpStream};
@@ -82,6 +91,98 @@ window.addEventListener('load', () => {
 "#;
 
 const CHECK_PATH: &str = "/__wavrad_check.html";
+
+/// The explorer's checker page: loads `explorer.html?instrument` in a
+/// same-origin iframe, runs the cases of its `cases` query parameter (JSON:
+/// basis, pair, n, eps, optional hover [row, col]) through the page's own
+/// controls, and writes what the page showed as its verdict.
+const EXPLORER_CHECK_PAGE: &str = r#"<!DOCTYPE html>
+<html><head><meta charset="utf-8"><title>explorer check</title></head>
+<body>
+<pre id="verdict">pending</pre>
+<iframe id="page" src="explorer.html?instrument=1" style="width:1200px;height:1100px"></iframe>
+<script>
+function ascii(s) {
+  return s.replace(/[^\x20-\x7e]|[<>&]/g,
+    c => '\\u' + c.charCodeAt(0).toString(16).padStart(4, '0'));
+}
+async function check() {
+  const cases = JSON.parse(new URLSearchParams(location.search).get('cases') || '[]');
+  const frame = document.getElementById('page');
+  const w = frame.contentWindow, d = frame.contentDocument;
+  const r = { ready: !!w.wavradExplorer, results: [] };
+  for (const c of cases) {
+    const out = { basis: c.basis, pair: c.pair, n: c.n, eps: c.eps };
+    const set = (id, v) => {
+      const el = d.getElementById(id);
+      if (!el) { out.problem = 'no #' + id; return false; }
+      el.value = String(v);
+      if (el.value !== String(v)) { out.problem = 'no option ' + id + ' = ' + v; return false; }
+      el.dispatchEvent(new w.Event('change'));
+      return true;
+    };
+    if (set('basis', c.basis) && set('pair', c.pair) && set('n', c.n)) {
+      const slider = d.getElementById('eps');
+      const eps = (slider && slider.dataset.eps ? slider.dataset.eps.split(',') : []).map(Number);
+      const k = eps.findIndex(e => Math.abs(e - c.eps) <= 1e-9 * c.eps);
+      out.step = k;
+      if (k < 0) {
+        out.problem = 'no slider step for eps ' + c.eps;
+      } else {
+        slider.value = String(k);
+        slider.dispatchEvent(new w.Event('input'));
+        out.count = d.getElementById('count').textContent;
+        out.error = d.getElementById('error').textContent;
+        out.eps_shown = d.getElementById('eps-value').textContent;
+        if (c.hover && w.wavradExplorer) {
+          const p = w.wavradExplorer.cellCenter(c.hover[0], c.hover[1]);
+          d.getElementById('matrix').dispatchEvent(new w.MouseEvent('mousemove',
+            { clientX: p.x, clientY: p.y, bubbles: true }));
+          out.hover = d.getElementById('hover').textContent;
+        }
+      }
+    }
+    r.results.push(out);
+  }
+  r.errors = w.__wavradErrors ? w.__wavradErrors.slice() : ['explorer.html was not instrumented'];
+  const st = d.getElementById('status');
+  r.status = st ? st.textContent : '(no #status)';
+  return r;
+}
+window.addEventListener('load', () => {
+  check().then(r => r, e => ({ error: String(e) })).then(r => {
+    document.getElementById('verdict').textContent = 'VERDICT' + ascii(JSON.stringify(r)) + 'ENDVERDICT';
+  });
+});
+</script>
+</body></html>
+"#;
+
+const EXPLORER_CHECK_PATH: &str = "/__wavrad_explorer_check.html";
+
+/// Injected at the top of `<head>` of explorer.html when it is asked for
+/// with `?instrument`: records console.error/console.warn calls, uncaught
+/// errors, failed loads and unhandled rejections in `window.__wavradErrors`.
+const CONSOLE_HOOK: &str = r#"<script>
+window.__wavradErrors = [];
+(function () {
+  var push = function (k, m) { window.__wavradErrors.push(k + ': ' + m); };
+  ['error', 'warn'].forEach(function (level) {
+    var orig = console[level];
+    console[level] = function () {
+      push('console.' + level, Array.prototype.map.call(arguments, String).join(' '));
+      return orig.apply(console, arguments);
+    };
+  });
+  window.addEventListener('error', function (e) {
+    var t = e.target;
+    if (t && t !== window && (t.src || t.href)) push('failed to load', t.src || t.href);
+    else push('uncaught', (e.message || String(e)) + ' at ' + (e.filename || '?') + ':' + (e.lineno || 0));
+  }, true);
+  window.addEventListener('unhandledrejection', function (e) { push('unhandled rejection', String(e.reason)); });
+})();
+</script>
+"#;
 
 /// One Chromium at a time: the two tests would otherwise share 2 cores.
 static CHROMIUM: Mutex<()> = Mutex::new(());
@@ -186,6 +287,7 @@ fn content_type(path: &Path) -> &'static str {
         Some("png") => "image/png",
         Some("csv") => "text/csv; charset=utf-8",
         Some("json") => "application/json",
+        Some("js") => "text/javascript; charset=utf-8",
         Some("md") | Some("txt") => "text/plain; charset=utf-8",
         _ => "application/octet-stream",
     }
@@ -206,8 +308,24 @@ fn serve(stream: TcpStream, root: &Path) -> std::io::Result<()> {
     let method = parts.next().unwrap_or("");
     let target = parts.next().unwrap_or("/");
     let path = target.split(['?', '#']).next().unwrap_or("/");
+    let query = target.split_once('?').map_or("", |(_, q)| q);
     let body: Option<(Vec<u8>, &str)> = if path == CHECK_PATH {
         Some((CHECK_PAGE.as_bytes().to_vec(), "text/html; charset=utf-8"))
+    } else if path == EXPLORER_CHECK_PATH {
+        Some((
+            EXPLORER_CHECK_PAGE.as_bytes().to_vec(),
+            "text/html; charset=utf-8",
+        ))
+    } else if path == "/explorer.html" && query.contains("instrument") {
+        std::fs::read_to_string(root.join("explorer.html"))
+            .ok()
+            .map(|html| {
+                let hooked = match html.find("<head>") {
+                    Some(i) => format!("{}{CONSOLE_HOOK}{}", &html[..i + 6], &html[i + 6..]),
+                    None => format!("{CONSOLE_HOOK}{html}"),
+                };
+                (hooked.into_bytes(), "text/html; charset=utf-8")
+            })
     } else {
         percent_decode(path.trim_start_matches('/')).and_then(|rel| {
             let rel = Path::new(&rel);
@@ -271,8 +389,10 @@ fn strings(v: &serde_json::Value, key: &str) -> Vec<String> {
         .unwrap_or_default()
 }
 
-/// Runs the checker against `dir` in headless Chromium.
-fn check_in_chromium(chromium: &Path, dir: &Path) -> Verdict {
+/// Loads `page` (a path with its query) from a server of `dir` in headless
+/// Chromium with `--dump-dom`; returns the checker's verdict (JSON) and the
+/// console lines Chromium logged on stderr.
+fn run_checker(chromium: &Path, dir: &Path, page: &str) -> (serde_json::Value, Vec<String>) {
     let _one = CHROMIUM.lock().unwrap_or_else(|e| e.into_inner());
     let server = Server::start(dir);
     let profile = scratch(&format!("profile_{}", server.port));
@@ -287,11 +407,13 @@ fn check_in_chromium(chromium: &Path, dir: &Path) -> Verdict {
             "--disable-component-update",
             "--disable-sync",
             "--disable-dev-shm-usage",
+            "--enable-logging=stderr",
+            "--v=0",
         ])
         .arg(format!("--user-data-dir={}", profile.display()))
         .arg("--virtual-time-budget=20000")
         .arg("--dump-dom")
-        .arg(format!("http://127.0.0.1:{}{CHECK_PATH}", server.port))
+        .arg(format!("http://127.0.0.1:{}{page}", server.port))
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -351,6 +473,17 @@ fn check_in_chromium(chromium: &Path, dir: &Path) -> Verdict {
     let v: serde_json::Value =
         serde_json::from_str(json).unwrap_or_else(|e| panic!("verdict {json:?}: {e}"));
     assert!(v.get("error").is_none(), "checker page failed: {v}");
+    let console = err
+        .lines()
+        .filter(|l| l.contains(":CONSOLE"))
+        .map(str::to_string)
+        .collect();
+    (v, console)
+}
+
+/// Runs the notebook checker against `dir` in headless Chromium.
+fn check_in_chromium(chromium: &Path, dir: &Path) -> Verdict {
+    let (v, _) = run_checker(chromium, dir, CHECK_PATH);
     Verdict {
         index_status: v["index_status"].as_i64().unwrap_or(0),
         images: v["images"].as_u64().unwrap_or(0) as usize,
@@ -374,13 +507,27 @@ fn check_in_chromium(chromium: &Path, dir: &Path) -> Verdict {
     }
 }
 
-/// The chromium binary, or None after printing why the test is skipped.
-fn chromium_or_skip() -> Option<PathBuf> {
-    let c = chromium();
-    if c.is_none() {
-        println!("chromium not installed: browser test skipped");
+/// The chromium binary; a test run without it fails (these tests are
+/// `#[ignore]`d, and `.ci/run` runs them only where chromium is installed).
+fn chromium_or_fail() -> PathBuf {
+    chromium().unwrap_or_else(|| {
+        panic!(
+            "chromium not found (/usr/bin/chromium, /usr/bin/chromium-browser, or WAVRAD_CHROMIUM): \
+             install it to run the browser tests; .ci/run prints SKIPPED instead of running them"
+        )
+    })
+}
+
+/// A copy of the notebook's files in a fresh scratch directory.
+fn copy_notebook(src: &Path, name: &str) -> PathBuf {
+    let dir = scratch(name);
+    for e in std::fs::read_dir(src).expect("read notebook dir") {
+        let e = e.expect("dir entry");
+        if e.file_type().map(|t| t.is_file()).unwrap_or(false) {
+            std::fs::copy(e.path(), dir.join(e.file_name())).expect("copy");
+        }
     }
-    c
+    dir
 }
 
 /// `src` values of the `<img>` tags and `href` values of the links in `html`.
@@ -395,10 +542,9 @@ fn attr_values(html: &str, attr: &str) -> Vec<String> {
 }
 
 #[test]
+#[ignore = "needs chromium: run with --ignored (.ci/run does)"]
 fn notebook_page_loads_in_chromium() {
-    let Some(chromium) = chromium_or_skip() else {
-        return;
-    };
+    let chromium = chromium_or_fail();
     let dir = notebook_dir();
     assert!(
         dir.join("index.html").is_file(),
@@ -438,20 +584,13 @@ fn notebook_page_loads_in_chromium() {
 }
 
 #[test]
+#[ignore = "needs chromium: run with --ignored (.ci/run does)"]
 fn checker_reports_a_missing_png_and_a_broken_link() {
-    let Some(chromium) = chromium_or_skip() else {
-        return;
-    };
+    let chromium = chromium_or_fail();
     let src = notebook_dir();
     let html = std::fs::read_to_string(src.join("index.html"))
         .unwrap_or_else(|e| panic!("{}/index.html: {e}", src.display()));
-    let broken = scratch("broken");
-    for e in std::fs::read_dir(&src).expect("read notebook dir") {
-        let e = e.expect("dir entry");
-        if e.file_type().map(|t| t.is_file()).unwrap_or(false) {
-            std::fs::copy(e.path(), broken.join(e.file_name())).expect("copy");
-        }
-    }
+    let broken = copy_notebook(&src, "broken");
     // One PNG of an <img> deleted, one linked CSV deleted, one anchor broken.
     let png = attr_values(&html, "src")
         .into_iter()
@@ -484,4 +623,263 @@ fn checker_reports_a_missing_png_and_a_broken_link() {
     assert_eq!(links.len(), 2, "{v:?}");
     assert!(v.broken_links.iter().all(|l| l.1 == 404), "{v:?}");
     assert_eq!(v.missing_anchors, vec!["#no-such-section".to_string()]);
+}
+
+/// One row of explorer.csv.
+#[derive(Debug, Clone, PartialEq)]
+struct ExplorerRow {
+    basis: String,
+    pair: String,
+    n: usize,
+    eps: f64,
+    count: usize,
+    error: f64,
+}
+
+fn explorer_csv(dir: &Path) -> Vec<ExplorerRow> {
+    let text = std::fs::read_to_string(dir.join("explorer.csv"))
+        .unwrap_or_else(|e| panic!("{}/explorer.csv: {e} (run `wavrad figures`)", dir.display()));
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("basis,pair,n,eps,count,relative_error"),
+        "explorer.csv header"
+    );
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            assert_eq!(f.len(), 6, "explorer.csv row {l:?}");
+            ExplorerRow {
+                basis: f[0].into(),
+                pair: f[1].into(),
+                n: f[2].parse().expect("n"),
+                eps: f[3].parse().expect("eps"),
+                count: f[4].parse().expect("count"),
+                error: f[5].parse().expect("relative_error"),
+            }
+        })
+        .collect()
+}
+
+/// The cases the explorer test drives: (basis, pair, n, eps, hover cell).
+/// n = 32 is in the quick notebook as well as the full one.
+fn explorer_cases() -> Vec<(&'static str, &'static str, usize, f64, Option<(usize, usize)>)> {
+    vec![
+        ("f2", "corner", 32, 1e-3, Some((4, 4))),
+        ("haar", "parallel", 32, 5e-5, Some((0, 0))),
+        ("m3", "corner", 32, 1e-6, None),
+        ("m2", "parallel", 32, 0.2, None),
+    ]
+}
+
+/// What the explorer showed for the cases, checked against explorer.csv
+/// and the tableau computed here; returns every problem found.
+fn explorer_problems(chromium: &Path, dir: &Path) -> Vec<String> {
+    let rows = explorer_csv(dir);
+    let cases = explorer_cases();
+    let json = serde_json::Value::Array(
+        cases
+            .iter()
+            .map(|(b, p, n, e, h)| {
+                let mut c = serde_json::json!({"basis": b, "pair": p, "n": n, "eps": e});
+                if let Some((r, k)) = h {
+                    c["hover"] = serde_json::json!([r, k]);
+                }
+                c
+            })
+            .collect(),
+    );
+    let query: String = json
+        .to_string()
+        .bytes()
+        .map(|b| {
+            if b.is_ascii_alphanumeric() {
+                (b as char).to_string()
+            } else {
+                format!("%{b:02X}")
+            }
+        })
+        .collect();
+    let (v, console) = run_checker(
+        chromium,
+        dir,
+        &format!("{EXPLORER_CHECK_PATH}?cases={query}"),
+    );
+    let mut problems = Vec::new();
+    if v["ready"] != serde_json::Value::Bool(true) {
+        problems.push("the explorer did not start (window.wavradExplorer missing)".to_string());
+    }
+    for e in strings(&v, "errors") {
+        problems.push(format!("console: {e}"));
+    }
+    for l in console.iter().filter(|l| l.contains("explorer")) {
+        problems.push(format!("chromium console: {l}"));
+    }
+    let status = v["status"].as_str().unwrap_or("?");
+    if !status.is_empty() {
+        problems.push(format!("the page says: {status}"));
+    }
+    let results = v["results"].as_array().cloned().unwrap_or_default();
+    if results.len() != cases.len() {
+        problems.push(format!("{} results for {} cases", results.len(), cases.len()));
+    }
+    let room = wavrad::flatland::Scene::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("flatland_scenes/room.json"),
+    )
+    .expect("room.json");
+    let parallel = wavrad::flatland::Scene::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("flatland_scenes/parallel.json"),
+    )
+    .expect("parallel.json");
+    for ((b, p, n, e, hover), r) in cases.iter().zip(&results) {
+        let what = format!("{b} {p} n={n} eps={e}");
+        if let Some(problem) = r["problem"].as_str() {
+            problems.push(format!("{what}: {problem}"));
+            continue;
+        }
+        let Some(row) = rows
+            .iter()
+            .find(|x| x.basis == *b && x.pair == *p && x.n == *n && (x.eps - e).abs() <= 1e-12 * e)
+        else {
+            problems.push(format!("{what}: no row in explorer.csv"));
+            continue;
+        };
+        let shown = r["count"].as_str().unwrap_or("");
+        if shown != row.count.to_string() {
+            problems.push(format!("{what}: shows count {shown:?}, explorer.csv has {}", row.count));
+        }
+        let err: f64 = r["error"].as_str().unwrap_or("").parse().unwrap_or(f64::NAN);
+        if !((err - row.error).abs() <= 5e-4 * row.error.abs() + 1e-300) {
+            problems.push(format!("{what}: shows error {err}, explorer.csv has {}", row.error));
+        }
+        if let Some((hr, hc)) = hover {
+            // The tableau entry, computed here, and its level and kind.
+            let basis = wavrad::basis::Basis::from_name(b).expect("basis");
+            let (scene, recv, src) = if *p == "corner" {
+                let bottom = room.index_of("bottom").or_else(|| room.index_of("floor"));
+                (&room, bottom.expect("bottom"), room.index_of("right").expect("right"))
+            } else {
+                (&parallel, 0, 1)
+            };
+            let pm = wavrad::study::sparsity::pair_matrices(
+                scene,
+                &basis,
+                recv,
+                src,
+                *n,
+                &wavrad::flatland::Visibility::default(),
+            );
+            let value = pm.wavelet[[*hr, *hc]];
+            let m = basis.m();
+            let level_of = |i: usize| if i < m { 0 } else { (i / m).ilog2() };
+            let level = level_of(*hr).max(level_of(*hc));
+            let kind = |i: usize| if i >= m << level && i >= m { 'ψ' } else { 'φ' };
+            let text = r["hover"].as_str().unwrap_or("").to_string();
+            let want = format!("level {level} · {}{}", kind(*hr), kind(*hc));
+            if !text.contains(&want) {
+                problems.push(format!("{what}: hover over ({hr}, {hc}) says {text:?}, not {want:?}"));
+            }
+            let shown: f64 = text
+                .split("value = ")
+                .nth(1)
+                .and_then(|t| t.split_whitespace().next())
+                .and_then(|t| t.parse().ok())
+                .unwrap_or(f64::NAN);
+            if !((shown - value).abs() <= 1e-3 * value.abs()) {
+                problems.push(format!("{what}: hover value {shown}, the tableau has {value}"));
+            }
+        }
+    }
+    problems
+}
+
+#[test]
+#[ignore = "needs chromium: run with --ignored (.ci/run does)"]
+fn explorer_shows_the_csv_counts_in_chromium() {
+    let chromium = chromium_or_fail();
+    let dir = notebook_dir();
+    assert!(
+        dir.join("explorer.html").is_file(),
+        "{} has no explorer.html (run `wavrad figures`)",
+        dir.display()
+    );
+    let html = std::fs::read_to_string(dir.join("index.html")).expect("index.html");
+    assert!(
+        attr_values(&html, "href").iter().any(|h| h == "explorer.html"),
+        "index.html does not link explorer.html"
+    );
+    let problems = explorer_problems(&chromium, &dir);
+    assert!(problems.is_empty(), "explorer: {problems:#?}");
+    for (b, p, n, e, _) in explorer_cases() {
+        let row = explorer_csv(&dir)
+            .into_iter()
+            .find(|r| r.basis == b && r.pair == p && r.n == n && (r.eps - e).abs() <= 1e-12 * e)
+            .expect("row");
+        println!("  {b} {p} n={n} eps={e}: count {} and error {:.3e} shown", row.count, row.error);
+    }
+    println!(
+        "{}: explorer.html showed the counts and errors of explorer.csv for {} cases, no console errors",
+        dir.display(),
+        explorer_cases().len()
+    );
+}
+
+#[test]
+#[ignore = "needs chromium: run with --ignored (.ci/run does)"]
+fn explorer_check_fails_with_a_broken_data_file() {
+    let chromium = chromium_or_fail();
+    let src = notebook_dir();
+    let data = std::fs::read_to_string(src.join("explorer_data.js"))
+        .unwrap_or_else(|e| panic!("{}/explorer_data.js: {e}", src.display()));
+
+    // 1. Truncated: a syntax error, no data; the console shows it.
+    let cut = copy_notebook(&src, "explorer_cut");
+    std::fs::write(cut.join("explorer_data.js"), &data[..data.len() / 2]).expect("write");
+    let p = explorer_problems(&chromium, &cut);
+    let _ = std::fs::remove_dir_all(&cut);
+    println!("truncated explorer_data.js: the check reports {p:#?}");
+    assert!(
+        p.iter().any(|x| x.starts_with("console: ")),
+        "no console error for a truncated data file: {p:#?}"
+    );
+    assert!(
+        p.iter().any(|x| x.starts_with("f2 corner n=32")),
+        "the f2 corner case should fail too: {p:#?}"
+    );
+
+    // 2. Valid JavaScript whose survivors disagree with explorer.csv: every
+    // coefficient of f2 corner 32 kept at every step, and its counts made
+    // to agree, so that the page itself sees nothing wrong.
+    let (head, body) = data
+        .split_once("window.WAVRAD_EXPLORER = ")
+        .expect("the data file sets window.WAVRAD_EXPLORER");
+    let mut v: serde_json::Value =
+        serde_json::from_str(body.trim_end().trim_end_matches(';')).expect("data JSON");
+    let steps = v["eps"].as_array().expect("eps").len();
+    let ds = v["datasets"]
+        .as_array_mut()
+        .expect("datasets")
+        .iter_mut()
+        .find(|d| d["basis"] == "f2" && d["pair"] == "corner" && d["n"] == 32)
+        .expect("f2 corner 32 in the data");
+    let size = ds["size"].as_u64().expect("size") as usize;
+    let all = char::from(b'0' + steps as u8).to_string().repeat(size * size);
+    ds["keep"] = serde_json::Value::String(all);
+    ds["count"] = serde_json::json!(vec![size * size; steps]);
+    let lied = copy_notebook(&src, "explorer_lie");
+    std::fs::write(
+        lied.join("explorer_data.js"),
+        format!("{head}window.WAVRAD_EXPLORER = {v};\n"),
+    )
+    .expect("write");
+    let p = explorer_problems(&chromium, &lied);
+    let _ = std::fs::remove_dir_all(&lied);
+    println!("explorer_data.js disagreeing with explorer.csv: the check reports {p:#?}");
+    assert!(
+        p.iter().all(|x| !x.starts_with("console")),
+        "the page should not notice: {p:#?}"
+    );
+    let bad: Vec<&String> = p.iter().filter(|x| x.contains("shows count")).collect();
+    assert_eq!(bad.len(), 1, "exactly the f2 corner case fails: {p:#?}");
+    assert!(bad[0].starts_with("f2 corner n=32"), "{p:#?}");
 }

@@ -123,6 +123,8 @@ pub fn run_with(
     };
     let mut times: Vec<(Part, f64)> = Vec::new();
     let mut bench: Option<bench_suite::BenchSuite> = None;
+    // Pages beside index.html, linked near its top: (href, text).
+    let mut links: Vec<(String, String)> = Vec::new();
     // Under --quick the office is solved at a reduced size (bench_suite::office_size).
     let office_wanted = wanted(Part::Office);
     let mut office: Option<(f64, crate::hierarchy::HierarchicalSolve)> = None;
@@ -140,6 +142,13 @@ pub fn run_with(
             Part::Sparsity => {
                 progress("Figs 5–7: the parallel-segments kernel and its sparsity".into());
                 sparsity_figures(out, quick, &mut nb)?;
+                progress("the pyramid step by step, and the matrix explorer".into());
+                let parallel = Scene::from_json_str(PARALLEL_JSON, "flatland_scenes/parallel.json")?;
+                nb.entries
+                    .extend(super::pyramid_steps::notebook_entries(out, &parallel, 16)?);
+                let ns: &[usize] = if quick { &[32] } else { &[32, 64] };
+                let ex = super::explorer::write_explorer(out, ns)?;
+                links.push(super::explorer::notebook_link(&ex));
             }
             Part::Flatland => {
                 progress("Fig 8 and the flatland studies".into());
@@ -238,6 +247,7 @@ pub fn run_with(
         claims: nb.claims.clone(),
         sections: nb.sections,
         entries: nb.entries.clone(),
+        links,
     };
     write_atomic(&out.join("index.html"), render_page(&page).as_bytes())?;
     let hold = nb.claims.rows.iter().filter(|r| r.3 == Some(true)).count();

@@ -4,6 +4,7 @@
 pub mod basis;
 pub mod bench_suite;
 pub mod convergence;
+pub mod explorer;
 pub mod figures;
 pub mod flatland_figures;
 pub mod flatland_solve;

@@ -58,6 +58,8 @@ pub struct Page {
     /// Tables between the claims and the figures (sparsity, benchmarks, …).
     pub sections: Vec<Section>,
     pub entries: Vec<Entry>,
+    /// Pages beside this one, linked under the intro: (href, text).
+    pub links: Vec<(String, String)>,
 }
 
 fn esc(s: &str) -> String {
@@ -77,7 +79,8 @@ td.text{text-align:left}\
 code{background:#f4f4f4;padding:1px 4px;font-size:0.92em}\
 .yes{color:#070;font-weight:bold}.no{color:#a00;font-weight:bold}\
 section{margin-bottom:2.6em}nav ul{columns:2}\
-p.cmd code{display:inline-block;white-space:pre-wrap;word-break:break-all}";
+p.cmd code{display:inline-block;white-space:pre-wrap;word-break:break-all}\
+p.link a{font-weight:bold}";
 
 /// A cell is numeric-looking when it starts with a digit, a sign or a dot.
 fn is_text(s: &str) -> bool {
@@ -131,6 +134,13 @@ pub fn render_page(p: &Page) -> String {
         esc(&p.title),
         esc(&p.intro)
     ));
+    for (href, text) in &p.links {
+        h.push_str(&format!(
+            "<p class=\"link\"><a href=\"{}\">{}</a></p>\n",
+            esc(href),
+            esc(text)
+        ));
+    }
     if !p.run.is_empty() {
         h.push_str("<table class=\"run\">\n<tr><th colspan=\"2\">This run</th></tr>\n");
         for (k, v) in &p.run {
@@ -250,6 +260,7 @@ pub fn render(
             })
             .collect(),
         entries: entries.to_vec(),
+        links: Vec::new(),
     })
 }
 

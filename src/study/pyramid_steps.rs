@@ -266,12 +266,12 @@ pub fn write_steps(
     write_steps_as(dir, "", basis, kernel, what, true)
 }
 
-/// [`write_steps`] with a prefix on the strip's name (`{prefix}pyramid_strip.png`);
+/// [`write_steps`] with a suffix on the strip's name (`pyramid_strip{suffix}.png`);
 /// `per_step = false` writes only the strip and the long-format CSV
-/// `{prefix}pyramid_steps.csv` (step, row, col, value), for the notebook.
+/// `pyramid_steps{suffix}.csv` (step, row, col, value), for the notebook.
 fn write_steps_as(
     dir: &Path,
-    prefix: &str,
+    suffix: &str,
     basis: &Basis,
     kernel: &Array2<f64>,
     what: &str,
@@ -281,7 +281,7 @@ fn write_steps_as(
     let size = check(kernel, m)?;
     let name = basis.name().to_uppercase();
     let total = 2 * (size / m).trailing_zeros() as usize;
-    let scratch = dir.join(format!(".{prefix}strip_panels.{}", std::process::id()));
+    let scratch = dir.join(format!(".strip_panels{suffix}.{}", std::process::id()));
     std::fs::create_dir_all(&scratch).map_err(|e| io_err(&scratch, e))?;
     let mut panels: Vec<image::RgbImage> = Vec::new();
     let mut written = StepsWritten {
@@ -355,7 +355,7 @@ fn write_steps_as(
         panels.len().div_ceil(2)
     };
     image_grid(
-        &dir.join(format!("{prefix}pyramid_strip.png")),
+        &dir.join(format!("pyramid_strip{suffix}.png")),
         &format!(
             "The non-standard {name} pyramid step by step: from the kernel (Fig 5) to {}",
             match basis.name() {
@@ -399,7 +399,7 @@ fn write_steps_as(
         )
         .map_err(|e| io_err(&csv, e))?;
     } else {
-        let csv = dir.join(format!("{prefix}pyramid_steps.csv"));
+        let csv = dir.join(format!("pyramid_steps{suffix}.csv"));
         write_csv_atomic(&csv, Some(&["step", "row", "col", "value"]), long_rows)
             .map_err(|e| io_err(&csv, e))?;
     }
@@ -477,10 +477,10 @@ pub fn notebook_entries(out: &Path, scene: &Scene, n: usize) -> anyhow::Result<V
     for name in ["haar", "f2"] {
         let basis = Basis::from_name(name)?;
         let pm = pair_matrices(scene, &basis, 0, 1, n, &vis);
-        let prefix = format!("{name}_");
+        let suffix = format!("_{name}");
         let w = write_steps_as(
             out,
-            &prefix,
+            &suffix,
             &basis,
             &pm.kernel,
             &format!("parallel.json receiver × emitter, n = {n}"),
@@ -489,8 +489,8 @@ pub fn notebook_entries(out: &Path, scene: &Scene, n: usize) -> anyhow::Result<V
         let size = n * basis.m();
         let last = pm.wavelet.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         entries.push(Entry {
-            image: format!("{prefix}pyramid_strip.png"),
-            csv: vec![format!("{prefix}pyramid_steps.csv")],
+            image: format!("pyramid_strip{suffix}.png"),
+            csv: vec![format!("pyramid_steps{suffix}.csv")],
             title: format!(
                 "The {} pyramid step by step, from Fig 5 to Fig {}",
                 name.to_uppercase(),
@@ -530,6 +530,7 @@ fn pyramid_1d_figure(out: &Path, scene: &Scene, levels: u32) -> anyhow::Result<E
     let mut columns = Vec::new();
     let mut rows_csv = Vec::new();
     let mut decay = Vec::new();
+    let mut dmaxes: Vec<(&str, u32, f64)> = Vec::new();
     for name in ["haar", "f2"] {
         let basis = Basis::from_name(name)?;
         let m = basis.m();
@@ -559,6 +560,7 @@ fn pyramid_1d_figure(out: &Path, scene: &Scene, levels: u32) -> anyhow::Result<E
             let dmax = stems.iter().fold(0.0f64, |a, s| a.max(s.1.abs()));
             if level < levels {
                 decay.push(format!("{name} level {level}: {}", short(dmax)));
+                dmaxes.push((name, level, dmax));
             }
             for (kind, v) in [("phi", c), ("psi", p.psi.get(level as usize).unwrap_or(c))] {
                 if kind == "psi" && level == levels {
@@ -598,6 +600,17 @@ fn pyramid_1d_figure(out: &Path, scene: &Scene, levels: u32) -> anyhow::Result<E
         &samples,
         &columns,
     )?;
+    // How much the largest detail shrinks from level L−2 to level L−1.
+    let ratio = |name: &str| {
+        let at = |l: u32| {
+            dmaxes
+                .iter()
+                .find(|d| d.0 == name && d.1 == l)
+                .map_or(f64::NAN, |d| d.2)
+        };
+        at(levels - 2) / at(levels - 1)
+    };
+    let (rh, rf) = (ratio("haar"), ratio("f2"));
     write_csv_atomic(
         &out.join("pyramid_1d.csv"),
         Some(&["basis", "level", "kind", "node", "function", "inner_product"]),
@@ -614,11 +627,14 @@ fn pyramid_1d_figure(out: &Path, scene: &Scene, levels: u32) -> anyhow::Result<E
         measured: format!(
             "f(s) = the exact point-to-segment form factor from the receiver's point s to the emitter. \
              {} boxes (Haar) and {} (F2) at level {levels}; each step up halves the nodes. \
-             Largest |⟨f, ψ⟩| per level: {}. Haar's details shrink about 2^1.5 per level, F2's \
-             (two vanishing moments) about 2^2.5.",
+             Largest |⟨f, ψ⟩| per level: {}. From level {} to level {} the largest detail shrinks \
+             {rh:.2}× for Haar and {rf:.2}× for F2; a smooth f gives 2^1.5 = 2.83 (one vanishing moment) \
+             and 2^2.5 = 5.66 (two).",
             1 << levels,
             2 << levels,
-            decay.join("; ")
+            decay.join("; "),
+            levels - 2,
+            levels - 1
         ),
         command: "wavrad figures --only sparsity --out out/figures_sparsity".into(),
     })
