@@ -196,7 +196,11 @@ fn cli_writes_every_step_and_its_last_csv_is_wavelet_csv() {
             assert!(pyr.join(f).is_file(), "{basis}: {f} missing");
         }
         let count = std::fs::read_dir(&pyr).unwrap().count();
-        assert_eq!(count, names.len(), "{basis}: unexpected files (scratch left?)");
+        assert_eq!(
+            count,
+            names.len(),
+            "{basis}: unexpected files (scratch left?)"
+        );
         assert_eq!(
             read_matrix(&pyr.join("step_00.csv")),
             read_matrix(&mat.join("kernel.csv"))
@@ -220,7 +224,11 @@ fn cli_writes_every_step_and_its_last_csv_is_wavelet_csv() {
         .output()
         .unwrap();
     assert!(o.status.success());
-    for f in ["step_03.csv", "pyramid_strip.png", "step_03_rows_level_2.png"] {
+    for f in [
+        "step_03.csv",
+        "pyramid_strip.png",
+        "step_03_rows_level_2.png",
+    ] {
         assert_eq!(
             std::fs::read(again.join(f)).unwrap(),
             std::fs::read(dir.join("pyr_m2").join(f)).unwrap(),
@@ -237,8 +245,14 @@ fn cli_rejects_bad_input_with_exit_code_2() {
         (vec!["--n", "512", "--basis", "haar"], "--n 512"),
         (vec!["--n", "12", "--basis", "haar"], "power of two"),
         (vec!["--n", "8", "--basis", "q7"], "unknown basis"),
-        (vec!["--n", "8", "--basis", "haar", "--pair", "0,5"], "--pair"),
-        (vec!["--n", "8", "--basis", "haar", "--pair", "1,1"], "--pair"),
+        (
+            vec!["--n", "8", "--basis", "haar", "--pair", "0,5"],
+            "--pair",
+        ),
+        (
+            vec!["--n", "8", "--basis", "haar", "--pair", "1,1"],
+            "--pair",
+        ),
     ] {
         let out = dir.join("out");
         let o = bin()
@@ -264,7 +278,8 @@ fn haar_1d_pyramid_is_pairwise_averaging_and_differencing() {
     // Box inner products: ⟨f, φ_{4,j}⟩ = 4 ∫_{j/16}^{(j+1)/16} f.
     for (j, &c) in finest.iter().enumerate() {
         let (a, b) = (j as f64 / 16.0, (j + 1) as f64 / 16.0);
-        let exact = 4.0 * ((-(3.0 * b).cos() + (3.0 * a).cos()) / 3.0 + (b.powi(3) - a.powi(3)) / 3.0);
+        let exact =
+            4.0 * ((-(3.0 * b).cos() + (3.0 * a).cos()) / 3.0 + (b.powi(3) - a.powi(3)) / 3.0);
         assert!((c - exact).abs() < 1e-14, "box {j}: {c} vs {exact}");
     }
     let p = function_pyramid(&haar, &finest);
@@ -289,11 +304,7 @@ fn f2_details_of_a_linear_function_vanish_and_haar_ones_do_not() {
     for (name, vanish) in [("f2", true), ("m2", true), ("haar", false)] {
         let basis = Basis::from_name(name).unwrap();
         let p = function_pyramid(&basis, &finest_inner_products(&basis, 4, lin));
-        let dmax = p
-            .psi
-            .iter()
-            .flatten()
-            .fold(0.0f64, |m, x| m.max(x.abs()));
+        let dmax = p.psi.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
         assert_eq!(dmax < 1e-13, vanish, "{name}: max |⟨f,ψ⟩| = {dmax:e}");
         // Every level's projection reproduces the mean of f (= 2.5).
         for level in 0..=4u32 {
@@ -302,7 +313,10 @@ fn f2_details_of_a_linear_function_vanish_and_haar_ones_do_not() {
                 .map(|i| projection_at(&basis, level, c, (i as f64 + 0.5) / 4096.0))
                 .sum::<f64>()
                 / 4096.0;
-            assert!((mean - 2.5).abs() < 1e-12, "{name} level {level}: mean {mean}");
+            assert!(
+                (mean - 2.5).abs() < 1e-12,
+                "{name} level {level}: mean {mean}"
+            );
         }
     }
 }

@@ -168,11 +168,13 @@ fn matrix(a: MatrixArgs) -> anyhow::Result<()> {
 pub const PYRAMID_MAX_N: usize = 256;
 
 #[derive(Debug, ClapArgs)]
-#[command(after_help = "Writes step_00_kernel.png, step_01_rows_level_L.png, step_02_columns_level_L.png, …\n\
+#[command(
+    after_help = "Writes step_00_kernel.png, step_01_rows_level_L.png, step_02_columns_level_L.png, …\n\
     (rows, then columns, level by level down to the root), step_XX.csv for each step\n\
     (the format of `flatland matrix`'s wavelet.csv; the last equals it), steps.csv and\n\
     pyramid_strip.png (all steps side by side).\n\n\
-    Example:\n  wavrad flatland pyramid --scene flatland_scenes/parallel.json --pair 0,1 --n 16 --basis f2 --out out/pyramid_f2")]
+    Example:\n  wavrad flatland pyramid --scene flatland_scenes/parallel.json --pair 0,1 --n 16 --basis f2 --out out/pyramid_f2"
+)]
 pub struct PyramidArgs {
     /// Flatland scene (JSON).
     #[arg(long)]

@@ -127,7 +127,9 @@ pub fn pyramid_1d_plot(
     columns: &[Pyramid1dColumn],
 ) -> Result<(), PlotError> {
     if columns.is_empty() || columns.iter().any(|c| c.rows.is_empty()) {
-        return Err(PlotError::InvalidInput("a 1D pyramid with no levels".into()));
+        return Err(PlotError::InvalidInput(
+            "a 1D pyramid with no levels".into(),
+        ));
     }
     let all = function.iter().chain(
         columns

@@ -67,8 +67,9 @@ pub fn explorer_pairs() -> anyhow::Result<Vec<ExplorerPair>> {
     Ok(vec![
         ExplorerPair {
             name: "parallel",
-            description: "flatland_scenes/parallel.json: receiver (0) × emitter (1), facing at distance 1"
-                .into(),
+            description:
+                "flatland_scenes/parallel.json: receiver (0) × emitter (1), facing at distance 1"
+                    .into(),
             scene: parallel,
             receiver: 0,
             source: 1,
@@ -129,7 +130,12 @@ fn relative_frobenius(a: &Array2<f64>, b: &Array2<f64>) -> f64 {
 }
 
 /// The explorer's numbers for one basis, pair and n.
-pub fn explorer_dataset(pair: &ExplorerPair, basis: &Basis, n: usize, eps: &[f64]) -> ExplorerDataset {
+pub fn explorer_dataset(
+    pair: &ExplorerPair,
+    basis: &Basis,
+    n: usize,
+    eps: &[f64],
+) -> ExplorerDataset {
     let pm = pair_matrices(
         &pair.scene,
         basis,
@@ -246,7 +252,13 @@ pub fn write_explorer(out: &Path, ns: &[usize]) -> anyhow::Result<ExplorerSummar
                         fmt_f64(ds.error[k]),
                     ]);
                     if e == 1e-3 {
-                        at_1e3.push((ds.basis.clone(), ds.pair.clone(), n, ds.count[k], ds.error[k]));
+                        at_1e3.push((
+                            ds.basis.clone(),
+                            ds.pair.clone(),
+                            n,
+                            ds.count[k],
+                            ds.error[k],
+                        ));
                     }
                 }
                 json.push(ds.to_json(&eps));
@@ -326,7 +338,10 @@ mod tests {
         // Kept at step k iff code > k, the same comparison as significant_count.
         let xs = [1.0, -0.5, 0.2, 1e-3, 1.0000001e-3, 0.0, -3e-7];
         for (k, &e) in eps.iter().enumerate() {
-            let by_code = xs.iter().filter(|&&x| keep_code(x, 1.0, &eps) as usize > k).count();
+            let by_code = xs
+                .iter()
+                .filter(|&&x| keep_code(x, 1.0, &eps) as usize > k)
+                .count();
             assert_eq!(by_code, significant_count(&xs, e), "eps {e}");
         }
     }
@@ -351,12 +366,21 @@ mod tests {
             assert_eq!(ds.count[18], 0, "{name}: nothing survives eps = 1");
             assert!((ds.error[18] - 1.0).abs() < 1e-12);
             assert!(ds.count.windows(2).all(|w| w[0] >= w[1]));
-            assert!(ds.error[0] < 1e-4, "{name}: error at eps = 1e-6: {}", ds.error[0]);
+            assert!(
+                ds.error[0] < 1e-4,
+                "{name}: error at eps = 1e-6: {}",
+                ds.error[0]
+            );
             // Haar is orthonormal: the error is the dropped coefficients' norm.
             if name == "haar" {
                 let total: f64 = ds.tableau.iter().map(|x| x * x).sum();
                 let cut = 1e-3 * ds.max;
-                let dropped: f64 = ds.tableau.iter().filter(|x| x.abs() <= cut).map(|x| x * x).sum();
+                let dropped: f64 = ds
+                    .tableau
+                    .iter()
+                    .filter(|x| x.abs() <= cut)
+                    .map(|x| x * x)
+                    .sum();
                 assert!((ds.error[9] - (dropped / total).sqrt()).abs() < 1e-12);
             }
         }

@@ -143,9 +143,11 @@ pub fn run_with(
                 progress("Figs 5–7: the parallel-segments kernel and its sparsity".into());
                 sparsity_figures(out, quick, &mut nb)?;
                 progress("the pyramid step by step, and the matrix explorer".into());
-                let parallel = Scene::from_json_str(PARALLEL_JSON, "flatland_scenes/parallel.json")?;
-                nb.entries
-                    .extend(super::pyramid_steps::notebook_entries(out, &parallel, 16)?);
+                let parallel =
+                    Scene::from_json_str(PARALLEL_JSON, "flatland_scenes/parallel.json")?;
+                nb.entries.extend(super::pyramid_figures::notebook_entries(
+                    out, &parallel, 16,
+                )?);
                 let ns: &[usize] = if quick { &[32] } else { &[32, 64] };
                 let ex = super::explorer::write_explorer(out, ns)?;
                 links.push(super::explorer::notebook_link(&ex));

@@ -10,6 +10,7 @@ pub mod flatland_figures;
 pub mod flatland_solve;
 pub mod heightfield;
 pub mod notebook;
+pub mod pyramid_figures;
 pub mod pyramid_steps;
 pub mod quad_bench;
 pub mod quad_figures;
