@@ -21,6 +21,7 @@ use std::path::Path;
 use ndarray::Array2;
 
 use super::figures::PARALLEL_JSON;
+use super::notebook::PageLink;
 use super::sparsity::pair_matrices;
 use crate::basis::Basis;
 use crate::flatland::{Scene, Visibility};
@@ -289,23 +290,23 @@ pub fn write_explorer(out: &Path, ns: &[usize]) -> anyhow::Result<ExplorerSummar
     })
 }
 
-/// The link near the top of index.html: (href, text).
-pub fn notebook_link(s: &ExplorerSummary) -> (String, String) {
-    let ns: Vec<String> = {
-        let mut v: Vec<usize> = s.at_1e3.iter().map(|r| r.2).collect();
-        v.dedup();
-        v.iter().map(|n| n.to_string()).collect()
-    };
-    (
-        "explorer.html".into(),
-        format!(
-            "Interactive matrix explorer: the non-standard tableau of {} bases × 2 pairs (parallel, corner) at n = {}, \
-             with an eps slider, the surviving count and the kernel error (explorer.csv, {} rows)",
+/// The link near the top of index.html.
+pub fn notebook_link(s: &ExplorerSummary) -> PageLink {
+    let mut ns: Vec<usize> = s.at_1e3.iter().map(|r| r.2).collect();
+    ns.dedup();
+    let ns: Vec<String> = ns.iter().map(|n| n.to_string()).collect();
+    PageLink {
+        href: "explorer.html".into(),
+        text: "Interactive matrix explorer".into(),
+        note: format!(
+            "the non-standard tableaux of {} bases (haar, m2, m3, f2, f3) for the parallel and the corner pair \
+             at n = {}; an eps slider shows the surviving coefficients, their count and the error of the kernel \
+             rebuilt from them (explorer.csv, {} rows); hover over a dot to name it",
             EXPLORER_BASES.len(),
             ns.join(" and "),
             s.rows
         ),
-    )
+    }
 }
 
 #[cfg(test)]

@@ -123,8 +123,8 @@ pub fn run_with(
     };
     let mut times: Vec<(Part, f64)> = Vec::new();
     let mut bench: Option<bench_suite::BenchSuite> = None;
-    // Pages beside index.html, linked near its top: (href, text).
-    let mut links: Vec<(String, String)> = Vec::new();
+    // Pages beside index.html, linked near its top.
+    let mut links: Vec<super::notebook::PageLink> = Vec::new();
     // Under --quick the office is solved at a reduced size (bench_suite::office_size).
     let office_wanted = wanted(Part::Office);
     let mut office: Option<(f64, crate::hierarchy::HierarchicalSolve)> = None;

@@ -58,8 +58,18 @@ pub struct Page {
     /// Tables between the claims and the figures (sparsity, benchmarks, …).
     pub sections: Vec<Section>,
     pub entries: Vec<Entry>,
-    /// Pages beside this one, linked under the intro: (href, text).
-    pub links: Vec<(String, String)>,
+    /// Pages beside this one, linked under the intro.
+    pub links: Vec<PageLink>,
+}
+
+/// A link to a page beside index.html (e.g. the matrix explorer).
+#[derive(Debug, Clone, Default)]
+pub struct PageLink {
+    pub href: String,
+    /// The link's text (bold).
+    pub text: String,
+    /// What the page holds, after the link.
+    pub note: String,
 }
 
 fn esc(s: &str) -> String {
@@ -134,11 +144,16 @@ pub fn render_page(p: &Page) -> String {
         esc(&p.title),
         esc(&p.intro)
     ));
-    for (href, text) in &p.links {
+    for l in &p.links {
         h.push_str(&format!(
-            "<p class=\"link\"><a href=\"{}\">{}</a></p>\n",
-            esc(href),
-            esc(text)
+            "<p class=\"link\"><a href=\"{}\">{}</a>{}</p>\n",
+            esc(&l.href),
+            esc(&l.text),
+            if l.note.is_empty() {
+                String::new()
+            } else {
+                format!(": {}", esc(&l.note))
+            }
         ));
     }
     if !p.run.is_empty() {

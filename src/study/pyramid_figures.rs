@@ -39,7 +39,7 @@ pub fn notebook_entries(out: &Path, scene: &Scene, n: usize) -> anyhow::Result<V
             csv: vec![format!("pyramid_steps{suffix}.csv")],
             title: format!(
                 "The {} pyramid step by step, from Fig 5 to Fig {}",
-                name.to_uppercase(),
+                display(name),
                 if name == "haar" { 6 } else { 7 }
             ),
             paper: "§5: the non-standard decomposition applies XformUp to every row, then to every column, \
@@ -139,7 +139,7 @@ fn pyramid_1d_figure(out: &Path, scene: &Scene, levels: u32) -> anyhow::Result<E
             });
         }
         columns.push(Pyramid1dColumn {
-            name: name.to_uppercase(),
+            name: display(name),
             rows,
         });
     }
@@ -200,4 +200,13 @@ fn pyramid_1d_figure(out: &Path, scene: &Scene, levels: u32) -> anyhow::Result<E
 /// Four significant digits.
 fn short(x: f64) -> String {
     format!("{x:.3e}")
+}
+
+/// `Haar`, `F2`: the basis as the captions name it.
+fn display(name: &str) -> String {
+    if name == "haar" {
+        "Haar".into()
+    } else {
+        name.to_uppercase()
+    }
 }

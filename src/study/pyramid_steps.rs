@@ -277,7 +277,11 @@ pub(crate) fn write_steps_as(
 ) -> Result<StepsWritten, StepsError> {
     let m = basis.m();
     let size = check(kernel, m)?;
-    let name = basis.name().to_uppercase();
+    let name = if basis.name() == "haar" {
+        "Haar".to_string()
+    } else {
+        basis.name().to_uppercase()
+    };
     let total = 2 * (size / m).trailing_zeros() as usize;
     let scratch = dir.join(format!(".strip_panels{suffix}.{}", std::process::id()));
     std::fs::create_dir_all(&scratch).map_err(|e| io_err(&scratch, e))?;
