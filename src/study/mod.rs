@@ -4,11 +4,14 @@
 pub mod basis;
 pub mod bench_suite;
 pub mod convergence;
+pub mod explorer;
 pub mod figures;
 pub mod flatland_figures;
 pub mod flatland_solve;
 pub mod heightfield;
 pub mod notebook;
+pub mod pyramid_figures;
+pub mod pyramid_steps;
 pub mod quad_bench;
 pub mod quad_figures;
 pub mod sparsity;
