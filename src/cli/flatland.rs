@@ -205,11 +205,12 @@ fn pyramid(a: PyramidArgs) -> anyhow::Result<()> {
     }
     let scene = load_scene(&a.scene)?;
     let (recv, src) = parse_pair(&a.pair, scene.segments.len())?;
+    let staged = stage(&a.out)?;
     let pm = pair_matrices(&scene, &a.basis, recv, src, a.n, &Visibility::default());
-    ensure_dir(&a.out)?;
     let (rn, sn) = (&scene.segments[recv].name, &scene.segments[src].name);
     let what = format!("{rn} × {sn}, n = {}", a.n);
-    let w = write_steps(&a.out, &a.basis, &pm.kernel, &what)?;
+    let w = write_steps(staged.path(), &a.basis, &pm.kernel, &what)?;
+    commit(staged)?;
     say(format!(
         "flatland pyramid: {} steps ({} … {}) -> {}",
         w.stems.len(),
