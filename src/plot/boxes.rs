@@ -2,11 +2,13 @@
 //!
 //! A box in [`Corner::Auto`] is put where it covers no curve: the pixels the
 //! curves and markers occupy are marked in an [`Occupancy`] map, and of the
-//! positions (on a 4-pixel grid) whose box, widened by [`CLEARANCE`], holds
-//! no marked pixel and does not meet the boxes already placed, the one
-//! nearest a corner of the plotting area wins (ties: upper right, upper left,
-//! lower right, lower left). When there is no such position the box goes
-//! below the plot, outside the axes ([`Corner::Below`]).
+//! positions along the edges of the plotting area (on a 4-pixel grid) whose
+//! box, widened by [`CLEARANCE`], holds no marked pixel and does not meet
+//! the boxes already placed, the one nearest a corner wins (ties: upper
+//! right, upper left, lower right, lower left). When there is no such
+//! position the box goes below the plot, outside the axes
+//! ([`Corner::Below`]). (Boxes are kept to the edges: one floating between
+//! the curves reads as part of the data.)
 
 use plotters::prelude::*;
 
@@ -25,7 +27,7 @@ const BOX_PAD: i32 = 10;
 /// Pixels between a box and the edge of the plotting area (or another box).
 pub(crate) const BOX_MARGIN: i32 = 12;
 /// Pixels a box keeps from any curve or marker.
-pub(crate) const CLEARANCE: i32 = 6;
+pub(crate) const CLEARANCE: i32 = 8;
 /// The grid of candidate box positions, pixels.
 const GRID: i32 = 4;
 
@@ -254,6 +256,11 @@ pub(crate) fn free_spot(
     let mut best: Option<(f64, (i32, i32))> = None;
     for &y in &ys {
         for &x in &xs {
+            // Only along the edges: a box floating among the curves reads as data.
+            let on_edge = x == BOX_MARGIN || x == x_max || y == BOX_MARGIN || y == y_max;
+            if !on_edge {
+                continue;
+            }
             if occ.hits((x, y), size) > 0 || placed.iter().any(|&p| near(p, ((x, y), size))) {
                 continue;
             }
