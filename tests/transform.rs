@@ -148,3 +148,59 @@ fn threshold_counts_match() {
     assert_eq!(threshold(&mut v, 1e-3), 3);
     assert_eq!(v, vec![1.0, -0.5, 0.01, 0.0, 0.0, 0.0]);
 }
+
+/// The block names of a non-standard tableau match what `nonstandard_up`
+/// puts there. A separable kernel k(s, t) = u(s) v(t) transforms into, per
+/// block, the outer product of the 1D pyramid coefficients of u (rows, the
+/// receiver s) and v (columns, the source t): φφ = φ_0(u) φ_0(v)ᵀ, and per
+/// level β_j = φ_j(u) ψ_j(v)ᵀ, γ_j = ψ_j(u) φ_j(v)ᵀ, α_j = ψ_j(u) ψ_j(v)ᵀ.
+#[test]
+fn tableau_blocks_name_the_transform_layout() {
+    use wavrad::transform::{locate, tableau_blocks, BlockKind};
+    for basis in Basis::all() {
+        let m = basis.m();
+        let levels = 4u32;
+        let n = (1 << levels) * m;
+        let u = random_vec(n, 21);
+        let v = random_vec(n, 22);
+        let mut t = Array2::from_shape_fn((n, n), |(i, j)| u[i] * v[j]);
+        nonstandard_up(&basis, CoeffKind::Dual, &mut t);
+        let f = Filters::new(&basis, CoeffKind::Dual);
+        let (pu, pv) = (pull(&f, &u), pull(&f, &v));
+        let blocks = tableau_blocks(n, m).unwrap();
+        assert_eq!(blocks.len(), 1 + 3 * levels as usize);
+        let mut covered = Array2::<u32>::zeros((n, n));
+        for b in &blocks {
+            let j = b.level as usize;
+            let (fu, fv) = match b.kind {
+                BlockKind::PhiPhi => (&pu.phi[0], &pv.phi[0]),
+                BlockKind::Alpha => (&pu.psi[j], &pv.psi[j]),
+                BlockKind::Beta => (&pu.phi[j], &pv.psi[j]),
+                BlockKind::Gamma => (&pu.psi[j], &pv.phi[j]),
+            };
+            assert_eq!((b.rows.len(), b.cols.len()), (fu.len(), fv.len()));
+            for r in b.rows.clone() {
+                for c in b.cols.clone() {
+                    covered[[r, c]] += 1;
+                    let at = locate(n, m, r, c).unwrap();
+                    assert_eq!((at.kind, at.level), (b.kind, b.level), "({r}, {c})");
+                    let want =
+                        fu[at.row_node * m + at.row_shape] * fv[at.col_node * m + at.col_shape];
+                    assert!(
+                        (t[[r, c]] - want).abs() < 1e-12,
+                        "{} {} at ({r}, {c}): {} vs {want}",
+                        basis.name(),
+                        b.label(),
+                        t[[r, c]]
+                    );
+                }
+            }
+        }
+        assert!(
+            covered.iter().all(|&k| k == 1),
+            "blocks overlap or leave gaps"
+        );
+        assert!(locate(n, m, n, 0).is_none());
+        assert!(tableau_blocks(n + 1, m).is_none());
+    }
+}

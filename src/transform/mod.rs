@@ -4,6 +4,8 @@
 //!   vectors of finest-level coefficients (element-major, M per element).
 //! * [`nonstandard`]: the non-standard 2D PyramidUp/PyramidDown of a
 //!   finest-level matrix (§5), and thresholding.
+//! * [`tableau`]: which block of a non-standard tableau holds which
+//!   coefficient (φφ, α, β, γ and their levels).
 //!
 //! Two kinds of coefficient move through a tree differently (DESIGN.md):
 //! [`CoeffKind::Primal`] coefficients (B expanded in the primal basis) are
@@ -14,10 +16,12 @@
 pub mod nonstandard;
 pub mod operator;
 pub mod pyramid;
+pub mod tableau;
 
 pub use nonstandard::{nonstandard_down, nonstandard_up, significant_count, threshold};
 pub use operator::BottomUpOperator;
 pub use pyramid::{pull, push, pyramid_down, pyramid_up, xform_down, xform_up, Pyramid};
+pub use tableau::{locate, tableau_blocks, BlockKind, TableauBlock, TableauIndex};
 
 use crate::basis::Basis;
 
