@@ -8,9 +8,10 @@ use wavrad::flatland::{dense_bytes, Projection, Scene, SolveConfig, Visibility};
 use wavrad::hierarchy::solve::Sweep;
 use wavrad::hierarchy::{Oracle, Split};
 use wavrad::io::{fmt_f64, write_csv_atomic, write_matrix_csv_atomic};
-use wavrad::plot::dot_plot_with_blocks;
+use wavrad::plot::{dot_plot_with, DotPlotOptions, DotScale};
 use wavrad::study::flatland_solve::{compare_study, write_solve_outputs, CompareConfig};
-use wavrad::study::sparsity::{pair_matrices, tableau_edges};
+use wavrad::study::sparsity::pair_matrices;
+use wavrad::transform::significant_count;
 
 use super::progress::{say, warn};
 use super::{
@@ -31,9 +32,10 @@ pub enum Command {
 }
 
 #[derive(Debug, ClapArgs)]
-#[command(
-    after_help = "Example:\n  wavrad flatland matrix --scene flatland_scenes/parallel.json --n 64 --basis f2 --out out/f2"
-)]
+#[command(after_help = "Examples:\n  \
+    wavrad flatland matrix --scene flatland_scenes/parallel.json --n 64 --basis f2 --out out/f2\n  \
+    wavrad flatland matrix --scene flatland_scenes/parallel.json --n 64 --basis haar --eps 1e-3 --out out/haar\n  \
+    wavrad flatland matrix --scene flatland_scenes/parallel.json --n 64 --basis haar --dots area --out out/haar-paper")]
 pub struct MatrixArgs {
     /// Flatland scene (JSON).
     #[arg(long)]
@@ -47,9 +49,34 @@ pub struct MatrixArgs {
     /// Receiver and source segment, 0-based.
     #[arg(long, default_value = "0,1")]
     pub pair: String,
+    /// How dot area shows |c|: `log` (area ∝ 6 + log10(|c|/max), every
+    /// coefficient above 1e-6·max visible) or `area` (area ∝ |c|/max, the
+    /// paper's mapping: little under 1e-3·max shows).
+    #[arg(long, value_enum, default_value = "log")]
+    pub dots: DotsArg,
+    /// In dots_wavelet.png draw the coefficients with |c| > eps·max dark
+    /// (those bottom-up thresholding keeps at eps) and the others faint.
+    #[arg(long, value_parser = parse_nonneg, allow_negative_numbers = true)]
+    pub eps: Option<f64>,
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// The dot mappings of `flatland matrix --dots`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DotsArg {
+    Log,
+    Area,
+}
+
+impl DotsArg {
+    pub fn scale(self) -> DotScale {
+        match self {
+            DotsArg::Log => DotScale::default(),
+            DotsArg::Area => DotScale::Area,
+        }
+    }
 }
 
 pub fn run(cmd: Command) -> anyhow::Result<()> {
@@ -92,6 +119,11 @@ pub fn parse_pair(s: &str, count: usize) -> anyhow::Result<(usize, usize)> {
 }
 
 fn matrix(a: MatrixArgs) -> anyhow::Result<()> {
+    if let Some(e) = a.eps.filter(|&e| e > 1.0) {
+        return Err(input_error(format!(
+            "--eps {e}: expected a fraction of max|c| between 0 and 1"
+        )));
+    }
     let scene = load_scene(&a.scene)?;
     let (recv, src) = parse_pair(&a.pair, scene.segments.len())?;
     let m = a.basis.m();
@@ -126,35 +158,45 @@ fn matrix(a: MatrixArgs) -> anyhow::Result<()> {
     )?;
     let (rn, sn) = (&scene.segments[recv].name, &scene.segments[src].name);
     let size = a.n * m;
-    dot_plot_with_blocks(
+    let scale = a.dots.scale();
+    let kernel_options = DotPlotOptions {
+        scale,
+        ..DotPlotOptions::for_matrix(size, size)
+    };
+    dot_plot_with(
         &a.out.join("dots_kernel.png"),
         &pm.kernel,
         &format!("Kernel matrix K/ρ ({} basis)", a.basis.name()),
         &format!(
-            "receiver {rn} × source {sn}, {} elements, {size}×{size}",
+            "rows: receiver `{rn}`, columns: source `{sn}`; {} elements each, {size}×{size}",
             a.n
         ),
-        &[],
+        &kernel_options,
     )?;
-    let sig = pm
-        .sparsity
-        .iter()
-        .find(|r| r.eps == 1e-3)
-        .map(|r| r.significant);
-    dot_plot_with_blocks(
+    let eps = a.eps.unwrap_or(1e-3);
+    let coeffs = pm.wavelet.as_slice().expect("standard layout");
+    let sig = significant_count(coeffs, eps);
+    let wavelet_options = DotPlotOptions {
+        scale,
+        strong: a.eps,
+        ..DotPlotOptions::for_tableau(size, m)
+    };
+    dot_plot_with(
         &a.out.join("dots_wavelet.png"),
         &pm.wavelet,
         &format!("Non-standard {} transform", a.basis.name()),
         &format!(
-            "{size}×{size}; {} of {} coefficients above 1e-3·max",
-            sig.unwrap_or(0),
-            size * size
+            "rows: receiver `{rn}`, columns: source `{sn}`; {sig} of {} coefficients have |c| > {}·max",
+            size * size,
+            fmt_f64(eps)
         ),
-        &tableau_edges(size, m),
+        &wavelet_options,
     )?;
     eprintln!(
-        "wrote {} (kernel.csv, wavelet.csv, sparsity.csv, dots_kernel.png, dots_wavelet.png)",
-        a.out.display()
+        "wrote {} (kernel.csv, wavelet.csv, sparsity.csv, dots_kernel.png, dots_wavelet.png; {}; {sig} coefficients above {}·max)",
+        a.out.display(),
+        scale.describe(),
+        fmt_f64(eps)
     );
     Ok(())
 }

@@ -1,30 +1,128 @@
-//! Dot plots of matrices, after the paper's Figs 5–7: one filled black dot per
-//! entry, its *area* proportional to |entry| / max |entry|, rows running down
-//! the page as in a printed matrix (row 0 at the top).
+//! Dot plots of matrices, after the paper's Figs 5–7: one filled dot per
+//! entry c, rows running down the page as in a printed matrix (row 0 on top).
 //!
-//! plotters draws the frame, the axes and the optional grey lines between the
-//! level blocks of a wavelet tableau. The dots themselves are rasterised
-//! afterwards straight into the pixel buffer, with sub-pixel centres and radii
-//! and anti-aliased edges: plotters' circles have whole-pixel radii, which
-//! would make the small dots of a 256×256 matrix all the same size. A dot
-//! smaller than a pixel deposits its exact area of ink as grey, so the
-//! picture's darkness stays proportional to the magnitudes even where dots
-//! are tiny.
+//! The dot's size encodes r = |c| / max|c| through a [`DotScale`]:
+//! - [`DotScale::Log`] (the default), over D decades (D = 6): the dot's
+//!   *diameter* ∝ D + log₁₀ r, so the largest entry gets a full dot, each
+//!   decade down takes 1/D of the full diameter off (10⁻³·max: half the
+//!   diameter, 10⁻⁴·max: a third), and nothing is drawn under 10⁻ᴰ·max.
+//!   A wavelet tableau's coefficients span many decades; this shows every
+//!   block holding coefficients above 10⁻⁴·max, and still shows the decay
+//!   from level to level (about a factor 4 per level for Haar's β and γ)
+//!   as shrinking dots. (Area linear in log₁₀ r would show even smaller
+//!   entries, but makes every dot from 10⁻³·max up look alike.)
+//! - [`DotScale::Area`]: area ∝ r, the paper's mapping. Darkness is
+//!   faithful, but everything under about 10⁻³·max is invisible.
+//!
+//! Sign is colour: dark blue for c > 0, dark red for c < 0, both darker than
+//! half of white, so a full dot counts as ink on a grey-scale print. With
+//! `strong = Some(eps)` the entries with |c| > eps·max keep the dark colours
+//! (exactly those that bottom-up thresholding keeps,
+//! [`crate::transform::threshold`]) and the others are drawn in light ones.
+//!
+//! With `tableau = Some(M)` the matrix is a non-standard tableau
+//! ([`crate::transform::tableau`]): each block is outlined in light grey,
+//! β_j are named above their columns, φφ and γ_j beside their rows, and a
+//! key beside the plot names every block, the α_j in the middle included.
+//! Labels, ticks and the legend (reference dots of the mapping at true size)
+//! stay outside the cells: inside them there is nothing but dots.
+//!
+//! The dots are rasterised after plotters has drawn the rest, straight into
+//! the pixel buffer with sub-pixel centres and radii and anti-aliased edges
+//! (plotters' circles have whole-pixel radii). A dot smaller than a pixel
+//! deposits its exact area of colour, so darkness stays proportional to area
+//! however small the dots.
 
 use std::path::Path;
 
 use ndarray::Array2;
 use plotters::prelude::*;
 
+use super::dots_decor::{self, LegendDot};
 use super::raster::Canvas;
-use super::{bold, centered_text, render_png, PlotError, FONT};
+use super::{bold, centered_text, render_png_bytes, write_png, PlotError, FONT};
+use crate::transform::tableau_blocks;
+
+pub use super::dots_layout::{dot_plot_size, dot_plot_size_for, DotLayout, PixelRect};
+
+/// How a dot's size encodes |c| / max|c|.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DotScale {
+    /// Area ∝ |c| / max|c| (the paper's figures).
+    Area,
+    /// Diameter ∝ decades + log₁₀(|c| / max|c|); nothing below 10^−decades·max.
+    Log { decades: u32 },
+}
+
+impl Default for DotScale {
+    fn default() -> Self {
+        DotScale::Log { decades: 6 }
+    }
+}
+
+impl DotScale {
+    /// The dot's area as a fraction of the largest dot's, for r = |c| / max|c|
+    /// in (0, 1]; 0 when it is not drawn.
+    pub fn area_fraction(self, r: f64) -> f64 {
+        if r <= 0.0 || r.is_nan() {
+            return 0.0;
+        }
+        let r = r.min(1.0);
+        match self {
+            DotScale::Area => r,
+            DotScale::Log { decades } => (1.0 + r.log10() / decades.max(1) as f64).max(0.0).powi(2),
+        }
+    }
+
+    /// The smallest r that gets a dot of positive area.
+    pub fn floor(self) -> f64 {
+        match self {
+            DotScale::Area => 0.0,
+            DotScale::Log { decades } => 10f64.powi(-(decades as i32)),
+        }
+    }
+
+    /// One phrase stating the mapping, for captions.
+    pub fn describe(self) -> String {
+        match self {
+            DotScale::Area => "dot area ∝ |c|/max|c| (the paper's mapping)".into(),
+            DotScale::Log { decades } => format!(
+                "dot diameter ∝ {decades} + log₁₀(|c|/max|c|): each decade down takes 1/{decades} off the diameter, no dot below {}·max",
+                pow10(-(decades as i32))
+            ),
+        }
+    }
+
+    /// The reference values r of the legend.
+    pub(crate) fn legend_values(self) -> Vec<f64> {
+        match self {
+            DotScale::Area => vec![1.0, 0.5, 0.25, 0.1, 1e-2, 1e-3],
+            DotScale::Log { decades } => {
+                let step = decades.div_ceil(6).max(1);
+                (0..decades)
+                    .step_by(step as usize)
+                    .map(|k| 10f64.powi(-(k as i32)))
+                    .collect()
+            }
+        }
+    }
+}
+
+/// Dot colours: dark for c > 0 and c < 0, light for the faint ones under
+/// `strong`. Rec. 709 luminances 41, 41 (ink: under half of white) and
+/// 174, 177 (not ink).
+pub const POSITIVE: RGBColor = RGBColor(10, 40, 140);
+pub const NEGATIVE: RGBColor = RGBColor(150, 12, 12);
+pub const POSITIVE_FAINT: RGBColor = RGBColor(150, 175, 235);
+pub const NEGATIVE_FAINT: RGBColor = RGBColor(240, 160, 160);
 
 /// Options for [`dot_plot_with`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct DotPlotOptions {
-    /// Indices at which a new block starts, in both rows and columns (for a
-    /// tableau of n = 2^L: `[1, 2, 4, …, n/2]`). A thin grey line is drawn
-    /// before each listed row and column; 0 and values ≥ the size are ignored.
+    /// Indices at which a new block starts, in both rows and columns: a thin
+    /// grey line across the whole matrix before each listed row and column;
+    /// 0 and values ≥ the size are ignored. Not used with `tableau`, whose
+    /// blocks are outlined one by one.
     pub block_edges: Vec<usize>,
     /// Entries with |entry| < `threshold · max |entry|` are not drawn.
     pub threshold: f64,
@@ -32,6 +130,13 @@ pub struct DotPlotOptions {
     pub size: (u32, u32),
     /// The largest dot's diameter as a fraction of the cell size.
     pub max_dot: f64,
+    /// How dot size encodes magnitude.
+    pub scale: DotScale,
+    /// Draw entries with |c| > strong·max dark and the others light.
+    pub strong: Option<f64>,
+    /// The matrix is a non-standard tableau of an M-shape basis: outline,
+    /// label and key its blocks.
+    pub tableau: Option<usize>,
 }
 
 impl Default for DotPlotOptions {
@@ -40,14 +145,44 @@ impl Default for DotPlotOptions {
             block_edges: Vec::new(),
             threshold: 1e-6,
             size: DEFAULT_SIZE,
-            max_dot: 1.0,
+            max_dot: 0.92,
+            scale: DotScale::default(),
+            strong: None,
+            tableau: None,
         }
     }
 }
 
-/// The default image size of a dot plot: a square plotting area with room for
-/// three lines of title above and the axes.
-pub const DEFAULT_SIZE: (u32, u32) = (900, 980);
+impl DotPlotOptions {
+    /// The default plot of a `rows × cols` matrix: the default scale, in an
+    /// image sized by [`dot_plot_size`].
+    pub fn for_matrix(rows: usize, cols: usize) -> DotPlotOptions {
+        DotPlotOptions {
+            size: dot_plot_size(rows, cols, DEFAULT_SIZE),
+            ..DotPlotOptions::default()
+        }
+    }
+
+    /// The default plot of a `size × size` non-standard tableau of an
+    /// M-shape basis: [`DotPlotOptions::for_matrix`] with its blocks named.
+    pub fn for_tableau(size: usize, m: usize) -> DotPlotOptions {
+        DotPlotOptions {
+            tableau: Some(m),
+            ..DotPlotOptions::for_matrix(size, size)
+        }
+    }
+}
+
+/// The default image size of a dot plot: a 900-pixel square for the cells,
+/// titles above, axes below and right, the legend and block key on the right.
+pub const DEFAULT_SIZE: (u32, u32) = (1372, 1102);
+
+/// A rendered dot plot: the PNG and where its cells are.
+#[derive(Debug, Clone)]
+pub struct DotPlot {
+    pub png: Vec<u8>,
+    pub layout: DotLayout,
+}
 
 /// A dot plot of `matrix` (Figs 5–7) with a title and a subtitle line (for
 /// example the basis name and the size), written as a PNG to `path`.
@@ -61,7 +196,7 @@ pub fn dot_plot(
 }
 
 /// [`dot_plot`] with thin grey lines before the rows and columns in
-/// `block_edges` (the level blocks of a wavelet tableau).
+/// `block_edges`.
 pub fn dot_plot_with_blocks(
     path: &Path,
     matrix: &Array2<f64>,
@@ -76,7 +211,7 @@ pub fn dot_plot_with_blocks(
     dot_plot_with(path, matrix, title, subtitle, &options)
 }
 
-/// A dot plot with explicit [`DotPlotOptions`].
+/// A dot plot with explicit [`DotPlotOptions`], written to `path`.
 pub fn dot_plot_with(
     path: &Path,
     matrix: &Array2<f64>,
@@ -84,142 +219,178 @@ pub fn dot_plot_with(
     subtitle: &str,
     options: &DotPlotOptions,
 ) -> Result<(), PlotError> {
+    let plot = dot_plot_png(matrix, title, subtitle, options)?;
+    write_png(path, &plot.png)
+}
+
+/// Renders a dot plot in memory: the PNG's bytes and the layout of its cells.
+pub fn dot_plot_png(
+    matrix: &Array2<f64>,
+    title: &str,
+    subtitle: &str,
+    options: &DotPlotOptions,
+) -> Result<DotPlot, PlotError> {
     let (nr, nc) = matrix.dim();
-    if nr == 0 || nc == 0 {
-        return Err(PlotError::InvalidInput(format!(
-            "dot plot of an empty {nr}×{nc} matrix"
-        )));
-    }
-    if let Some(bad) = matrix.iter().find(|v| !v.is_finite()) {
-        return Err(PlotError::InvalidInput(format!(
-            "dot plot of a matrix with a non-finite entry ({bad})"
-        )));
-    }
+    check(matrix, options)?;
     let max = matrix.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let cut = options.threshold.max(0.0) * max;
-    let drawn = matrix
-        .iter()
-        .filter(|v| v.abs() >= cut && v.abs() > 0.0)
-        .count();
-    let info = format!(
-        "dot area ∝ |entry| / max |entry|,  max |entry| = {},  {} of {} entries ≥ {:.0e}·max",
+    let scale = options.scale;
+    let cut = options.threshold.max(scale.floor()) * max;
+    let drawn =
+        |v: f64| v.abs() >= cut && v.abs() > 0.0 && scale.area_fraction(v.abs() / max) > 0.0;
+    let count = matrix.iter().filter(|&&v| drawn(v)).count();
+    let strong_cut = options.strong.map(|e| e * max);
+    let mut info = format!(
+        "max |c| = {};  {} of {} entries drawn;  {}",
         short(max),
-        drawn,
+        count,
         nr * nc,
-        options.threshold
+        scale.describe()
     );
-
-    let (width, height) = options.size;
-    // Layout: three text lines on top, axes left and below, square cells.
-    let (top, bottom, left, right) = (112i32, 78i32, 92i32, 28i32);
-    let avail_w = (width as i32 - left - right).max(10) as f64;
-    let avail_h = (height as i32 - top - bottom).max(10) as f64;
-    let mut cell = (avail_w / nc as f64).min(avail_h / nr as f64);
-    if cell >= 2.0 {
-        // Whole-pixel cells put every dot at the same sub-pixel phase: no moiré.
-        cell = cell.floor();
+    if let (Some(e), Some(cut)) = (options.strong, strong_cut) {
+        let strong = matrix.iter().filter(|v| v.abs() > cut).count();
+        info.push_str(&format!(
+            ";  dark: the {strong} with |c| > {}·max",
+            short(e)
+        ));
     }
-    let (pw, ph) = (
-        (cell * nc as f64).round() as i32,
-        (cell * nr as f64).round() as i32,
-    );
-    let extra_x = (avail_w as i32 - pw).max(0);
-    let extra_y = (avail_h as i32 - ph).max(0);
+    let layout = DotLayout::new(nr, nc, options.size);
+    let blocks = match options.tableau {
+        Some(m) => tableau_blocks(nr, m).unwrap_or_default(),
+        None => Vec::new(),
+    };
+    let rmax = 0.5 * options.max_dot * layout.cell;
 
-    let draw = |root: &super::Area| -> Result<Frame, PlotError> {
+    let draw = |root: &super::Area| -> Result<Vec<LegendDot>, PlotError> {
         centered_text(root, title, 12, &bold(26.0).color(&BLACK))?;
         centered_text(root, subtitle, 48, &(FONT, 18).into_font().color(&BLACK))?;
         centered_text(
             root,
             &info,
-            78,
-            &(FONT, 14).into_font().color(&RGBColor(90, 90, 90)),
+            80,
+            &(FONT, 14).into_font().color(&RGBColor(80, 80, 80)),
         )?;
-
-        let x_area = 58;
-        let y_area = 70;
-        let mut chart = ChartBuilder::on(root)
-            .margin_top(top as u32)
-            .margin_bottom((bottom - x_area) as u32 + extra_y as u32)
-            .margin_left((left - y_area) as u32 + extra_x as u32 / 2)
-            .margin_right(right as u32 + (extra_x - extra_x / 2) as u32)
-            .x_label_area_size(x_area)
-            .y_label_area_size(y_area)
-            .build_cartesian_2d(-0.5..nc as f64 - 0.5, nr as f64 - 0.5..-0.5)?;
-        let int_label = |v: &f64| format!("{:.0}", v);
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_labels(9)
-            .y_labels(9)
-            .x_label_formatter(&int_label)
-            .y_label_formatter(&int_label)
-            .label_style((FONT, 16))
-            .axis_desc_style((FONT, 18))
-            .x_desc("column index")
-            .y_desc("row index")
-            .draw()?;
-
-        let grey = RGBColor(185, 185, 185);
-        for &e in options.block_edges.iter().filter(|&&e| e > 0) {
-            let p = e as f64 - 0.5;
-            if e < nc {
-                chart.draw_series(LineSeries::new(
-                    [(p, -0.5), (p, nr as f64 - 0.5)],
-                    grey.stroke_width(1),
-                ))?;
-            }
-            if e < nr {
-                chart.draw_series(LineSeries::new(
-                    [(-0.5, p), (nc as f64 - 0.5, p)],
-                    grey.stroke_width(1),
-                ))?;
-            }
+        if blocks.is_empty() {
+            dots_decor::edge_lines(root, &layout, &options.block_edges)?;
+        } else {
+            dots_decor::block_outlines(root, &layout, &blocks)?;
+            dots_decor::block_labels(root, &layout, &blocks)?;
         }
-        let corner0 = chart.backend_coord(&(-0.5, -0.5));
-        let corner1 = chart.backend_coord(&(nc as f64 - 0.5, nr as f64 - 0.5));
-        // The frame around the matrix.
-        chart.plotting_area().draw(&Rectangle::new(
-            [(-0.5, -0.5), (nc as f64 - 0.5, nr as f64 - 0.5)],
-            RGBColor(60, 60, 60).stroke_width(1),
-        ))?;
-        Ok(Frame {
-            x0: corner0.0 as f64,
-            y0: corner0.1 as f64,
-            x1: corner1.0 as f64,
-            y1: corner1.1 as f64,
-        })
+        let ticks = match options.tableau {
+            Some(m) => tableau_ticks(nr.max(nc), m),
+            None => even_ticks(nr.max(nc)),
+        };
+        dots_decor::axes(root, &layout, &ticks)?;
+        let mut legend = dots_decor::legend(root, &layout, scale, options.strong, rmax)?;
+        if let Some(m) = options.tableau {
+            let y = legend.bottom + 26.0;
+            dots_decor::block_key(root, &layout, &blocks, m, y)?;
+        }
+        Ok(std::mem::take(&mut legend.dots))
     };
 
-    let post = |frame: Frame, buf: &mut [u8]| {
+    let post = |legend: Vec<LegendDot>, buf: &mut [u8]| {
+        let (width, height) = options.size;
+        let mut canvas = Canvas::new(buf, width, height);
+        for d in legend {
+            canvas.disc_in(d.cx, d.cy, d.r, d.color);
+        }
         if max <= 0.0 {
             return;
         }
-        let mut canvas = Canvas::new(buf, width, height);
-        let cw = (frame.x1 - frame.x0) / nc as f64;
-        let ch = (frame.y1 - frame.y0) / nr as f64;
-        let rmax = 0.5 * options.max_dot * cw.abs().min(ch.abs());
         for ((r, c), &v) in matrix.indexed_iter() {
-            let a = v.abs();
-            if a < cut || a == 0.0 {
+            if !drawn(v) {
                 continue;
             }
-            let cx = frame.x0 + (c as f64 + 0.5) * cw;
-            let cy = frame.y0 + (r as f64 + 0.5) * ch;
-            canvas.disc(cx, cy, rmax * (a / max).sqrt());
+            let faint = strong_cut.is_some_and(|cut| v.abs() <= cut);
+            let color = match (v > 0.0, faint) {
+                (true, false) => POSITIVE,
+                (false, false) => NEGATIVE,
+                (true, true) => POSITIVE_FAINT,
+                (false, true) => NEGATIVE_FAINT,
+            };
+            let (cx, cy) = layout.cell_centre(r, c);
+            let radius = rmax * scale.area_fraction(v.abs() / max).sqrt();
+            canvas.disc_in(cx, cy, radius, color);
         }
     };
 
-    render_png(path, (width, height), draw, post)
+    let png = render_png_bytes(options.size, draw, post)?;
+    Ok(DotPlot { png, layout })
 }
 
-/// The pixel position of the matrix frame (continuous pixel coordinates:
-/// pixel (i, j) covers [i, i+1) × [j, j+1)).
-struct Frame {
-    x0: f64,
-    y0: f64,
-    x1: f64,
-    y1: f64,
+fn check(matrix: &Array2<f64>, options: &DotPlotOptions) -> Result<(), PlotError> {
+    let (nr, nc) = matrix.dim();
+    let bad = |msg: String| Err(PlotError::InvalidInput(msg));
+    if nr == 0 || nc == 0 {
+        return bad(format!("dot plot of an empty {nr}×{nc} matrix"));
+    }
+    if let Some(v) = matrix.iter().find(|v| !v.is_finite()) {
+        return bad(format!(
+            "dot plot of a matrix with a non-finite entry ({v})"
+        ));
+    }
+    if !(options.max_dot > 0.0 && options.max_dot <= 1.0) {
+        return bad(format!(
+            "dot size {} must lie in (0, 1] (a fraction of the cell)",
+            options.max_dot
+        ));
+    }
+    if !options.threshold.is_finite() {
+        return bad(format!("threshold {} is not finite", options.threshold));
+    }
+    if let DotScale::Log { decades } = options.scale {
+        if !(1..=15).contains(&decades) {
+            return bad(format!(
+                "log dot scale over {decades} decades: expected 1 to 15"
+            ));
+        }
+    }
+    if let Some(e) = options.strong {
+        if !(e.is_finite() && e >= 0.0) {
+            return bad(format!("strong threshold {e} must be a finite number ≥ 0"));
+        }
+    }
+    if let Some(m) = options.tableau {
+        if nr != nc || tableau_blocks(nr, m).is_none() {
+            return bad(format!(
+                "a {nr}×{nc} matrix is not a non-standard tableau of a {m}-shape basis (size M·2^L)"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Tick positions of a tableau: the first index of every block band.
+fn tableau_ticks(size: usize, m: usize) -> Vec<usize> {
+    let mut t = vec![0];
+    let mut e = m;
+    while e <= size {
+        t.push(e);
+        e *= 2;
+    }
+    t
+}
+
+/// About eight evenly spaced ticks and the end.
+fn even_ticks(size: usize) -> Vec<usize> {
+    let step = (size / 8).max(1);
+    let mut t: Vec<usize> = (0..=size).step_by(step).collect();
+    if t.last() != Some(&size) {
+        t.push(size);
+    }
+    t
+}
+
+/// `10⁻⁴`: a power of ten with a superscript exponent.
+pub(crate) fn pow10(k: i32) -> String {
+    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let digits: String = k
+        .unsigned_abs()
+        .to_string()
+        .chars()
+        .map(|c| SUP[c.to_digit(10).unwrap_or(0) as usize])
+        .collect();
+    format!("10{}{digits}", if k < 0 { "⁻" } else { "" })
 }
 
 /// A magnitude with four significant digits, exponent form when far from 1.
@@ -232,7 +403,7 @@ fn short(x: f64) -> String {
             .trim_end_matches('.')
             .to_string()
     } else {
-        format!("{:.3e}", x)
+        format!("{:.0e}", x)
     }
 }
 
@@ -274,7 +445,7 @@ mod tests {
     #[test]
     fn paper_figures_5_to_7() {
         // Fig 5: the box-basis matrix; Figs 6, 7: its non-standard transform
-        // into Haar and F2, with the tableau's level blocks outlined.
+        // into Haar and F2, as labelled tableaux.
         use crate::basis::Basis;
         use crate::transform::{nonstandard::nonstandard_up, CoeffKind};
         let dir = scratch("dots-paper");
@@ -287,11 +458,14 @@ mod tests {
             let basis = Basis::from_name(name).unwrap();
             let mut w = k.clone();
             nonstandard_up(&basis, CoeffKind::Dual, &mut w);
-            let m = basis.m();
-            let edges: Vec<usize> = (0..).map(|l| m << l).take_while(|&e| e < n).collect();
             let path = dir.join(format!("fig{fig}_{name}.png"));
             let sub = format!("non-standard {} tableau, {n} × {n}", name.to_uppercase());
-            dot_plot_with_blocks(&path, &w, "Flatland form factors", &sub, &edges).unwrap();
+            let options = DotPlotOptions {
+                tableau: Some(basis.m()),
+                strong: Some(1e-3),
+                ..DotPlotOptions::default()
+            };
+            dot_plot_with(&path, &w, "Flatland form factors", &sub, &options).unwrap();
             check_png(&path, DEFAULT_SIZE);
         }
     }
@@ -310,42 +484,70 @@ mod tests {
             dot_plot(&p, &m, "", ""),
             Err(PlotError::InvalidInput(_))
         ));
+        let bad_tableau = DotPlotOptions {
+            tableau: Some(2),
+            ..DotPlotOptions::default()
+        };
+        assert!(matches!(
+            dot_plot_with(&p, &Array2::zeros((6, 6)), "", "", &bad_tableau),
+            Err(PlotError::InvalidInput(_))
+        ));
+        let bad_scale = DotPlotOptions {
+            scale: DotScale::Log { decades: 0 },
+            ..DotPlotOptions::default()
+        };
+        assert!(matches!(
+            dot_plot_with(&p, &Array2::ones((4, 4)), "", "", &bad_scale),
+            Err(PlotError::InvalidInput(_))
+        ));
         assert!(!p.exists());
     }
 
     #[test]
-    fn dot_area_tracks_magnitude() {
-        // One entry 1, one entry 1/4: the second dot has a quarter of the ink.
-        let dir = scratch("dots-ink");
-        let path = dir.join("ink.png");
+    fn log_scale_areas() {
+        let s = DotScale::Log { decades: 6 };
+        assert!((s.area_fraction(1.0) - 1.0).abs() < 1e-15);
+        assert!((s.area_fraction(1e-3) - 0.25).abs() < 1e-15);
+        assert!((s.area_fraction(1e-4) - 1.0 / 9.0).abs() < 1e-15);
+        assert_eq!(s.area_fraction(1e-7), 0.0);
+        assert_eq!(DotScale::Area.area_fraction(0.25), 0.25);
+        assert_eq!(pow10(-6), "10⁻⁶");
+    }
+
+    /// The ink of the dot in the cell at (row, col): Σ (1 − luminance).
+    fn cell_ink(img: &image::RgbImage, layout: &DotLayout, row: usize, col: usize) -> f64 {
+        layout
+            .cell_rect(row, col)
+            .pixels()
+            .map(|(x, y)| {
+                let p = img.get_pixel(x, y).0;
+                1.0 - (0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64) / 255.0
+            })
+            .sum()
+    }
+
+    #[test]
+    fn dot_area_tracks_the_scale() {
+        // Area scale: an entry of 1/4 has a quarter of the ink of the largest.
+        // Log scale over six decades: an entry of 10⁻³ has half the diameter.
         let mut m = Array2::zeros((4, 4));
         m[[0, 0]] = 1.0;
         m[[3, 3]] = 0.25;
-        dot_plot(&path, &m, "ink", "").unwrap();
-        let img = check_png(&path, DEFAULT_SIZE);
-        let (w, h) = img.dimensions();
-        // Ink in the upper-left and lower-right quarters of the frame.
-        let ink = |x0: u32, x1: u32, y0: u32, y1: u32| -> f64 {
-            let mut s = 0.0;
-            for y in y0..y1 {
-                for x in x0..x1 {
-                    s += 1.0 - img.get_pixel(x, y).0[0] as f64 / 255.0;
-                }
-            }
-            s
-        };
-        let _ = h;
-        // The frame spans roughly [92, w−28] × [112, 112 + that width].
-        let (fx0, fx1, fy0) = (92u32, w - 28, 112u32);
-        let cell = (fx1 - fx0) / 4;
-        let a = ink(fx0 + 4, fx0 + cell - 4, fy0 + 4, fy0 + cell - 4);
-        let b = ink(
-            fx0 + 3 * cell + 4,
-            fx1 - 4,
-            fy0 + 3 * cell + 4,
-            fy0 + 4 * cell - 4,
-        );
-        let ratio = b / a;
-        assert!((ratio - 0.25).abs() < 0.02, "ink ratio {ratio}");
+        m[[1, 2]] = -1e-3;
+        for (scale, row, col, want) in [
+            (DotScale::Area, 3, 3, 0.25),
+            (DotScale::Log { decades: 6 }, 1, 2, 0.25),
+        ] {
+            let options = DotPlotOptions {
+                scale,
+                ..DotPlotOptions::default()
+            };
+            let plot = dot_plot_png(&m, "ink", "", &options).unwrap();
+            let img = image::load_from_memory(&plot.png).unwrap().to_rgb8();
+            let full = cell_ink(&img, &plot.layout, 0, 0);
+            let part = cell_ink(&img, &plot.layout, row, col);
+            let ratio = part / full;
+            assert!((ratio - want).abs() < 0.02, "{scale:?}: ink ratio {ratio}");
+        }
     }
 }

@@ -9,7 +9,8 @@
 //! on the fonts installed on the machine.
 //!
 //! The submodules hold one plot family each:
-//! - [`dots`]: [`dot_plot`], [`dot_plot_with`] — one dot per matrix entry, area ∝ |entry|;
+//! - [`dots`]: [`dot_plot`], [`dot_plot_with`] — one dot per matrix entry, its area by
+//!   a stated [`DotScale`] (log over six decades by default), its sign by colour;
 //! - [`shapes`]: [`basis_plot`], [`haar_construction_plot`] — φ and ψ on the node;
 //! - [`lines`]: [`line_plot`] — curves with legend, notes and log axes;
 //! - [`links`]: [`links_plot`] — interaction patterns of links (Fig 8);
@@ -18,6 +19,8 @@
 
 mod axis;
 pub mod dots;
+mod dots_decor;
+mod dots_layout;
 mod field;
 pub mod heightfield;
 pub mod lines;
@@ -34,7 +37,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-pub use dots::{dot_plot, dot_plot_with, dot_plot_with_blocks, DotPlotOptions};
+pub use dots::{
+    dot_plot, dot_plot_png, dot_plot_size, dot_plot_size_for, dot_plot_with, dot_plot_with_blocks,
+    DotLayout, DotPlot, DotPlotOptions, DotScale, PixelRect,
+};
 pub use heightfield::{heightfield_plot, heightfield_plot_size, HeightPanel, HeightfieldPlot};
 pub use lines::{line_plot, Corner, LinePlot, Series};
 pub use links::{links_plot, links_plot_size, LinkRect, LinksPlot};
@@ -112,10 +118,20 @@ pub fn ensure_fonts() -> Result<(), PlotError> {
 /// area-exact dots of [`dot_plot`]).
 pub(crate) fn render_png<T>(
     path: &Path,
-    (width, height): (u32, u32),
+    size: (u32, u32),
     draw: impl FnOnce(&Area) -> Result<T, PlotError>,
     post: impl FnOnce(T, &mut [u8]),
 ) -> Result<(), PlotError> {
+    let bytes = render_png_bytes(size, draw, post)?;
+    write_png(path, &bytes)
+}
+
+/// [`render_png`] without the file: the PNG's bytes.
+pub(crate) fn render_png_bytes<T>(
+    (width, height): (u32, u32),
+    draw: impl FnOnce(&Area) -> Result<T, PlotError>,
+    post: impl FnOnce(T, &mut [u8]),
+) -> Result<Vec<u8>, PlotError> {
     ensure_fonts()?;
     if width == 0 || height == 0 {
         return Err(PlotError::InvalidInput(format!(
@@ -136,7 +152,12 @@ pub(crate) fn render_png<T>(
     let mut bytes = Vec::new();
     img.write_to(&mut Cursor::new(&mut bytes), image::ImageFormat::Png)
         .map_err(|e| PlotError::Encode(e.to_string()))?;
-    crate::io::write_atomic(path, &bytes).map_err(|e| PlotError::Io {
+    Ok(bytes)
+}
+
+/// Writes PNG bytes to `path` whole or not at all.
+pub(crate) fn write_png(path: &Path, bytes: &[u8]) -> Result<(), PlotError> {
+    crate::io::write_atomic(path, bytes).map_err(|e| PlotError::Io {
         path: path.display().to_string(),
         message: e.to_string(),
     })

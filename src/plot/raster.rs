@@ -40,23 +40,23 @@ impl<'a> Canvas<'a> {
         }
     }
 
-    /// A filled black disc of radius `r` pixels centred at (cx, cy).
+    /// A filled disc in `color` of radius `r` pixels centred at (cx, cy).
     ///
     /// Discs of radius ≥ 0.6 px get an anti-aliased edge (coverage
     /// `clamp(r + ½ − d)` at distance d of a pixel centre). Smaller ones put
     /// their area π r² of ink, split bilinearly, on the four nearest pixels,
     /// so darkness stays proportional to area however small the dot.
-    pub(crate) fn disc(&mut self, cx: f64, cy: f64, r: f64) {
+    pub(crate) fn disc_in(&mut self, cx: f64, cy: f64, r: f64, color: RGBColor) {
         if r < 0.6 {
             let ink = std::f64::consts::PI * r * r;
             let (fx, fy) = (cx - 0.5, cy - 0.5);
             let (ix, iy) = (fx.floor(), fy.floor());
             let (tx, ty) = (fx - ix, fy - iy);
             let (ix, iy) = (ix as i64, iy as i64);
-            self.blend(ix, iy, ink * (1.0 - tx) * (1.0 - ty), BLACK);
-            self.blend(ix + 1, iy, ink * tx * (1.0 - ty), BLACK);
-            self.blend(ix, iy + 1, ink * (1.0 - tx) * ty, BLACK);
-            self.blend(ix + 1, iy + 1, ink * tx * ty, BLACK);
+            self.blend(ix, iy, ink * (1.0 - tx) * (1.0 - ty), color);
+            self.blend(ix + 1, iy, ink * tx * (1.0 - ty), color);
+            self.blend(ix, iy + 1, ink * (1.0 - tx) * ty, color);
+            self.blend(ix + 1, iy + 1, ink * tx * ty, color);
             return;
         }
         let x_lo = (cx - r - 1.0).floor() as i64;
@@ -69,7 +69,7 @@ impl<'a> Canvas<'a> {
                 let dy = y as f64 + 0.5 - cy;
                 let cov = r + 0.5 - (dx * dx + dy * dy).sqrt();
                 if cov > 0.0 {
-                    self.blend(x, y, cov, BLACK);
+                    self.blend(x, y, cov, color);
                 }
             }
         }

@@ -9,11 +9,9 @@ use anyhow::Context;
 use super::basis::basis_caption;
 use super::bench_suite;
 use super::notebook::{render_page, ClaimTable, Entry, Page, Section};
-use super::sparsity::{pair_matrices, tableau_edges, SparsityRow};
 use crate::basis::Basis;
-use crate::flatland::{Scene, Visibility};
-use crate::io::{fmt_f64, write_atomic, write_csv_atomic, write_matrix_csv_atomic};
-use crate::plot::{basis_plot, dot_plot_with_blocks, haar_construction_plot};
+use crate::io::{fmt_f64, write_atomic, write_csv_atomic};
+use crate::plot::{basis_plot, haar_construction_plot};
 
 /// The built-in parallel scene of Fig 5 (also `flatland_scenes/parallel.json`).
 pub const PARALLEL_JSON: &str = include_str!("../../flatland_scenes/parallel.json");
@@ -139,7 +137,11 @@ pub fn run_with(
             }
             Part::Sparsity => {
                 progress("Figs 5–7: the parallel-segments kernel and its sparsity".into());
-                sparsity_figures(out, quick, &mut nb)?;
+                let n = if quick { 32 } else { SPARSITY_N };
+                let s = super::sparsity_figures::figures(out, n)?;
+                nb.entries.extend(s.entries);
+                nb.sections.push(s.section);
+                nb.claims.rows.extend(s.claims);
             }
             Part::Flatland => {
                 progress("Fig 8 and the flatland studies".into());
@@ -605,181 +607,6 @@ fn basis_figures(out: &Path, nb: &mut Notebook) -> anyhow::Result<()> {
             ),
             command: format!("wavrad basis --basis {name} --out out/basis_{name}"),
         });
-    }
-    Ok(())
-}
-
-fn sparsity_figures(out: &Path, quick: bool, nb: &mut Notebook) -> anyhow::Result<()> {
-    let scene = Scene::from_json_str(PARALLEL_JSON, "flatland_scenes/parallel.json")?;
-    let vis = Visibility::default();
-    let n = if quick { 32 } else { SPARSITY_N };
-    let mut table: Vec<(String, Vec<SparsityRow>)> = Vec::new();
-    let cmd = |b: &str| {
-        format!("wavrad flatland matrix --scene flatland_scenes/parallel.json --n {n} --basis {b} --out out/{b}")
-    };
-    for name in ["haar", "m2", "m3", "f2", "f3", "m4"] {
-        let basis = Basis::from_name(name)?;
-        let pm = pair_matrices(&scene, &basis, 0, 1, n, &vis);
-        let size = n * basis.m();
-        if name == "haar" {
-            dot_plot_with_blocks(
-                &out.join("fig05_kernel_dots.png"),
-                &pm.kernel,
-                "Fig 5: flatland form factors of two parallel segments",
-                &format!("{n}×{n} boxes (Haar φ at the finest level), dot area ∝ |K_ij|"),
-                &[],
-            )?;
-            write_matrix_csv_atomic(&out.join("fig05_kernel_dots.csv"), &pm.kernel)?;
-            nb.entries.push(Entry {
-                image: "fig05_kernel_dots.png".into(),
-                csv: vec!["fig05_kernel_dots.csv".into()],
-                title: "Fig 5: the kernel matrix of two parallel segments".into(),
-                paper: "The flatland form-factor matrix of two parallel segments; dot size indicates magnitude. \
-                        Every entry is significant."
-                    .into(),
-                measured: format!(
-                    "{n}×{n} exact crossed-strings form factors; {} of {} entries above 1e-3·max. The emitter runs \
-                     right to left (its front must face the receiver), so the largest entries lie on the anti-diagonal.",
-                    pm.sparsity[2].significant, pm.sparsity[2].total
-                ),
-                command: cmd("haar"),
-            });
-        }
-        let (fig, what) = match name {
-            "haar" => ("fig06", "Fig 6: the kernel in the 2D Haar basis"),
-            "f2" => ("fig07", "Fig 7: the kernel in the F2 basis"),
-            "m2" => ("fig06", "(extra) the kernel in the M2 basis"),
-            "m3" => ("fig06", "(extra) the kernel in the M3 basis"),
-            "f3" => ("fig07", "(extra) the kernel in the F3 basis"),
-            _ => ("fig06", "(extra) the kernel in the M4 basis"),
-        };
-        let stem = format!("{fig}_{name}_dots");
-        let s = |e: f64| {
-            pm.sparsity
-                .iter()
-                .find(|r| r.eps == e)
-                .map(|r| r.significant)
-                .unwrap_or(0)
-        };
-        dot_plot_with_blocks(
-            &out.join(format!("{stem}.png")),
-            &pm.wavelet,
-            what,
-            &format!(
-                "non-standard {name} transform, {size}×{size}; significant at 1e-2/1e-3/1e-4: {}/{}/{}",
-                s(1e-2),
-                s(1e-3),
-                s(1e-4)
-            ),
-            &tableau_edges(size, basis.m()),
-        )?;
-        write_matrix_csv_atomic(&out.join(format!("{stem}.csv")), &pm.wavelet)?;
-        let paper = match name {
-            "haar" => "The matrix of Fig 5 in the 2D (non-standard) Haar basis: many coefficients are small.",
-            "f2" => "The same matrix in the F2 basis: even more of the coefficients are negligible.",
-            _ => "Not in the paper.",
-        };
-        nb.entries.push(Entry {
-            image: format!("{stem}.png"),
-            csv: vec![format!("{stem}.csv"), "sparsity_parallel.csv".into()],
-            title: what.into(),
-            paper: paper.into(),
-            measured: format!(
-                "{} of {} coefficients have |c| > eps·max|c| at eps = 1e-2, 1e-3, 1e-4: {}, {}, {}.",
-                name,
-                size * size,
-                s(1e-2),
-                s(1e-3),
-                s(1e-4)
-            ),
-            command: cmd(name),
-        });
-        table.push((name.to_string(), pm.sparsity));
-    }
-    let mut rows = Vec::new();
-    for (name, sp) in &table {
-        for r in sp {
-            rows.push(vec![
-                name.clone(),
-                fmt_f64(r.eps),
-                r.significant.to_string(),
-                r.total.to_string(),
-            ]);
-        }
-    }
-    write_table(
-        &out.join("sparsity_parallel.csv"),
-        &["basis", "eps", "significant", "total"].map(String::from),
-        rows,
-    )?;
-    // The summary table and the Figs 6–7 claim.
-    let get = |b: &str, e: f64| {
-        table
-            .iter()
-            .find(|(n, _)| n == b)
-            .and_then(|(_, sp)| sp.iter().find(|r| r.eps == e))
-            .map(|r| (r.significant, r.total))
-            .unwrap_or((0, 0))
-    };
-    let header = ["basis", "total", "eps = 1e-2", "eps = 1e-3", "eps = 1e-4"]
-        .map(String::from)
-        .to_vec();
-    let trows: Vec<Vec<String>> = table
-        .iter()
-        .map(|(b, sp)| {
-            let mut r = vec![b.clone(), sp[0].total.to_string()];
-            for e in [1e-2, 1e-3, 1e-4] {
-                r.push(get(b, e).0.to_string());
-            }
-            r
-        })
-        .collect();
-    nb.sections.push(Section {
-        id: "sparsity".into(),
-        title: format!("Sparsity of the parallel-segments kernel (Figs 5–7), n = {n} elements per segment"),
-        note: "Significant coefficients |c| > eps·max|c| of the non-standard transform. The matrix is (n·M)², \
-               so the two-shape bases have 4× and the three-shape bases 9× as many entries as Haar."
-            .into(),
-        header,
-        rows: trows,
-        csv: vec!["sparsity_parallel.csv".into()],
-    });
-    // One claim row per basis: fewer significant coefficients than Haar.
-    for b in ["m2", "f2", "m3", "f3", "m4"] {
-        let counts: Vec<(usize, usize)> = [1e-2, 1e-3, 1e-4]
-            .iter()
-            .map(|&e| (get(b, e).0, get("haar", e).0))
-            .collect();
-        let holds = counts.iter().all(|(x, h)| x < h);
-        let figure = if b == "m2" || b == "f2" {
-            "Figs 6–7"
-        } else {
-            "extra, not in the paper"
-        };
-        nb.claims.rows.push((
-            format!(
-                "{} is sparser than Haar ({figure}), n = {n}",
-                b.to_uppercase()
-            ),
-            "fewer significant coefficients".into(),
-            format!(
-                "significant at eps = 1e-2/1e-3/1e-4: {} {} vs Haar {} (of {} and {} entries)",
-                b,
-                counts
-                    .iter()
-                    .map(|c| c.0.to_string())
-                    .collect::<Vec<_>>()
-                    .join("/"),
-                counts
-                    .iter()
-                    .map(|c| c.1.to_string())
-                    .collect::<Vec<_>>()
-                    .join("/"),
-                get(b, 1e-2).1,
-                get("haar", 1e-2).1
-            ),
-            Some(holds),
-        ));
     }
     Ok(())
 }

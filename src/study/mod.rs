@@ -12,3 +12,4 @@ pub mod notebook;
 pub mod quad_bench;
 pub mod quad_figures;
 pub mod sparsity;
+pub mod sparsity_figures;
