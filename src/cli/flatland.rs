@@ -49,8 +49,8 @@ pub struct MatrixArgs {
     /// Receiver and source segment, 0-based.
     #[arg(long, default_value = "0,1")]
     pub pair: String,
-    /// How dot area shows |c|: `log` (area ∝ 6 + log10(|c|/max), every
-    /// coefficient above 1e-6·max visible) or `area` (area ∝ |c|/max, the
+    /// How dot size shows |c|: `log` (diameter ∝ 6 + log10(|c|/max): six
+    /// decades, no dot below 1e-6·max) or `area` (area ∝ |c|/max, the
     /// paper's mapping: little under 1e-3·max shows).
     #[arg(long, value_enum, default_value = "log")]
     pub dots: DotsArg,
@@ -168,7 +168,7 @@ fn matrix(a: MatrixArgs) -> anyhow::Result<()> {
         &pm.kernel,
         &format!("Kernel matrix K/ρ ({} basis)", a.basis.name()),
         &format!(
-            "rows: receiver `{rn}`, columns: source `{sn}`; {} elements each, {size}×{size}",
+            "rows: receiver s on segment “{rn}”, columns: source t on “{sn}”; {} elements each, {size}×{size}",
             a.n
         ),
         &kernel_options,
@@ -186,18 +186,18 @@ fn matrix(a: MatrixArgs) -> anyhow::Result<()> {
         &pm.wavelet,
         &format!("Non-standard {} transform", a.basis.name()),
         &format!(
-            "rows: receiver `{rn}`, columns: source `{sn}`; {sig} of {} coefficients have |c| > {}·max",
+            "rows: receiver s on “{rn}”, columns: source t on “{sn}”; {sig} of {} coefficients have |c| > {}·max",
             size * size,
             fmt_f64(eps)
         ),
         &wavelet_options,
     )?;
-    eprintln!(
+    say(format!(
         "wrote {} (kernel.csv, wavelet.csv, sparsity.csv, dots_kernel.png, dots_wavelet.png; {}; {sig} coefficients above {}·max)",
         a.out.display(),
         scale.describe(),
         fmt_f64(eps)
-    );
+    ));
     Ok(())
 }
 

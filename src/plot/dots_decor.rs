@@ -271,7 +271,7 @@ pub(crate) fn legend(
             color: NEGATIVE,
         });
         let label = match scale {
-            DotScale::Area => format!("{}·max   area {:.0}%", value(v), 100.0 * frac),
+            DotScale::Area => format!("{}·max   area {}%", value(v), percent(frac)),
             DotScale::Log { .. } => {
                 format!("{}·max   diameter {:.0}%", value(v), 100.0 * frac.sqrt())
             }
@@ -340,7 +340,7 @@ pub(crate) fn legend(
             r: sign_r,
             color: NEGATIVE,
         });
-        let s = format!("|c| > {}·max (kept at eps)", eps_text(e));
+        let s = format!("|c| > {}·max (kept at this eps)", eps_text(e));
         text(
             root,
             &s,
@@ -473,6 +473,15 @@ fn value(v: f64) -> String {
         pow10(k as i32)
     } else {
         format!("{v}")
+    }
+}
+
+/// A fraction as a percentage, with a decimal under 1%.
+fn percent(f: f64) -> String {
+    if f < 0.01 {
+        format!("{:.1}", 100.0 * f)
+    } else {
+        format!("{:.0}", 100.0 * f)
     }
 }
 
