@@ -98,7 +98,7 @@ pub fn figures(out: &Path, n: usize) -> anyhow::Result<SparsityFigures> {
                  β_j (φψ) are named above their columns, φφ and γ_j (ψφ) left of their rows, and the key on the \
                  right names every block, the α_j (ψψ) on the diagonal included. {}",
                 size * size,
-                name.to_uppercase(),
+                if name == "haar" { "Haar".to_string() } else { name.to_uppercase() },
                 s(1e-2),
                 s(1e-3),
                 s(1e-4),
