@@ -15,3 +15,4 @@ pub mod pyramid_steps;
 pub mod quad_bench;
 pub mod quad_figures;
 pub mod sparsity;
+pub mod sparsity_figures;
