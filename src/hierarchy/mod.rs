@@ -9,6 +9,8 @@
 //! * [`solve`]: one operator interface (`apply`, `apply_block`) and the
 //!   Jacobi and block Gauss–Seidel solvers that drive every projection.
 //! * [`solution`]: reconstruction of radiosity values from the basis functions.
+//! * [`stream`]: the full matrix of a one-bounce scene, gathered link by
+//!   link without storing it.
 //!
 //! A world (flatland, quads) supplies geometry, kernel, visibility and
 //! materials through the [`World`] trait and nothing else.
@@ -17,6 +19,7 @@ pub mod oracle;
 pub mod refine;
 pub mod solution;
 pub mod solve;
+pub mod stream;
 pub mod tree;
 
 pub use refine::{
@@ -25,6 +28,9 @@ pub use refine::{
 };
 pub use solution::Solution;
 pub use solve::{gauss_seidel, jacobi, DenseOperator, Operator, SolveParams, SolveReport};
+pub use stream::{
+    can_stream, one_bounce, project_full_matrix_streamed, project_kernel_streaming, StreamError,
+};
 pub use tree::{NodeKey, Tree};
 
 use crate::basis::Basis;

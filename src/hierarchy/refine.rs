@@ -111,7 +111,7 @@ struct PairInfo {
 /// Per-receiver-surface caches, kept across refinement passes (but
 /// `brightness`, which depends on the previous solution, per pass).
 #[derive(Debug, Default)]
-struct SurfaceCache {
+pub(super) struct SurfaceCache {
     info: HashMap<(NodeKey, NodeKey), PairInfo>,
     /// Link coefficients and the quadrature tolerance they were computed to.
     coeffs: HashMap<(NodeKey, NodeKey), (f64, Vec<f64>)>,
@@ -119,18 +119,18 @@ struct SurfaceCache {
     /// The links (and linked pairs) of the last unbudgeted pass, kept to
     /// be reused as they are when no brightness it read has changed.
     last_links: Option<(Vec<Link>, usize)>,
-    kernel_evaluations: u64,
-    rays: u64,
+    pub(super) kernel_evaluations: u64,
+    pub(super) rays: u64,
 }
 
-struct Ctx<'a, W: World + ?Sized> {
-    world: &'a W,
-    basis: &'a Basis,
-    rule: &'a OracleRule,
-    params: &'a RefineParams,
-    phi_total: f64,
+pub(super) struct Ctx<'a, W: World + ?Sized> {
+    pub(super) world: &'a W,
+    pub(super) basis: &'a Basis,
+    pub(super) rule: &'a OracleRule,
+    pub(super) params: &'a RefineParams,
+    pub(super) phi_total: f64,
     /// The previous pass's solution, one per colour channel.
-    previous: Option<&'a [Solution]>,
+    pub(super) previous: Option<&'a [Solution]>,
 }
 
 impl<W: World + ?Sized> Ctx<'_, W> {
@@ -151,12 +151,29 @@ impl<W: World + ?Sized> Ctx<'_, W> {
     }
 }
 
-/// The quadrature tolerance to compute (p, q)'s coefficients to, or None
-/// when the cached ones suffice. The quadrature may err by a tenth of the
-/// power the oracle lets a link neglect: eps · Φ / (10 ρ max|B_q|) in
+/// The quadrature error a link from `q` may have this pass: a tenth of the
+/// power the oracle lets a link neglect, eps · Φ / (10 ρ max|B_q|) in
 /// ∫∫ G dA dA (eps = 0: exact; infinite where ρ B_q = 0, the cheapest rule,
-/// recomputed once B_q > 0). Coefficients are computed to half of it, so
-/// that the next passes (whose brightness differs a little) reuse them.
+/// recomputed once B_q > 0).
+pub(super) fn link_tolerance<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    q: NodeKey,
+    rho: f64,
+) -> f64 {
+    let bq = brightness(ctx, cache, q);
+    let tolerance = 0.1 * ctx.params.eps * ctx.phi_total / (rho * bq);
+    if ctx.params.eps > 0.0 && tolerance >= 0.0 {
+        tolerance
+    } else {
+        0.0
+    }
+}
+
+/// The quadrature tolerance to compute (p, q)'s coefficients to, or None
+/// when the cached ones suffice ([`link_tolerance`]). Coefficients are
+/// computed to half of it, so that the next passes (whose brightness
+/// differs a little) reuse them.
 fn coefficients_needed<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     cache: &mut SurfaceCache,
@@ -164,13 +181,7 @@ fn coefficients_needed<W: World + ?Sized>(
     q: NodeKey,
     rho: f64,
 ) -> Option<f64> {
-    let bq = brightness(ctx, cache, q);
-    let tolerance = 0.1 * ctx.params.eps * ctx.phi_total / (rho * bq);
-    let tolerance = if ctx.params.eps > 0.0 && tolerance >= 0.0 {
-        tolerance
-    } else {
-        0.0
-    };
+    let tolerance = link_tolerance(ctx, cache, q, rho);
     match cache.coeffs.get(&(p, q)) {
         Some(&(used, _)) if used <= tolerance => None,
         _ => Some(0.5 * tolerance),
@@ -180,10 +191,16 @@ fn coefficients_needed<W: World + ?Sized>(
 /// Appends the link (p, q) with ρ_p times its cached coefficients, unless
 /// they are all zero.
 fn push_link(cache: &SurfaceCache, p: NodeKey, q: NodeKey, rho: f64, out: &mut Vec<Link>) {
-    let k: Vec<f64> = cache.coeffs[&(p, q)].1.iter().map(|x| x * rho).collect();
-    if k.iter().any(|&x| x != 0.0) {
+    if let Some(k) = link_block(&cache.coeffs[&(p, q)].1, rho) {
         out.push(Link { recv: p, src: q, k });
     }
+}
+
+/// A link's coefficients, ρ_p times the world's, or None when they are all
+/// zero (no link is made).
+pub(super) fn link_block(coefficients: &[f64], rho: f64) -> Option<Vec<f64>> {
+    let k: Vec<f64> = coefficients.iter().map(|x| x * rho).collect();
+    k.iter().any(|&x| x != 0.0).then_some(k)
 }
 
 /// max|B_q| of this pass, cached.
@@ -196,7 +213,7 @@ fn brightness<W: World + ?Sized>(ctx: &Ctx<'_, W>, cache: &mut SurfaceCache, q: 
 
 /// Caches the brightness of every node in `nodes` not cached yet, computed
 /// in parallel.
-fn prefetch_brightness<W: World + ?Sized>(
+pub(super) fn prefetch_brightness<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     cache: &mut SurfaceCache,
     nodes: impl Iterator<Item = NodeKey>,
@@ -325,17 +342,28 @@ fn child_pairs(
     }
 }
 
-/// ProjectKernel(p, q) for every source of receiver surface `ps`, breadth
-/// first: the oracle measures and brightnesses a level of pairs needs, and
-/// then the coefficients of every linked pair, are computed in parallel;
-/// the decisions in between are taken in order. Each pair's measures and
-/// coefficients depend on the pair and the pass alone, so the links (sorted
-/// by receiver, then source) do not depend on the thread count.
+/// ProjectKernel(p, q) for every source of receiver surface `ps`, then the
+/// coefficients of every linked pair ([`links_of`]). Each pair's measures
+/// and coefficients depend on the pair and the pass alone, so the links
+/// (sorted by receiver, then source) do not depend on the thread count.
 fn project_surface<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     cache: &mut SurfaceCache,
     ps: usize,
 ) -> (Vec<Link>, usize) {
+    let linked = linked_pairs(ctx, cache, ps);
+    (links_of(ctx, cache, ps, &linked), linked.len())
+}
+
+/// The pairs ProjectKernel links for every source of receiver surface
+/// `ps`, sorted, breadth first: the oracle measures and brightnesses a
+/// level of pairs needs are computed in parallel; the decisions in between
+/// are taken in order.
+pub(super) fn linked_pairs<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    ps: usize,
+) -> Vec<(NodeKey, NodeKey)> {
     let world = ctx.world;
     let (dim, l) = (world.dim(), ctx.params.max_level);
     let mut frontier: Vec<(NodeKey, NodeKey)> = (0..world.surface_count())
@@ -369,7 +397,7 @@ fn project_surface<W: World + ?Sized>(
         frontier = next;
     }
     linked.sort_unstable();
-    (links_of(ctx, cache, ps, &linked), linked.len())
+    linked
 }
 
 /// The links of the sorted pairs `linked` of receiver surface `ps`: ρ_p
@@ -590,6 +618,18 @@ struct SurfaceLinks {
     k: Vec<f64>,
 }
 
+/// Gather of one link: `g_r += K b_s` (K row-major n×n).
+pub(super) fn gather_link(k: &[f64], bs: &[f64], gr: &mut [f64]) {
+    let n = bs.len();
+    for (a, ga) in gr.iter_mut().enumerate() {
+        *ga += k[a * n..(a + 1) * n]
+            .iter()
+            .zip(bs)
+            .map(|(x, y)| x * y)
+            .sum::<f64>();
+    }
+}
+
 /// The link hierarchy as an operator: pull → gather → push (§6.1, §7.2).
 ///
 /// The unknowns are the leaf coefficients of every surface, surface-major.
@@ -601,9 +641,9 @@ pub struct HierarchicalOperator {
     links: Vec<SurfaceLinks>,
     /// Leaf ids of each surface, and their offset in the unknown vector.
     pub leaves: Vec<Vec<u32>>,
-    offsets: Vec<usize>,
+    pub(super) offsets: Vec<usize>,
     /// Every node id of each surface, parents before children.
-    order: Vec<Vec<u32>>,
+    pub(super) order: Vec<Vec<u32>>,
 }
 
 impl HierarchicalOperator {
@@ -612,6 +652,25 @@ impl HierarchicalOperator {
             .iter()
             .flatten()
             .flat_map(|l| [l.recv, l.src].into_iter());
+        let mut op = Self::without_links(basis, dim, surfaces, keys);
+        for l in links.iter().flatten() {
+            let r = op.tree.id(l.recv).expect("link endpoints are in the tree");
+            let s = op.tree.id(l.src).expect("link endpoints are in the tree");
+            let to = &mut op.links[l.recv.surface as usize];
+            to.ends.push((r, s));
+            to.k.extend_from_slice(&l.k);
+        }
+        op
+    }
+
+    /// The tree of the link endpoints `keys`, its leaves and node order,
+    /// with no links stored (the streamed solve gathers without them).
+    pub(super) fn without_links(
+        basis: &Basis,
+        dim: usize,
+        surfaces: usize,
+        keys: impl IntoIterator<Item = NodeKey>,
+    ) -> Self {
         let tree = Tree::from_keys(dim, surfaces, keys);
         let order: Vec<Vec<u32>> = (0..surfaces).map(|s| tree.surface_nodes(s)).collect();
         let leaves: Vec<Vec<u32>> = order
@@ -628,19 +687,11 @@ impl HierarchicalOperator {
         for s in 0..surfaces {
             offsets[s + 1] = offsets[s] + leaves[s].len() * n;
         }
-        let mut by_recv: Vec<SurfaceLinks> = vec![SurfaceLinks::default(); surfaces];
-        for l in links.iter().flatten() {
-            let r = tree.id(l.recv).expect("link endpoints are in the tree");
-            let s = tree.id(l.src).expect("link endpoints are in the tree");
-            let to = &mut by_recv[l.recv.surface as usize];
-            to.ends.push((r, s));
-            to.k.extend_from_slice(&l.k);
-        }
         HierarchicalOperator {
             blocks: ChildBlocks::new(basis, dim),
             tree,
             n,
-            links: by_recv,
+            links: vec![SurfaceLinks::default(); surfaces],
             leaves,
             offsets,
             order,
@@ -699,19 +750,12 @@ impl HierarchicalOperator {
         let links = &self.links[s];
         for (&(r, src), k) in links.ends.iter().zip(links.k.chunks_exact(n * n)) {
             let bs = &b[src as usize * n..(src as usize + 1) * n];
-            let gr = &mut g[r as usize * n..(r as usize + 1) * n];
-            for (a, ga) in gr.iter_mut().enumerate() {
-                *ga += k[a * n..(a + 1) * n]
-                    .iter()
-                    .zip(bs)
-                    .map(|(x, y)| x * y)
-                    .sum::<f64>();
-            }
+            gather_link(k, bs, &mut g[r as usize * n..(r as usize + 1) * n]);
         }
     }
 
     /// Push within surface `s`: `g_c += P_cᵀ g_parent` from the root down.
-    fn push(&self, s: usize, g: &mut [f64]) {
+    pub(super) fn push(&self, s: usize, g: &mut [f64]) {
         let n = self.n;
         for &id in &self.order[s] {
             if let Some(ch) = self.tree.children(id) {

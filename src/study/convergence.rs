@@ -11,17 +11,22 @@
 //! falls as links grow). Fewer than two points: no slope.
 //!
 //! **Budget.** eps = 0 at level 5 with M3/M4 is the full matrix of
-//! 4⁵·4⁵ = 1 M links of M⁴ coefficients each (2 GiB for M4, and the
-//! refinement keeps a second copy in its cache). A point is skipped when its
-//! full-matrix bound exceeds [`Budget::bytes`], and the sweep of a
-//! (basis, level) stops once one point took longer than
-//! [`Budget::seconds`]; the CSV's `note` column and the figure notes say so.
+//! 4⁵·4⁵ = 1 M links of M⁴ coefficients each (2 GiB for M4, and the stored
+//! refinement holds it four times over). Where the configuration is one
+//! bounce (`parallel`, `perpendicular`: the emitter does not reflect), the
+//! full matrix is gathered link by link and never stored
+//! ([`crate::hierarchy::stream`]), with the same solution and counters.
+//! Otherwise a point is skipped when its full-matrix bound exceeds
+//! [`Budget::bytes`]. The sweep of a (basis, level) stops once one point
+//! took longer than [`Budget::seconds`]; the CSV's `note` column and the
+//! figure notes say so.
 
 use std::time::Instant;
 
 use crate::basis::Basis;
 use crate::hierarchy::{
-    project_kernel, HierarchicalSolve, Oracle, RefineParams, SolveParams, Split,
+    can_stream, project_kernel_streaming, HierarchicalSolve, Oracle, RefineParams, Silent,
+    SolveParams, Split,
 };
 use crate::quad::analytic::{exact_receiver, floor_l1_error, relative_l1_error};
 use crate::quad::{QuadWorld, Scene};
@@ -87,14 +92,22 @@ pub fn refine_params(eps: f64, level: u8) -> RefineParams {
     }
 }
 
-/// Refine plus solve of a world.
+/// Refine plus solve of a world; the full matrix of a one-bounce world is
+/// streamed, not stored (the result then holds no links).
 pub fn solve(world: &QuadWorld, basis: &Basis, level: u8, eps: f64) -> HierarchicalSolve {
-    project_kernel(
+    project_kernel_streaming(
         world,
         basis,
         &refine_params(eps, level),
         &SolveParams::default(),
+        &Silent,
     )
+}
+
+/// True when the eps = 0 point of `level` is streamed: it needs no
+/// storage for the full matrix.
+pub fn full_matrix_streams(world: &QuadWorld, level: u8) -> bool {
+    can_stream(world, &refine_params(0.0, level)).is_ok()
 }
 
 /// Upper bound of the full matrix's link storage: every interacting pair of
@@ -162,7 +175,11 @@ pub fn sweep(
     for basis in bases {
         for &level in levels {
             let fl = floor(config, &scene, basis, level);
-            let full = full_matrix_bytes(&world, basis, level);
+            let full = if full_matrix_streams(&world, level) {
+                0
+            } else {
+                full_matrix_bytes(&world, basis, level)
+            };
             let mut stop: Option<String> = None;
             for &e in &eps {
                 if let Some(r) = &stop {
