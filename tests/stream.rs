@@ -64,7 +64,10 @@ fn compare(world: &QuadWorld, basis: &str, level: u8) -> (HierarchicalSolve, Hie
         assert_eq!(ka, kb, "{what}: trees");
         let db = rel_diff(&s.b, &t.b);
         let dg = rel_diff(&s.g, &t.g);
-        assert!(db <= 1e-12 && dg <= 1e-12, "{what}: B differs by {db:e}, G by {dg:e}");
+        assert!(
+            db <= 1e-12 && dg <= 1e-12,
+            "{what}: B differs by {db:e}, G by {dg:e}"
+        );
     }
     (streamed, stored)
 }
@@ -74,7 +77,14 @@ fn parallel_streamed_equals_stored() {
     let scene = Scene::builtin("parallel").unwrap();
     let world = QuadWorld::new(scene.clone(), 0);
     let exact = exact_receiver("parallel", &scene).unwrap();
-    for (basis, level) in [("haar", 2), ("haar", 3), ("m2", 2), ("m2", 3), ("m3", 2), ("f2", 2)] {
+    for (basis, level) in [
+        ("haar", 2),
+        ("haar", 3),
+        ("m2", 2),
+        ("m2", 3),
+        ("m3", 2),
+        ("f2", 2),
+    ] {
         let (a, b) = compare(&world, basis, level);
         let ea = relative_l1_error(|u| a.solution.eval(0, u), &exact, level);
         let eb = relative_l1_error(|u| b.solution.eval(0, u), &exact, level);
@@ -113,7 +123,10 @@ fn occluded_streamed_equals_stored() {
     let world = QuadWorld::new(scene, 7);
     for (basis, level) in [("haar", 3), ("m2", 2)] {
         let (a, _) = compare(&world, basis, level);
-        assert!(a.counters.visibility_rays > 0, "{basis}: the occluder casts rays");
+        assert!(
+            a.counters.visibility_rays > 0,
+            "{basis}: the occluder casts rays"
+        );
     }
 }
 

@@ -3,10 +3,10 @@
 use std::path::PathBuf;
 
 use clap::Args as ClapArgs;
-use wavrad::study::figures::{run_with, Options, Part};
+use wavrad::study::figures::{run_observed, Options, Part, Progress};
 
 use super::input_error;
-use super::progress::say;
+use super::progress::{say, step_bar};
 
 #[derive(Debug, ClapArgs)]
 #[command(after_help = "Examples:\n  \
@@ -44,7 +44,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         quick: a.quick,
         only,
     };
-    let s = run_with(&a.out, &opts, &mut |m| say(format!("figures: {m}")))?;
+    // Each part on a line of its own; the step within it on the bar.
+    let bar = step_bar();
+    let s = run_observed(&a.out, &opts, &mut |p| {
+        let line = p.line();
+        if let Progress::Part { .. } = p {
+            bar.suspend(|| say(format!("figures: {line}")));
+        }
+        bar.set_message(line);
+    });
+    bar.finish_and_clear();
+    let s = s?;
     say(format!(
         "figures: {} figures, {} claims ({} hold, {} do not), {:.0} s, {}",
         s.figures,

@@ -50,6 +50,22 @@ pub fn bar(len: u64, msg: impl Into<String>) -> ProgressBar {
     pb
 }
 
+/// A spinner with the elapsed time and the step a long command is on,
+/// hidden when stderr is not a terminal or `--quiet`.
+pub fn step_bar() -> ProgressBar {
+    let target = if quiet() {
+        ProgressDrawTarget::hidden()
+    } else {
+        ProgressDrawTarget::stderr()
+    };
+    let pb = ProgressBar::with_draw_target(None, target);
+    pb.set_style(
+        ProgressStyle::with_template("{spinner} {elapsed:>4} {wide_msg}").expect("valid template"),
+    );
+    pb.enable_steady_tick(Duration::from_millis(200));
+    pb
+}
+
 /// Refinement and solve progress of `project_kernel_observed` on a bar.
 pub struct RefineBar {
     pub bar: ProgressBar,

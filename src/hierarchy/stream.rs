@@ -188,7 +188,13 @@ pub fn project_full_matrix_streamed<W: World>(
                 };
                 let (_, w) = q.param_box(dim);
                 for (channel, s) in sums.iter_mut().enumerate() {
-                    constant_coefficients(basis, dim, w, world.emission(q.surface as usize), &mut bq);
+                    constant_coefficients(
+                        basis,
+                        dim,
+                        w,
+                        world.emission(q.surface as usize),
+                        &mut bq,
+                    );
                     let f = e_scale[channel][q.surface as usize];
                     if f != 1.0 {
                         bq.iter_mut().for_each(|v| *v *= f);

@@ -178,7 +178,7 @@ pub fn run_suite(
         [("haar", 2048, 512, Some(0.040)), ("m2", 1024, 256, None)]
     {
         let n = if quick { n_quick } else { n_full };
-        progress(format!("bench: transform {basis} n = {n}"));
+        progress(format!("transform {basis} n = {n}"));
         let b = Basis::from_name(basis)?;
         let repeat = if quick { 5 } else { 11 };
         let s = transform(n, &b, repeat);
@@ -196,7 +196,7 @@ pub fn run_suite(
         });
     }
     let n = if quick { 256 } else { 1024 };
-    progress(format!("bench: assembly m2 n = {n}"));
+    progress(format!("assembly m2 n = {n}"));
     let repeat = if quick { 3 } else { 5 };
     let s = assembly(n, &Basis::from_name("m2")?, repeat)?;
     rows.push(BenchRow {
@@ -216,7 +216,7 @@ pub fn run_suite(
     let scene = Scene::from_json_str(ROOM, "flatland_scenes/room.json")?;
     let ref_level: u8 = if quick { 8 } else { 10 };
     progress(format!(
-        "bench: dense M2 reference, n = {} per wall (untimed)",
+        "dense M2 reference, n = {} per wall (untimed)",
         1u32 << ref_level
     ));
     let reference = reference_solution(&scene, ref_level);
@@ -253,7 +253,7 @@ pub fn run_suite(
         },
     ] {
         let eps = 1e-6;
-        progress(format!("bench: flatland room {} L = {}", f.basis, f.level));
+        progress(format!("flatland room {} L = {}", f.basis, f.level));
         let mut c = SolveConfig::new(Basis::from_name(f.basis)?);
         c.eps = eps;
         c.max_level = f.level;
@@ -321,7 +321,7 @@ pub fn run_suite(
     } else {
         (5, quad_bench::PARALLEL_M2_EPS)
     };
-    progress(format!("bench: quad parallel-m2 L = {level}"));
+    progress(format!("quad parallel-m2 L = {level}"));
     let mut runs: Vec<(f64, f64, f64)> = (0..repeat)
         .map(|_| quad_bench::parallel_m2(level, eps))
         .collect();
@@ -349,7 +349,7 @@ pub fn run_suite(
         ..BenchRow::default()
     });
     let (level, eps) = if quick { (3, 1e-4) } else { (6, 1e-5) };
-    progress(format!("bench: quad cube-haar L = {level}"));
+    progress(format!("quad cube-haar L = {level}"));
     let s = median(
         (0..repeat)
             .map(|_| quad_bench::cube_haar(level, eps))
@@ -399,7 +399,7 @@ fn office_cases(
     let (s_all, hs) = match solved {
         Some(x) => x,
         None => {
-            progress(format!("bench: office m2 L = {level}, {threads} threads"));
+            progress(format!("office m2 L = {level}, {threads} threads"));
             own = office_solve(&m2, eps, level, None)?;
             (own.0, &own.1)
         }
@@ -426,7 +426,7 @@ fn office_cases(
         command: bench_cmd.clone(),
         ..BenchRow::default()
     });
-    progress(format!("bench: office m2 L = {level}, 1 thread"));
+    progress(format!("office m2 L = {level}, 1 thread"));
     let (s_one, _) = office_solve(&m2, eps, level, Some(1))?;
     rows.push(BenchRow {
         name: "office".into(),
@@ -450,7 +450,7 @@ fn office_cases(
         ..BenchRow::default()
     });
     let (w, h, spp) = if quick { (400, 300, 4) } else { (800, 600, 4) };
-    progress(format!("bench: render office {w}×{h}, {spp} spp"));
+    progress(format!("render office {w}×{h}, {spp} spp"));
     let scene = QuadScene::builtin("office")?;
     let repeat = 3;
     let s = render_seconds(&scene, &hs.channels, w, h, spp, repeat)?;

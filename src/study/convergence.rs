@@ -155,9 +155,27 @@ pub fn point(
     }
 }
 
+/// What a sweep is doing, for progress reports.
+#[derive(Debug, Clone, Copy)]
+pub enum SweepEvent<'a> {
+    /// The solve of (basis, level, eps) begins.
+    Started { basis: &'a str, level: u8, eps: f64 },
+    /// A point is solved.
+    Solved(&'a Point),
+}
+
+/// The points [`sweep`] tries at most (before any is skipped).
+pub fn sweep_len(bases: &[Basis], levels: &[u8], eps: &[f64]) -> usize {
+    let mut eps: Vec<f64> = eps.to_vec();
+    eps.sort_by(|a, b| b.total_cmp(a));
+    eps.dedup();
+    bases.len() * levels.len() * eps.len()
+}
+
 /// The eps sweep of every basis and level, finest eps last. Points whose
 /// full-matrix bound exceeds the budget, and points after one that took
-/// longer than the time budget, are skipped and listed.
+/// longer than the time budget, are skipped and listed. `progress` hears
+/// each solved point.
 pub fn sweep(
     config: &str,
     bases: &[Basis],
@@ -165,6 +183,22 @@ pub fn sweep(
     eps: &[f64],
     budget: Budget,
     mut progress: impl FnMut(&Point),
+) -> (Vec<Point>, Vec<Skipped>) {
+    sweep_with(config, bases, levels, eps, budget, |e| {
+        if let SweepEvent::Solved(p) = e {
+            progress(p)
+        }
+    })
+}
+
+/// [`sweep`], telling `on` when each point starts and when it is solved.
+pub fn sweep_with(
+    config: &str,
+    bases: &[Basis],
+    levels: &[u8],
+    eps: &[f64],
+    budget: Budget,
+    mut on: impl FnMut(SweepEvent<'_>),
 ) -> (Vec<Point>, Vec<Skipped>) {
     let scene = Scene::builtin(config).expect("built-in configuration");
     let world = QuadWorld::new(scene.clone(), 0);
@@ -204,8 +238,13 @@ pub fn sweep(
                     });
                     continue;
                 }
+                on(SweepEvent::Started {
+                    basis: basis.name(),
+                    level,
+                    eps: e,
+                });
                 let p = point(config, &world, basis, level, e, fl);
-                progress(&p);
+                on(SweepEvent::Solved(&p));
                 if p.seconds > budget.seconds {
                     stop = Some(format!(
                         "eps {} took {:.1} s (> budget {:.0} s)",

@@ -63,6 +63,67 @@ impl Part {
     pub fn from_name(s: &str) -> Option<Part> {
         Part::ALL.into_iter().find(|p| p.name() == s)
     }
+
+    /// What the part makes, as progress names it.
+    pub fn title(self) -> &'static str {
+        match self {
+            Part::Basis => "Figs 2–4: the bases",
+            Part::Sparsity => "Figs 5–7: the parallel-segments kernel and its sparsity",
+            Part::Flatland => "Fig 8 and the flatland studies",
+            Part::Quad => "Figs 9–13: the 3D studies",
+            Part::Office => "Fig 14: the office",
+            Part::Bench => "benchmarks (the `wavrad bench` cases, timed now)",
+        }
+    }
+
+    /// The short name that prefixes the part's steps.
+    pub fn label(self) -> &'static str {
+        match self {
+            Part::Basis => "Figs 2–4",
+            Part::Sparsity => "Figs 5–7",
+            Part::Flatland => "Fig 8, flatland",
+            Part::Quad => "Figs 9–13",
+            Part::Office => "Fig 14",
+            Part::Bench => "bench",
+        }
+    }
+}
+
+/// What [`run_observed`] is doing: part `index` (from 1) of the `count`
+/// parts being made, and the step within it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Progress {
+    /// A part begins.
+    Part {
+        index: usize,
+        count: usize,
+        part: Part,
+    },
+    /// A step within the current part (e.g. one point of a sweep).
+    Step {
+        index: usize,
+        count: usize,
+        part: Part,
+        detail: String,
+    },
+}
+
+impl Progress {
+    /// One line: `[4/6] Figs 9–13: the 3D studies` for a part,
+    /// `[4/6] Figs 9–13: m4 L5 eps=0 (point 38 of 38)` for a step.
+    pub fn line(&self) -> String {
+        match self {
+            Progress::Part { index, count, part } => {
+                format!("[{index}/{count}] {}", part.title())
+            }
+            Progress::Step {
+                index,
+                count,
+                part,
+                detail,
+            } => format!("[{index}/{count}] {}: {detail}", part.label()),
+        }
+    }
 }
 
 /// What `run_with` makes.
@@ -106,11 +167,22 @@ pub fn run(out: &Path, quick: bool) -> anyhow::Result<()> {
 }
 
 /// Writes the chosen parts of the notebook into `out`, then `index.html`.
-/// `progress` hears what is being made.
+/// `progress` hears what is being made, one line per part and step
+/// ([`Progress::line`]).
 pub fn run_with(
     out: &Path,
     opts: &Options,
     progress: &mut dyn FnMut(String),
+) -> anyhow::Result<Summary> {
+    run_observed(out, opts, &mut |p| progress(p.line()))
+}
+
+/// [`run_with`], telling `progress` each part as it begins and each step
+/// within it.
+pub fn run_observed(
+    out: &Path,
+    opts: &Options,
+    on: &mut dyn FnMut(Progress),
 ) -> anyhow::Result<Summary> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let quick = opts.quick;
@@ -130,27 +202,34 @@ pub fn run_with(
         .into_iter()
         .filter(|&p| wanted(p) && (p != Part::Office || office_wanted))
         .collect();
-    for part in parts {
+    let count = parts.len();
+    for (i, part) in parts.into_iter().enumerate() {
         let t = Instant::now();
+        let index = i + 1;
+        on(Progress::Part { index, count, part });
+        let progress = &mut |detail: String| {
+            on(Progress::Step {
+                index,
+                count,
+                part,
+                detail,
+            })
+        };
         match part {
             Part::Basis => {
-                progress("Figs 2–4: the bases".into());
                 basis_figures(out, &mut nb)?;
             }
             Part::Sparsity => {
-                progress("Figs 5–7: the parallel-segments kernel and its sparsity".into());
                 sparsity_figures(out, quick, &mut nb)?;
             }
             Part::Flatland => {
-                progress("Fig 8 and the flatland studies".into());
                 let (entries, claims) = super::flatland_figures::figures(out, quick, progress)?;
                 nb.entries.extend(entries);
                 nb.claims.rows.extend(claims);
                 compare_claim(out, &mut nb);
             }
             Part::Quad => {
-                progress("Figs 9–13: the 3D studies".into());
-                let (entries, claims) = super::quad_figures::figures(out, quick)?;
+                let (entries, claims) = super::quad_figures::figures_with(out, quick, progress)?;
                 nb.entries.extend(entries);
                 nb.claims.rows.extend(claims);
             }
@@ -159,7 +238,6 @@ pub fn run_with(
                 office = Some(office_figure(out, quick, &mut nb, progress)?);
             }
             Part::Bench => {
-                progress("benchmarks (the `wavrad bench` cases, timed now)".into());
                 let suite = bench_suite::run_suite(
                     quick,
                     office_wanted,
@@ -424,16 +502,11 @@ fn office_figure(
 ) -> anyhow::Result<(f64, crate::hierarchy::HierarchicalSolve)> {
     let (level, eps) = bench_suite::office_size(quick);
     let (w, h, spp) = if quick { (400, 300, 4) } else { (800, 600, 4) };
-    progress(format!(
-        "Fig 14: the office, M2, eps = {}, L = {level}",
-        fmt_f64(eps)
-    ));
+    progress(format!("M2, eps = {}, L = {level}", fmt_f64(eps)));
     let m2 = Basis::from_name("m2")?;
     let (seconds, hs) = bench_suite::office_solve(&m2, eps, level, None)?;
     let scene = crate::quad::Scene::builtin("office")?;
-    progress(format!(
-        "Fig 14: rendering {w}×{h}, {spp} samples per pixel"
-    ));
+    progress(format!("rendering {w}×{h}, {spp} samples per pixel"));
     let pic = bench_suite::render_png(&scene, &hs.channels, w, h, spp)?;
     write_atomic(&out.join("fig14_office_m2.png"), &pic.png)?;
     let c = hs.counters;

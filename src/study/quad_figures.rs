@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use super::convergence::{self, curve, Budget, Point};
+use super::convergence::{self, curve, Budget, Point, SweepEvent};
 use super::heightfield;
 use super::notebook::Entry;
 use crate::basis::Basis;
@@ -22,6 +22,16 @@ fn bases(names: &[&str]) -> Vec<Basis> {
 /// Writes Figs 9–13 and their CSVs into `out`; `quick` uses reduced sizes
 /// (Haar at levels 2–3, M1–M4 at level 2, height fields at level 3).
 pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim>)> {
+    figures_with(out, quick, &mut |_| {})
+}
+
+/// [`figures`], telling `progress` which point of the sweeps (basis, level,
+/// eps) or which height field is being solved.
+pub fn figures_with(
+    out: &Path,
+    quick: bool,
+    progress: &mut dyn FnMut(String),
+) -> anyhow::Result<(Vec<Entry>, Vec<Claim>)> {
     let (haar_levels, m_level, eps_haar, eps_m): (Vec<u8>, u8, Vec<f64>, Vec<f64>) = if quick {
         (
             vec![2, 3],
@@ -38,44 +48,48 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
         )
     };
     let budget = Budget {
-        // M4 at h = 1/32 and eps = 0 needs 2 GiB of links (8.9 GB peak RSS measured).
+        // The eps = 0 points of `parallel` are streamed (no stored matrix;
+        // M4 at h = 1/32 would need 2 GiB of links, 8.9 GB peak RSS stored):
+        // the bytes bound only matters for configurations that bounce.
         bytes: 4 << 30,
         seconds: if quick { 20.0 } else { 120.0 },
     };
     let config = "parallel";
-    let (mut points, mut skipped) = convergence::sweep(
-        config,
-        &bases(&["haar"]),
-        &haar_levels,
-        &eps_haar,
-        budget,
-        |_| {},
-    );
-    if !haar_levels.contains(&m_level) || eps_m != eps_haar {
-        // Haar at the Fig 10 level with the same eps as the others.
-        points.retain(|p| p.level != m_level);
-        let (p, s) = convergence::sweep(
-            config,
-            &bases(&["haar"]),
-            &[m_level],
+    // Haar at the Fig 10 level runs with the same eps as the others.
+    let same_eps = eps_m == eps_haar;
+    let fig9_levels: Vec<u8> = haar_levels
+        .iter()
+        .copied()
+        .filter(|&l| same_eps || l != m_level)
+        .collect();
+    let sweeps: Vec<(Vec<Basis>, Vec<u8>, &[f64])> = vec![
+        (bases(&["haar"]), fig9_levels, &eps_haar),
+        (
+            bases(&["haar"]),
+            if same_eps { vec![] } else { vec![m_level] },
             &eps_m,
-            budget,
-            |_| {},
-        );
+        ),
+        (bases(&["m2", "m3", "m4"]), vec![m_level], &eps_m),
+    ];
+    let total: usize = sweeps
+        .iter()
+        .map(|(b, l, e)| convergence::sweep_len(b, l, e))
+        .sum();
+    let (mut points, mut skipped) = (Vec::new(), Vec::new());
+    let mut done = 0;
+    for (b, levels, eps) in &sweeps {
+        let (p, s) = convergence::sweep_with(config, b, levels, eps, budget, |e| {
+            if let SweepEvent::Started { basis, level, eps } = e {
+                done += 1;
+                progress(format!(
+                    "{basis} L{level} eps={} (point {done} of {total})",
+                    crate::io::fmt_f64(eps)
+                ));
+            }
+        });
         points.extend(p);
-        skipped.retain(|s| s.level != m_level);
         skipped.extend(s);
     }
-    let (p, s) = convergence::sweep(
-        config,
-        &bases(&["m2", "m3", "m4"]),
-        &[m_level],
-        &eps_m,
-        budget,
-        |_| {},
-    );
-    points.extend(p);
-    skipped.extend(s);
     let summary = convergence::write_outputs(out, config, &points, &skipped, Some(m_level))?;
     let h = |l: u8| format!("1/{}", 1u32 << l);
     let join = |v: &[f64]| {
@@ -271,14 +285,19 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
 
     // Figs 12–13.
     let (hf_level, target, grid) = if quick { (3, 500, 32) } else { (5, 8000, 64) };
-    let study = heightfield::run(
-        "perpendicular",
-        &bases(&["haar", "f2", "f3"]),
-        target,
-        hf_level,
-        grid,
-        |_| {},
-    );
+    let hf_bases = bases(&["haar", "f2", "f3"]);
+    progress(format!(
+        "height fields, {} at about {target} links",
+        hf_bases[0].name()
+    ));
+    let study = heightfield::run("perpendicular", &hf_bases, target, hf_level, grid, |r| {
+        if let Some(next) = hf_bases.iter().skip_while(|b| b.name() != r.basis).nth(1) {
+            progress(format!(
+                "height fields, {} at about {target} links",
+                next.name()
+            ));
+        }
+    });
     heightfield::write_outputs(out, &study)?;
     let runs: Vec<String> = study
         .runs
