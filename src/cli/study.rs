@@ -37,7 +37,8 @@ pub struct ConvergenceArgs {
         default_value = "3e-2,1e-2,3e-3,1e-3,3e-4,1e-4,3e-5,1e-5,3e-6,1e-6"
     )]
     pub eps: String,
-    /// Largest full-matrix link storage an eps = 0 point may need, MiB.
+    /// Largest full-matrix link storage an eps = 0 point may need, MiB
+    /// (parallel and perpendicular stream their full matrix: no storage).
     #[arg(long, default_value_t = 1024)]
     pub budget_mib: u64,
     /// A point slower than this (seconds) ends the sweep of its basis and level.
