@@ -15,10 +15,10 @@
 //! chunks, gathered in their sorted order (the stored operator's order, so
 //! the sums agree to the last bit where the sources are leaves, as they are
 //! at eps = 0 with `Split::Both`) and dropped. What is kept is the linked
-//! pairs' keys and the receivers' node sums, not the M^(2D) coefficients of
-//! each link: at L = 5 in 3D with M4 that is 32 MiB instead of 2 GiB (and
-//! the stored path's three more copies: the cache, the last pass's links
-//! and the operator).
+//! pairs' keys (32 bytes a link) and the receivers' node sums, not the
+//! M^(2D) coefficients of each link: at L = 5 in 3D with M4, 32 MiB of keys
+//! instead of 2 GiB of coefficients, which the stored path holds four
+//! times (its cache, the links, the last pass's links and the operator).
 //!
 //! A source node's B is its emission's coefficients at the node's width
 //! ([`constant_coefficients`]); the stored solve pulls interior source
