@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 
 use clap::Args as ClapArgs;
-use wavrad::study::figures::{run_with, Options, Part};
+use wavrad::study::figures::{run_observed, Options, Part, Progress};
 
-use super::progress::say;
+use super::progress::{say, step_bar};
 use super::{commit, input_error, stage_with};
 
 #[derive(Debug, ClapArgs)]
@@ -47,7 +47,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         only,
         out_label: Some(a.out.display().to_string()),
     };
-    let s = run_with(staged.path(), &opts, &mut |m| say(format!("figures: {m}")))?;
+    // Each part on a line of its own; the step within it on the bar.
+    let bar = step_bar();
+    let s = run_observed(staged.path(), &opts, &mut |p| {
+        let line = p.line();
+        if let Progress::Part { .. } = p {
+            bar.suspend(|| say(format!("figures: {line}")));
+        }
+        bar.set_message(line);
+    });
+    bar.finish_and_clear();
+    let s = s?;
     commit(staged)?;
     say(format!(
         "figures: {} figures, {} claims ({} hold, {} do not), {:.0} s, {}",

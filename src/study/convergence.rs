@@ -11,17 +11,22 @@
 //! falls as links grow). Fewer than two points: no slope.
 //!
 //! **Budget.** eps = 0 at level 5 with M3/M4 is the full matrix of
-//! 4⁵·4⁵ = 1 M links of M⁴ coefficients each (2 GiB for M4, and the
-//! refinement keeps a second copy in its cache). A point is skipped when its
-//! full-matrix bound exceeds [`Budget::bytes`], and the sweep of a
-//! (basis, level) stops once one point took longer than
-//! [`Budget::seconds`]; the CSV's `note` column and the figure notes say so.
+//! 4⁵·4⁵ = 1 M links of M⁴ coefficients each (2 GiB for M4, and the stored
+//! refinement holds it four times over). Where the configuration is one
+//! bounce (`parallel`, `perpendicular`: the emitter does not reflect), the
+//! full matrix is gathered link by link and never stored
+//! ([`crate::hierarchy::stream`]), with the same solution and counters.
+//! Otherwise a point is skipped when its full-matrix bound exceeds
+//! [`Budget::bytes`]. The sweep of a (basis, level) stops once one point
+//! took longer than [`Budget::seconds`]; the CSV's `note` column and the
+//! figure notes say so.
 
 use std::time::Instant;
 
 use crate::basis::Basis;
 use crate::hierarchy::{
-    project_kernel, HierarchicalSolve, Oracle, RefineParams, SolveParams, Split,
+    can_stream, project_kernel_streaming, HierarchicalSolve, Oracle, RefineParams, Silent,
+    SolveParams, Split,
 };
 use crate::quad::analytic::{exact_receiver, floor_l1_error, relative_l1_error};
 use crate::quad::{QuadWorld, Scene};
@@ -90,14 +95,22 @@ pub fn refine_params(eps: f64, level: u8) -> RefineParams {
     }
 }
 
-/// Refine plus solve of a world.
+/// Refine plus solve of a world; the full matrix of a one-bounce world is
+/// streamed, not stored (the result then holds no links).
 pub fn solve(world: &QuadWorld, basis: &Basis, level: u8, eps: f64) -> HierarchicalSolve {
-    project_kernel(
+    project_kernel_streaming(
         world,
         basis,
         &refine_params(eps, level),
         &SolveParams::default(),
+        &Silent,
     )
+}
+
+/// True when the eps = 0 point of `level` is streamed: it needs no
+/// storage for the full matrix.
+pub fn full_matrix_streams(world: &QuadWorld, level: u8) -> bool {
+    can_stream(world, &refine_params(0.0, level)).is_ok()
 }
 
 /// Upper bound of the full matrix's link storage: every interacting pair of
@@ -145,9 +158,27 @@ pub fn point(
     }
 }
 
+/// What a sweep is doing, for progress reports.
+#[derive(Debug, Clone, Copy)]
+pub enum SweepEvent<'a> {
+    /// The solve of (basis, level, eps) begins.
+    Started { basis: &'a str, level: u8, eps: f64 },
+    /// A point is solved.
+    Solved(&'a Point),
+}
+
+/// The points [`sweep`] tries at most (before any is skipped).
+pub fn sweep_len(bases: &[Basis], levels: &[u8], eps: &[f64]) -> usize {
+    let mut eps: Vec<f64> = eps.to_vec();
+    eps.sort_by(|a, b| b.total_cmp(a));
+    eps.dedup();
+    bases.len() * levels.len() * eps.len()
+}
+
 /// The eps sweep of every basis and level, finest eps last. Points whose
 /// full-matrix bound exceeds the budget, and points after one that took
-/// longer than the time budget, are skipped and listed.
+/// longer than the time budget, are skipped and listed. `progress` hears
+/// each solved point.
 pub fn sweep(
     config: &str,
     bases: &[Basis],
@@ -155,6 +186,22 @@ pub fn sweep(
     eps: &[f64],
     budget: Budget,
     mut progress: impl FnMut(&Point),
+) -> (Vec<Point>, Vec<Skipped>) {
+    sweep_with(config, bases, levels, eps, budget, |e| {
+        if let SweepEvent::Solved(p) = e {
+            progress(p)
+        }
+    })
+}
+
+/// [`sweep`], telling `on` when each point starts and when it is solved.
+pub fn sweep_with(
+    config: &str,
+    bases: &[Basis],
+    levels: &[u8],
+    eps: &[f64],
+    budget: Budget,
+    mut on: impl FnMut(SweepEvent<'_>),
 ) -> (Vec<Point>, Vec<Skipped>) {
     let scene = Scene::builtin(config).expect("built-in configuration");
     let world = QuadWorld::new(scene.clone(), 0);
@@ -165,7 +212,11 @@ pub fn sweep(
     for basis in bases {
         for &level in levels {
             let fl = floor(config, &scene, basis, level);
-            let full = full_matrix_bytes(&world, basis, level);
+            let full = if full_matrix_streams(&world, level) {
+                0
+            } else {
+                full_matrix_bytes(&world, basis, level)
+            };
             let mut stop: Option<String> = None;
             for &e in &eps {
                 if let Some(r) = &stop {
@@ -190,8 +241,13 @@ pub fn sweep(
                     });
                     continue;
                 }
+                on(SweepEvent::Started {
+                    basis: basis.name(),
+                    level,
+                    eps: e,
+                });
                 let p = point(config, &world, basis, level, e, fl);
-                progress(&p);
+                on(SweepEvent::Solved(&p));
                 if p.seconds > budget.seconds {
                     stop = Some(format!(
                         "eps {} took {:.1} s (> budget {:.0} s)",
