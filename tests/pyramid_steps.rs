@@ -195,7 +195,12 @@ fn cli_writes_every_step_and_its_last_csv_is_wavelet_csv() {
         for f in &names {
             assert!(pyr.join(f).is_file(), "{basis}: {f} missing");
         }
-        let count = std::fs::read_dir(&pyr).unwrap().count();
+        // Beside them only wavrad's manifest of the directory (wavrad::outdir).
+        assert!(pyr.join(".wavrad-manifest").is_file());
+        let count = std::fs::read_dir(&pyr)
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().file_name() != ".wavrad-manifest")
+            .count();
         assert_eq!(
             count,
             names.len(),

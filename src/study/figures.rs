@@ -340,6 +340,23 @@ pub fn run_observed(
         links,
     };
     write_atomic(&out.join("index.html"), render_page(&page).as_bytes())?;
+    // The claims table as data (the README's table is copied from it).
+    write_csv_atomic(
+        &out.join("claims.csv"),
+        Some(&["claim", "paper", "measured", "holds"]),
+        page.claims.rows.iter().map(|(c, p, m, h)| {
+            vec![
+                c.clone(),
+                p.clone(),
+                m.clone(),
+                match h {
+                    Some(true) => "yes".into(),
+                    Some(false) => "no".into(),
+                    None => "—".into(),
+                },
+            ]
+        }),
+    )?;
     // The directory's README lists every file in it (this run's and, under
     // --only, those kept from the last run).
     let mut files: Vec<String> = std::fs::read_dir(out)
