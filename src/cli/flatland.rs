@@ -1,4 +1,4 @@
-//! `wavrad flatland matrix|solve|compare`.
+//! `wavrad flatland matrix|solve|compare|project-pair`.
 
 use std::path::{Path, PathBuf};
 
@@ -28,6 +28,10 @@ pub enum Command {
     Solve(SolveArgs),
     /// Bottom-up against top-down over an eps sweep: compare.csv, compare.png.
     Compare(CompareArgs),
+    /// Bottom-up against top-down on one pair's matrix: the links and the
+    /// same number of kept coefficients in the (s, t) square, and the kernel
+    /// error against retained coefficients.
+    ProjectPair(super::project_pair::ProjectPairArgs),
 }
 
 #[derive(Debug, ClapArgs)]
@@ -57,6 +61,7 @@ pub fn run(cmd: Command) -> anyhow::Result<()> {
         Command::Matrix(a) => matrix(a),
         Command::Solve(a) => solve(a),
         Command::Compare(a) => compare(a),
+        Command::ProjectPair(a) => super::project_pair::run(a),
     }
 }
 

@@ -4,6 +4,7 @@ mod basis;
 mod bench;
 mod figures;
 mod flatland;
+mod project_pair;
 pub mod progress;
 mod render;
 mod scene;

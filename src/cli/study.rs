@@ -1,4 +1,5 @@
-//! `wavrad study convergence|heightfield`: the paper's error studies (Figs 9–13).
+//! `wavrad study convergence|heightfield|on-growth`: the paper's error studies
+//! (Figs 9–13) and the fixed-tolerance O(n) study.
 
 use std::path::PathBuf;
 
@@ -16,6 +17,23 @@ pub enum Command {
     Convergence(ConvergenceArgs),
     /// Exact and error height fields at about N interactions (Figs 12–13).
     Heightfield(HeightfieldArgs),
+    /// The O(n) claim at a fixed tolerance (flatland): bottom-up significant
+    /// coefficients of the corner and parallel pairs for n = 64 … 4096, and
+    /// top-down links and leaves as L grows, with fitted exponents.
+    OnGrowth(OnGrowthArgs),
+}
+
+#[derive(Debug, ClapArgs)]
+#[command(after_help = "Writes flatland_on_growth.csv/.png, flatland_on_growth_top_down.png, flatland_on_growth_fits.csv and flatland_on_growth_levels.csv. The full study takes about a minute on two cores and peaks under 1 GB (one dense matrix at a time: M2 at n = 4096 is 537 MB).\n\n\
+Example:\n  \
+    wavrad study on-growth --out out/on-growth")]
+pub struct OnGrowthArgs {
+    /// n ≤ 512 and L ≤ 9 (seconds rather than a minute).
+    #[arg(long)]
+    pub quick: bool,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 #[derive(Debug, ClapArgs)]
@@ -76,6 +94,7 @@ pub fn run(cmd: Command) -> anyhow::Result<()> {
     match cmd {
         Command::Convergence(a) => run_convergence(a),
         Command::Heightfield(a) => run_heightfield(a),
+        Command::OnGrowth(a) => run_on_growth(a),
     }
 }
 
@@ -193,5 +212,35 @@ fn run_heightfield(a: HeightfieldArgs) -> anyhow::Result<()> {
         "wrote {} (fig12_perpendicular_images.png/.csv, fig13_heightfields.png/.csv, fig13_heightfields_runs.csv)",
         a.out.display()
     );
+    Ok(())
+}
+
+fn run_on_growth(a: OnGrowthArgs) -> anyhow::Result<()> {
+    use wavrad::study::on_growth_figures::{run_growth, write_growth, GrowthConfig};
+    let cfg = GrowthConfig::new(a.quick);
+    let m = cfg.bases.iter().map(|(b, _)| b.m()).max().unwrap_or(1);
+    let n = cfg.bases.iter().map(|(_, n)| *n).max().unwrap_or(1);
+    // One matrix and half of it as the transform's scratch.
+    let need = 3 * wavrad::flatland::dense_bytes(n, m) / 2;
+    if need > super::memory_budget() {
+        return Err(input_error(format!(
+            "the study's largest matrix needs {}, more than the {} this machine allows (try --quick)",
+            super::human_bytes(need),
+            super::human_bytes(super::memory_budget())
+        )));
+    }
+    ensure_dir(&a.out)?;
+    let s = run_growth(&cfg, &mut |m| super::progress::say(m))?;
+    write_growth(&a.out, &s)?;
+    for method in ["bottom-up", "top-down"] {
+        if let Some((alpha, what)) = s.max_exponent(method) {
+            super::progress::say(format!("{method}: largest fitted exponent {alpha:.3} ({what})"));
+        }
+    }
+    super::progress::say(format!(
+        "study on-growth: {:.1} s -> {} (flatland_on_growth.csv/.png, flatland_on_growth_top_down.png, flatland_on_growth_fits.csv, flatland_on_growth_levels.csv)",
+        s.seconds,
+        a.out.display()
+    ));
     Ok(())
 }

@@ -13,6 +13,8 @@
 //! - [`shapes`]: [`basis_plot`], [`haar_construction_plot`] — φ and ψ on the node;
 //! - [`lines`]: [`line_plot`] — curves with legend, notes and log axes;
 //! - [`links`]: [`links_plot`] — interaction patterns of links (Fig 8);
+//! - [`squares`]: [`squares_plot`] — valued squares in the (s, t) square (links, supports);
+//! - [`panels`]: [`panel_grid_plot`] — a grid of small styled line plots;
 //! - [`picture`]: [`image_plot`] — grey images of scalar fields (Fig 12);
 //! - [`heightfield`]: [`heightfield_plot`] — 3D surface plots (Fig 13).
 
@@ -22,9 +24,11 @@ mod field;
 pub mod heightfield;
 pub mod lines;
 pub mod links;
+pub mod panels;
 pub mod picture;
 mod raster;
 pub mod shapes;
+pub mod squares;
 
 use std::io::Cursor;
 use std::path::Path;
@@ -38,8 +42,10 @@ pub use dots::{dot_plot, dot_plot_with, dot_plot_with_blocks, DotPlotOptions};
 pub use heightfield::{heightfield_plot, heightfield_plot_size, HeightPanel, HeightfieldPlot};
 pub use lines::{line_plot, Corner, LinePlot, Series};
 pub use links::{links_plot, links_plot_size, LinkRect, LinksPlot};
+pub use panels::{panel_grid_plot, panel_grid_size, Curve, Panel, PanelGrid, Stroke};
 pub use picture::{image_plot, image_plot_size, ImagePanel, ImagePlot};
 pub use shapes::{basis_plot, basis_plot_size, haar_construction_plot, haar_construction_size};
+pub use squares::{squares_plot, squares_plot_size, Patch, SquarePanel, SquaresPlot};
 
 /// A figure that could not be produced. The causes are kept as strings: the
 /// plotting and encoding libraries' error types are generic or foreign.

@@ -331,6 +331,11 @@ pub fn figures(
         });
     }
 
+    // Bottom-up against top-down on one matrix (the corner pair).
+    let (e, c) = super::projection_figures::notebook(out, &scene, quick, progress)?;
+    entries.extend(e);
+    claims.extend(c);
+
     // Link growth: eps over four or more decades with L = 20 not binding.
     progress("link growth".into());
     let growth_eps: Vec<f64> = if quick {
@@ -384,25 +389,48 @@ pub fn figures(
         .map(|(b, a, g)| format!("{b}: α = {a:.2} over a {g:.0}× growth of the leaves"))
         .collect::<Vec<_>>()
         .join("; ");
+    let reading = fits
+        .iter()
+        .map(|(b, a, g)| {
+            let how = if *a > 2.05 {
+                "above 2, over a short range of leaves (pre-asymptotic)"
+            } else if *a >= 1.0 {
+                "between 1 and the asymptotic 2"
+            } else {
+                "below 1"
+            };
+            format!("{b}: {how} ({g:.0}× leaves)")
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
     claims.push((
-        "Links grow linearly with the leaves (O(n)), eps swept over four decades, L = 20".into(),
-        "O(n) significant terms; fitted α ≤ 1.15".into(),
-        text.clone(),
-        Some(fits.iter().all(|f| f.1 <= 1.15 && f.2 >= 16.0)),
+        "Under an absolute eps swept over four decades (L = 20), links grow like leaves^α with α → 2 (expected; not the fixed-eps O(n) claim)".into(),
+        "(wavrad's derivation, not the paper's) pairs at distance d link at size h(d) ~ (eps·d^(M+1))^(1/(M+2)), so leaves ~ eps^(-1/(M+2)) and links ~ (1/h(1))² ~ leaves²".into(),
+        format!("{text}; {reading}"),
+        None,
     ));
     entries.push(Entry {
         image: "flatland_link_growth.png".into(),
         csv: vec!["flatland_link_growth.csv".into()],
-        title: "Link growth against leaves (the O(n) claim)".into(),
-        paper: "For a smooth kernel only O(n) coefficients are significant (Beylkin et al.); HR and wavelet \
-                radiosity are linear time algorithms."
+        title: "Links against leaves as an absolute eps falls (not the O(n) claim)".into(),
+        paper: "The O(n) claim (Beylkin et al.; HR) is for a fixed tolerance as n grows: see the O(n) figures below. \
+                This sweep moves eps instead, at a fixed geometry. DESIGN's eps is an absolute, brightness-weighted budget \
+                δ = ρ·max|B|·∫∫|G − Ĝ| ≤ eps·Φ; a node pair of size h at distance d misfits by ~ h²(h/d)^M G(d), so pairs at \
+                distance d link at h(d) ~ (eps·d^(M+1))^(1/(M+2)). The leaves per wall, ∫ dd/h(d), are dominated by d ~ 1: \
+                leaves ~ eps^(-1/(M+2)); the links between walls a distance ~1 apart are all pairs of size h(1): \
+                ~ (1/h(1))² ~ leaves². So links ~ leaves² is expected here, for every basis."
             .into(),
         measured: format!(
-            "{text}. The brightness-weighted absolute oracle refines every far-field pair together as eps falls, \
-             so links grow faster than leaves; see the README's note."
+            "{text}; {reading}. Where M_M's leaves are dominated by the corner refinement forced to level 20, a short range \
+             of leaves gives a fit that is not asymptotic."
         ),
         command: "wavrad flatland solve --scene flatland_scenes/room.json --basis haar --eps 1e-5 --max-level 20 --out out/growth".into(),
     });
+
+    // The O(n) claim at a fixed tolerance, as BCR state it.
+    let (e, c) = super::on_growth_figures::notebook(out, quick, progress)?;
+    entries.extend(e);
+    claims.extend(c);
     let _ = Projection::TopDown;
     Ok((entries, claims))
 }

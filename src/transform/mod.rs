@@ -15,7 +15,10 @@ pub mod nonstandard;
 pub mod operator;
 pub mod pyramid;
 
-pub use nonstandard::{nonstandard_down, nonstandard_up, significant_count, threshold};
+pub use nonstandard::{
+    nonstandard_down, nonstandard_down_slice, nonstandard_up, nonstandard_up_slice,
+    significant_count, threshold,
+};
 pub use operator::BottomUpOperator;
 pub use pyramid::{pull, push, pyramid_down, pyramid_up, xform_down, xform_up, Pyramid};
 

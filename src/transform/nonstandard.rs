@@ -41,11 +41,28 @@ fn check_square(a: &Array2<f64>, m: usize) -> usize {
 /// detail rows (staged, then copied into the lower half). Rows stay in cache
 /// between the two directions.
 pub fn nonstandard_up(basis: &Basis, kind: CoeffKind, a: &mut Array2<f64>) {
+    let n = check_square(a, basis.m());
+    match a.as_slice_mut() {
+        Some(data) => nonstandard_up_slice(basis, kind, data, n),
+        None => {
+            let mut a_std = a.as_standard_layout().into_owned();
+            let data = a_std.as_slice_mut().expect("standard layout");
+            nonstandard_up_slice(basis, kind, data, n);
+            *a = a_std;
+        }
+    }
+}
+
+/// [`nonstandard_up`] of a row-major `side × side` matrix held in `data`,
+/// in place: the only scratch is half a matrix (the detail rows of the
+/// first level), so an (n·M)² matrix peaks at 1.5× its own size.
+///
+/// Panics unless `data.len() = side²` and `side = 2^L · M`.
+pub fn nonstandard_up_slice(basis: &Basis, kind: CoeffKind, data: &mut [f64], side: usize) {
     let f = Filters::new(basis, kind);
     let m = basis.m();
-    let n = check_square(a, m);
-    let mut a_std = a.as_standard_layout().into_owned();
-    let data = a_std.as_slice_mut().expect("standard layout");
+    check_side(data, side, m);
+    let n = side;
     let mut size = n;
     let mut group = vec![0.0; 2 * m * n];
     let mut detail = vec![0.0; n / 2 * n];
@@ -53,16 +70,29 @@ pub fn nonstandard_up(basis: &Basis, kind: CoeffKind, a: &mut Array2<f64>) {
         level_up(&f, data, n, size, &mut group, &mut detail);
         size /= 2;
     }
-    *a = a_std;
 }
 
 /// Non-standard 2D PyramidDown, in place: the inverse of [`nonstandard_up`].
 pub fn nonstandard_down(basis: &Basis, kind: CoeffKind, a: &mut Array2<f64>) {
+    let n = check_square(a, basis.m());
+    match a.as_slice_mut() {
+        Some(data) => nonstandard_down_slice(basis, kind, data, n),
+        None => {
+            let mut a_std = a.as_standard_layout().into_owned();
+            let data = a_std.as_slice_mut().expect("standard layout");
+            nonstandard_down_slice(basis, kind, data, n);
+            *a = a_std;
+        }
+    }
+}
+
+/// [`nonstandard_down`] of a row-major `side × side` matrix held in `data`,
+/// in place (the inverse of [`nonstandard_up_slice`]).
+pub fn nonstandard_down_slice(basis: &Basis, kind: CoeffKind, data: &mut [f64], side: usize) {
     let f = Filters::new(basis, kind);
     let m = basis.m();
-    let n = check_square(a, m);
-    let mut a_std = a.as_standard_layout().into_owned();
-    let data = a_std.as_slice_mut().expect("standard layout");
+    check_side(data, side, m);
+    let n = side;
     let mut group = vec![0.0; 2 * m * n];
     let mut detail = vec![0.0; n / 2 * n];
     let mut tmp = vec![0.0; n];
@@ -71,7 +101,14 @@ pub fn nonstandard_down(basis: &Basis, kind: CoeffKind, a: &mut Array2<f64>) {
         level_down(&f, data, n, size, &mut group, &mut detail, &mut tmp);
         size *= 2;
     }
-    *a = a_std;
+}
+
+fn check_side(data: &[f64], side: usize, m: usize) {
+    assert_eq!(data.len(), side * side, "data must hold side² entries");
+    assert!(
+        side.is_multiple_of(m) && (side / m).is_power_of_two(),
+        "matrix size must be 2^L · M"
+    );
 }
 
 /// XformUp of `src` into `dst` (same length): `dst = [smooth | detail]`.
