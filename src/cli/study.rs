@@ -238,8 +238,9 @@ fn run_on_growth(a: OnGrowthArgs) -> anyhow::Result<()> {
         }
     }
     super::progress::say(format!(
-        "study on-growth: {:.1} s -> {} (flatland_on_growth.csv/.png, flatland_on_growth_top_down.png, flatland_on_growth_fits.csv, flatland_on_growth_levels.csv)",
-        s.seconds,
+        "study on-growth: bottom-up {:.1} s, top-down {:.1} s -> {} (flatland_on_growth.csv/.png, flatland_on_growth_top_down.png, flatland_on_growth_fits.csv, flatland_on_growth_levels.csv)",
+        s.bottom_up_seconds,
+        s.top_down_seconds,
         a.out.display()
     ));
     Ok(())

@@ -56,7 +56,7 @@ impl GrowthConfig {
             } else {
                 (6..=12).collect()
             },
-            fit_from: if quick { 128 } else { 512 },
+            fit_from: if quick { 256 } else { 512 },
         }
     }
 }
@@ -69,7 +69,9 @@ pub struct GrowthStudy {
     /// (case, basis, eps, n, level, significant) at each basis's largest n.
     pub levels: Vec<(String, String, f64, usize, usize, usize)>,
     pub fit_from: usize,
-    pub seconds: f64,
+    /// Wall seconds of the bottom-up counts and of the top-down solves.
+    pub bottom_up_seconds: f64,
+    pub top_down_seconds: f64,
 }
 
 fn scenes() -> anyhow::Result<(Scene, Scene, (usize, usize))> {
@@ -118,6 +120,8 @@ pub fn run_growth(
             }
         }
     }
+    let bottom_up_seconds = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
     for (case, scene, pair) in [("room", &room, corner), ("parallel", &parallel, (0, 1))] {
         for (basis, _) in &cfg.bases {
             for &eps in &cfg.eps {
@@ -149,13 +153,15 @@ pub fn run_growth(
             }
         }
     }
+    let top_down_seconds = t1.elapsed().as_secs_f64();
     let fits = fit_all(&rows, cfg.fit_from);
     Ok(GrowthStudy {
         rows,
         fits,
         levels,
         fit_from: cfg.fit_from,
-        seconds: t0.elapsed().as_secs_f64(),
+        bottom_up_seconds,
+        top_down_seconds,
     })
 }
 
@@ -510,14 +516,16 @@ pub fn notebook(
                 "n = {} … ({sizes}); exponents (eps {eps_list}): corner {}; parallel {}. \
                  Per level at the largest n, eps {mid:e}, corner m2: [{}] and haar: [{}]; parallel m2: [{}]. \
                  The corner kernel (homogeneous of degree −1 at the shared point) adds about the same count per level: log n growth; \
-                 the smooth parallel kernel's count stops growing; linear growth would need a singular diagonal. Study time {:.0} s.",
+                 the smooth parallel kernel's count stops growing; linear growth would need a singular diagonal. \
+                 Bottom-up counts took {:.0} s, the top-down solves {:.0} s.",
                 cfg.min_n,
                 summary("bottom-up", "corner", "significant"),
                 summary("bottom-up", "parallel", "significant"),
                 levels("corner", "m2", mid),
                 levels("corner", "haar", mid),
                 levels("parallel", "m2", mid),
-                s.seconds
+                s.bottom_up_seconds,
+                s.top_down_seconds
             ),
             command: command.clone(),
         },

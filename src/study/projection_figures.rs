@@ -228,7 +228,7 @@ fn write_panels(out: &Path, stem: &str, p: &Panels, names: (&str, &str)) -> anyh
         ],
         footer: vec![
             format!(
-                "‖K − K̂‖_F / ‖K‖_F at this count: top-down {:.3e}, bottom-up {:.3e}.  The corner s = 1, t = 0 (bottom left) is where the two walls meet.",
+                "‖K − K_N‖_F / ‖K‖_F (K_N rebuilt from the N coefficients): top-down {:.3e}, bottom-up {:.3e}.  The walls meet at s = 1, t = 0 (bottom left).",
                 p.top_down_error, p.bottom_up_error
             ),
             "Left: each link is one block of K (a leaf of a quadtree over the square). Right: a kept φψ/ψφ/ψψ coefficient lives on the square of its node pair,".into(),
@@ -346,7 +346,7 @@ fn write_errors(
     let plot = PanelGrid {
         title: format!("Kernel error against retained coefficients, n = {n}"),
         subtitle: format!(
-            "{} ← {} of the room: ‖K − K̂‖_F / ‖K‖_F of the {n}·M × {n}·M finest-level Galerkin matrix",
+            "{} ← {} of the room: ‖K − K_N‖_F / ‖K‖_F, K_N rebuilt from N coefficients, on the {n}·M × {n}·M finest-level matrix",
             names.0, names.1
         ),
         info: Some(
@@ -365,7 +365,8 @@ fn write_errors(
             legend: Corner::LowerLeft,
         }],
         footer: vec![
-            "Haar and M2 are orthonormal: top-down K̂ is the orthogonal projection onto N non-standard functions, best N-term keeps the N largest, so bottom-up ≤ top-down.".into(),
+            "Haar and M2 are orthonormal: the top-down matrix is the orthogonal projection of K onto N non-standard functions".into(),
+            "(the links' quadtree), and keeping the N largest coefficients is the best N-term choice, so bottom-up ≤ top-down.".into(),
             "F2 is not orthonormal: there the comparison is only measured.".into(),
         ],
     };
