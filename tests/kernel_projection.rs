@@ -13,9 +13,9 @@ use ndarray::Array2;
 use wavrad::basis::Basis;
 use wavrad::flatland::Scene;
 use wavrad::study::projection::{
-    default_visibility, from_tableau, keep_first, links_to_finest, order_by_magnitude,
-    pair_kernel, pair_links, relative_frobenius, segment_index, span_mask, support_of, tableau,
-    Kind, CORNER_PAIR,
+    default_visibility, from_tableau, keep_first, links_to_finest, order_by_magnitude, pair_kernel,
+    pair_links, relative_frobenius, segment_index, span_mask, support_of, tableau, Kind,
+    CORNER_PAIR,
 };
 use wavrad::transform::{nonstandard_up, nonstandard_up_slice, CoeffKind};
 
@@ -226,7 +226,10 @@ fn bottom_up_is_never_worse_than_top_down_at_equal_counts_for_orthonormal_bases(
             // Parseval: both errors are the discarded tableau energy.
             let keep_bu: Vec<bool> = kept.iter().map(|&x| x != 0.0).collect();
             let parseval_bu = discarded_fraction(&w, &keep_bu).sqrt();
-            assert!((bu - parseval_bu).abs() <= 1e-9 * parseval_bu.max(1e-300), "{name}: {bu:e} vs {parseval_bu:e}");
+            assert!(
+                (bu - parseval_bu).abs() <= 1e-9 * parseval_bu.max(1e-300),
+                "{name}: {bu:e} vs {parseval_bu:e}"
+            );
             let parseval_td = discarded_fraction(&w, &span_mask(&links, n, m)).sqrt();
             assert!(
                 (td - parseval_td).abs() <= 1e-7 * td,

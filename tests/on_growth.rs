@@ -84,12 +84,18 @@ fn bottom_up_counts_grow_at_most_linearly_at_a_fixed_eps() {
     let k = last.len();
     assert_eq!(last[k - 1], last[k - 2], "per level: {last:?}");
     let steps: Vec<usize> = pts.windows(2).map(|w| (w[1].1 - w[0].1) as usize).collect();
-    assert!(steps.windows(2).all(|w| w[0] == w[1]), "equal steps per doubling: {steps:?}");
+    assert!(
+        steps.windows(2).all(|w| w[0] == w[1]),
+        "equal steps per doubling: {steps:?}"
+    );
     let par: Vec<usize> = ns
         .iter()
         .map(|&n| bottom_up_counts(&parallel, &m2, 0, 1, n, &[1e-4]).significant[0])
         .collect();
-    assert!(par.windows(2).all(|w| w[0] == w[1]), "parallel stops growing: {par:?}");
+    assert!(
+        par.windows(2).all(|w| w[0] == w[1]),
+        "parallel stops growing: {par:?}"
+    );
 }
 
 #[test]
@@ -122,6 +128,8 @@ fn top_down_links_grow_at_most_linearly_at_a_fixed_eps() {
             let a = fit_exponent(&pts, 128.0).unwrap();
             assert!(a > -0.1 && a <= 1.0, "{} {what}: α = {a}", b.name());
         }
-        assert!(counts.iter().all(|c| c.pair_links > 0 && c.pair_links <= c.links));
+        assert!(counts
+            .iter()
+            .all(|c| c.pair_links > 0 && c.pair_links <= c.links));
     }
 }

@@ -12,14 +12,18 @@ use wavrad::study::projection_figures::{write_projection_figures, ProjectionFigu
 
 use super::flatland::{load_scene, parse_pair, MAX_LEVEL};
 use super::progress::say;
-use super::{ensure_dir, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_pow2};
+use super::{
+    ensure_dir, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_pow2,
+};
 
 #[derive(Debug, ClapArgs)]
-#[command(after_help = "Writes flatland_projection_panels.png/.csv, flatland_projection_error.png/.csv \
+#[command(
+    after_help = "Writes flatland_projection_panels.png/.csv, flatland_projection_error.png/.csv \
 and flatland_projection_matched.csv. The defaults are the notebook's (the room's floor ← right wall \
 is --pair 0,1); --quick takes the notebook's quick settings (n = 128, five eps).\n\n\
 Example:\n  \
-    wavrad flatland project-pair --scene flatland_scenes/room.json --pair 0,1 --n 256 --out out/project-pair")]
+    wavrad flatland project-pair --scene flatland_scenes/room.json --pair 0,1 --n 256 --out out/project-pair"
+)]
 pub struct ProjectPairArgs {
     /// Flatland scene (JSON); it needs an emitter (top-down refines by brightness).
     #[arg(long)]
@@ -35,7 +39,7 @@ pub struct ProjectPairArgs {
     #[arg(long, value_delimiter = ',', default_value = "haar,m2,f2", value_parser = parse_basis)]
     pub bases: Vec<Basis>,
     /// Top-down eps sweep of the error study (default: the notebook's).
-    #[arg(long, value_delimiter = ',', value_parser = parse_nonneg)]
+    #[arg(long, value_delimiter = ',', value_parser = parse_nonneg, allow_negative_numbers = true)]
     pub eps: Option<Vec<f64>>,
     /// Basis of the two panels.
     #[arg(long, default_value = "m2", value_parser = parse_basis)]
@@ -44,7 +48,7 @@ pub struct ProjectPairArgs {
     #[arg(long, default_value = "128", value_parser = parse_pow2)]
     pub panel_n: usize,
     /// Top-down eps of the two panels; bottom-up keeps as many coefficients.
-    #[arg(long, default_value = "1e-4", value_parser = parse_nonneg)]
+    #[arg(long, default_value = "1e-4", value_parser = parse_nonneg, allow_negative_numbers = true)]
     pub panel_eps: f64,
     /// The notebook's quick settings.
     #[arg(long)]

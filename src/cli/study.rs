@@ -24,9 +24,11 @@ pub enum Command {
 }
 
 #[derive(Debug, ClapArgs)]
-#[command(after_help = "Writes flatland_on_growth.csv/.png, flatland_on_growth_top_down.png, flatland_on_growth_fits.csv and flatland_on_growth_levels.csv. The full study takes about a minute on two cores and peaks under 1 GB (one dense matrix at a time: M2 at n = 4096 is 537 MB).\n\n\
+#[command(
+    after_help = "Writes flatland_on_growth.csv/.png, flatland_on_growth_top_down.png, flatland_on_growth_fits.csv and flatland_on_growth_levels.csv. The full study takes about a minute on two cores and peaks under 1 GB (one dense matrix at a time: M2 at n = 4096 is 537 MB).\n\n\
 Example:\n  \
-    wavrad study on-growth --out out/on-growth")]
+    wavrad study on-growth --out out/on-growth"
+)]
 pub struct OnGrowthArgs {
     /// n ≤ 512 and L ≤ 9 (seconds rather than a minute).
     #[arg(long)]
@@ -234,7 +236,9 @@ fn run_on_growth(a: OnGrowthArgs) -> anyhow::Result<()> {
     write_growth(&a.out, &s)?;
     for method in ["bottom-up", "top-down"] {
         if let Some((alpha, what)) = s.max_exponent(method) {
-            super::progress::say(format!("{method}: largest fitted exponent {alpha:.3} ({what})"));
+            super::progress::say(format!(
+                "{method}: largest fitted exponent {alpha:.3} ({what})"
+            ));
         }
     }
     super::progress::say(format!(

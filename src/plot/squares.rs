@@ -34,6 +34,10 @@ pub struct SquarePanel {
     pub label: String,
     pub patches: Vec<Patch>,
     pub colour_label: String,
+    /// The part of the unit square shown, (s0, s1, t0, t1); None: all of it.
+    pub view: Option<(f64, f64, f64, f64)>,
+    /// The colour scale in decades (log₁₀ lo, log₁₀ hi); None: the patches' range.
+    pub decades: Option<(f64, f64)>,
 }
 
 /// What [`squares_plot`] draws: panels side by side.
@@ -43,6 +47,8 @@ pub struct SquaresPlot {
     pub subtitle: String,
     pub info: Option<String>,
     pub panels: Vec<SquarePanel>,
+    /// Panels per row (0: all in one row).
+    pub columns: usize,
     /// Lines of text under the panels.
     pub footer: Vec<String>,
 }
@@ -56,11 +62,24 @@ const AXIS: i32 = 48;
 const BAR: i32 = 76;
 const FOOTER_LINE: i32 = 22;
 
+/// (columns, rows) of the panel grid.
+fn grid(plot: &SquaresPlot) -> (i32, i32) {
+    let n = plot.panels.len().max(1);
+    let cols = if plot.columns == 0 {
+        n
+    } else {
+        plot.columns.min(n)
+    };
+    (cols as i32, n.div_ceil(cols) as i32)
+}
+
+const CELL_H: i32 = TOP + SIDE + AXIS + BAR;
+
 /// The image size of `plot`.
 pub fn squares_plot_size(plot: &SquaresPlot) -> (u32, u32) {
-    let n = plot.panels.len().max(1) as i32;
-    let w = 20 + n * (LEFT + SIDE + RIGHT);
-    let h = HEADER + TOP + SIDE + AXIS + BAR + 10 + FOOTER_LINE * plot.footer.len() as i32;
+    let (cols, rows) = grid(plot);
+    let w = 20 + cols * (LEFT + SIDE + RIGHT);
+    let h = HEADER + rows * CELL_H + 10 + FOOTER_LINE * plot.footer.len() as i32;
     (w as u32, h as u32)
 }
 
@@ -105,10 +124,14 @@ fn power_label(e: i32) -> String {
 /// Draws `plot` as a PNG at `path`.
 pub fn squares_plot(path: &Path, plot: &SquaresPlot) -> Result<(), PlotError> {
     if plot.panels.is_empty() {
-        return Err(PlotError::InvalidInput("a squares plot needs a panel".into()));
+        return Err(PlotError::InvalidInput(
+            "a squares plot needs a panel".into(),
+        ));
     }
     for p in plot.panels.iter().flat_map(|p| &p.patches) {
-        let ok = |a: f64, b: f64| a.is_finite() && b.is_finite() && a >= -1e-9 && b <= 1.0 + 1e-9 && b > a;
+        let ok = |a: f64, b: f64| {
+            a.is_finite() && b.is_finite() && a >= -1e-9 && b <= 1.0 + 1e-9 && b > a
+        };
         if !ok(p.s0, p.s1) || !ok(p.t0, p.t1) {
             return Err(PlotError::InvalidInput(format!(
                 "bad square {p:?}: intervals must be non-empty in [0, 1]"
@@ -119,17 +142,18 @@ pub fn squares_plot(path: &Path, plot: &SquaresPlot) -> Result<(), PlotError> {
     let draw = |root: &Area| -> Result<(), PlotError> {
         draw_header(root, &plot.title, &plot.subtitle, plot.info.as_deref())?;
         let cell_w = LEFT + SIDE + RIGHT;
-        let x_start = (w as i32 - plot.panels.len() as i32 * cell_w) / 2;
+        let (cols, rows) = grid(plot);
+        let x_start = (w as i32 - cols * cell_w) / 2;
         for (k, p) in plot.panels.iter().enumerate() {
-            let x0 = x_start + k as i32 * cell_w;
+            let (c, r) = (k as i32 % cols, k as i32 / cols);
             let cell = root.clone().shrink(
-                (x0, HEADER),
-                (cell_w as u32, (TOP + SIDE + AXIS + BAR) as u32),
+                (x_start + c * cell_w, HEADER + r * CELL_H),
+                (cell_w as u32, CELL_H as u32),
             );
             panel(&cell, p)?;
         }
         let font = (FONT, 15).into_font().color(&BLACK);
-        let y0 = HEADER + TOP + SIDE + AXIS + BAR + 4;
+        let y0 = HEADER + rows * CELL_H + 4;
         for (i, line) in plot.footer.iter().enumerate() {
             root.draw_text(line, &font, (24, y0 + i as i32 * FOOTER_LINE))?;
         }
@@ -149,14 +173,16 @@ fn panel(cell: &Area, p: &SquarePanel) -> Result<(), PlotError> {
         (LEFT + SIDE / 2, 6),
     )?;
     let (top, rest) = cell.split_vertically(TOP + SIDE + AXIS);
+    let (vs0, vs1, vt0, vt1) = p.view.unwrap_or((0.0, 1.0, 0.0, 1.0));
     let mut chart = ChartBuilder::on(&top)
         .margin_top(TOP as u32)
         .margin_right(RIGHT as u32)
         .x_label_area_size(AXIS as u32)
         .y_label_area_size(LEFT as u32)
-        .build_cartesian_2d(0.0..1.0, 1.0..0.0)?;
-    let fmt = |v: &f64| {
-        let s = format!("{:.2}", v);
+        .build_cartesian_2d(vt0..vt1, vs1..vs0)?;
+    let digits = (-(vs1 - vs0).min(vt1 - vt0).log10()).ceil().max(0.0) as usize + 2;
+    let fmt = move |v: &f64| {
+        let s = format!("{:.*}", digits, v);
         s.trim_end_matches('0').trim_end_matches('.').to_string()
     };
     chart
@@ -171,23 +197,36 @@ fn panel(cell: &Area, p: &SquarePanel) -> Result<(), PlotError> {
         .x_desc("t (source)")
         .y_desc("s (receiver)")
         .draw()?;
-    let range = log_range(&p.patches);
-    chart.draw_series(p.patches.iter().map(|q| {
+    let range = p.decades.unwrap_or_else(|| log_range(&p.patches));
+    // Clip to the view (outlines of clipped sides fall on the frame).
+    let shown: Vec<Patch> = p
+        .patches
+        .iter()
+        .filter(|q| q.s1 > vs0 && q.s0 < vs1 && q.t1 > vt0 && q.t0 < vt1)
+        .map(|q| Patch {
+            s0: q.s0.max(vs0),
+            s1: q.s1.min(vs1),
+            t0: q.t0.max(vt0),
+            t1: q.t1.min(vt1),
+            value: q.value,
+        })
+        .collect();
+    chart.draw_series(shown.iter().map(|q| {
         Rectangle::new(
             [(q.t0, q.s0), (q.t1, q.s1)],
             colour_of(q.value, range).filled(),
         )
     }))?;
-    let px = SIDE as f64;
+    let px = SIDE as f64 / (vs1 - vs0).min(vt1 - vt0);
     let outline = RGBColor(25, 25, 25).mix(0.55);
     chart.draw_series(
-        p.patches
+        shown
             .iter()
             .filter(|q| (q.s1 - q.s0).min(q.t1 - q.t0) * px >= 4.0)
             .map(|q| Rectangle::new([(q.t0, q.s0), (q.t1, q.s1)], outline.stroke_width(1))),
     )?;
     chart.plotting_area().draw(&Rectangle::new(
-        [(0.0, 0.0), (1.0, 1.0)],
+        [(vt0, vs0), (vt1, vs1)],
         BLACK.stroke_width(1),
     ))?;
     colour_bar(&rest, range, &p.colour_label)
@@ -283,13 +322,16 @@ mod tests {
                     label: "left".into(),
                     patches: corner_tree(8),
                     colour_label: "value".into(),
+                    ..SquarePanel::default()
                 },
                 SquarePanel {
                     label: "right".into(),
                     patches: corner_tree(5),
                     colour_label: "value".into(),
+                    ..SquarePanel::default()
                 },
             ],
+            columns: 0,
             footer: vec!["footer".into()],
         };
         squares_plot(&path, &plot).unwrap();
@@ -300,6 +342,18 @@ mod tests {
         let px = img.get_pixel(x, y).0;
         assert!(px[0] > 150 && px[1] > 150 && px[2] < 120, "{px:?}");
         assert!(squares_plot(&dir.join("none.png"), &SquaresPlot::default()).is_err());
+        // A 2×2 grid with zoomed views on a shared colour scale.
+        let mut grid = plot.clone();
+        grid.columns = 2;
+        for p in plot.panels.iter() {
+            let mut z = p.clone();
+            z.view = Some((0.875, 1.0, 0.0, 0.125));
+            z.decades = Some((-0.5, 3.0));
+            grid.panels.push(z);
+        }
+        let path = dir.join("squares_zoom.png");
+        squares_plot(&path, &grid).unwrap();
+        check_png(&path, squares_plot_size(&grid));
         assert_eq!(power_label(-3), "10⁻³");
         assert_eq!(power_label(12), "10¹²");
     }

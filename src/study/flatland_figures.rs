@@ -380,15 +380,13 @@ pub fn figures(
             notes: fits
                 .iter()
                 .map(|(b, a, g)| format!("{b}: links ∝ leaves^{a:.2}, leaves grew {g:.0}×"))
+                .chain(std::iter::once(
+                    "absolute eps: links ~ leaves² expected (see the caption)".to_string(),
+                ))
                 .collect(),
             ..LinePlot::default()
         },
     )?;
-    let text = fits
-        .iter()
-        .map(|(b, a, g)| format!("{b}: α = {a:.2} over a {g:.0}× growth of the leaves"))
-        .collect::<Vec<_>>()
-        .join("; ");
     let reading = fits
         .iter()
         .map(|(b, a, g)| {
@@ -399,14 +397,14 @@ pub fn figures(
             } else {
                 "below 1"
             };
-            format!("{b}: {how} ({g:.0}× leaves)")
+            format!("{b}: α = {a:.2} over a {g:.0}× growth of the leaves, {how}")
         })
         .collect::<Vec<_>>()
         .join("; ");
     claims.push((
         "Under an absolute eps swept over four decades (L = 20), links grow like leaves^α with α → 2 (expected; not the fixed-eps O(n) claim)".into(),
         "(wavrad's derivation, not the paper's) pairs at distance d link at size h(d) ~ (eps·d^(M+1))^(1/(M+2)), so leaves ~ eps^(-1/(M+2)) and links ~ (1/h(1))² ~ leaves²".into(),
-        format!("{text}; {reading}"),
+        reading.clone(),
         None,
     ));
     entries.push(Entry {
@@ -421,7 +419,7 @@ pub fn figures(
                 ~ (1/h(1))² ~ leaves². So links ~ leaves² is expected here, for every basis."
             .into(),
         measured: format!(
-            "{text}; {reading}. Where M_M's leaves are dominated by the corner refinement forced to level 20, a short range \
+            "{reading}. Where M_M's leaves are dominated by the corner refinement forced to level 20, a short range \
              of leaves gives a fit that is not asymptotic."
         ),
         command: "wavrad flatland solve --scene flatland_scenes/room.json --basis haar --eps 1e-5 --max-level 20 --out out/growth".into(),

@@ -191,7 +191,13 @@ pub struct Fit {
 pub fn fit_all(rows: &[GrowthRow], from: usize) -> Vec<Fit> {
     let mut keys: Vec<(&'static str, String, &'static str, String, u64)> = Vec::new();
     for r in rows {
-        let k = (r.method, r.case.clone(), r.quantity, r.basis.clone(), r.eps.to_bits());
+        let k = (
+            r.method,
+            r.case.clone(),
+            r.quantity,
+            r.basis.clone(),
+            r.eps.to_bits(),
+        );
         if !keys.contains(&k) {
             keys.push(k);
         }

@@ -112,7 +112,14 @@ pub fn run_growth(
                     });
                     if n == *max_n {
                         for (lv, &k) in c.per_level[e].iter().enumerate() {
-                            levels.push((case.to_string(), basis.name().to_string(), eps, n, lv, k));
+                            levels.push((
+                                case.to_string(),
+                                basis.name().to_string(),
+                                eps,
+                                n,
+                                lv,
+                                k,
+                            ));
                         }
                     }
                 }
@@ -189,7 +196,13 @@ impl GrowthStudy {
                 f.exponent.map(|a| {
                     (
                         a,
-                        format!("{} {} {} eps {}", f.case, f.quantity, f.basis, fmt_f64(f.eps)),
+                        format!(
+                            "{} {} {} eps {}",
+                            f.case,
+                            f.quantity,
+                            f.basis,
+                            fmt_f64(f.eps)
+                        ),
                     )
                 })
             })
@@ -298,7 +311,9 @@ fn growth_panel(
 pub fn write_growth(out: &Path, s: &GrowthStudy) -> anyhow::Result<()> {
     write_csv_atomic(
         &out.join("flatland_on_growth.csv"),
-        Some(&["method", "case", "quantity", "basis", "eps", "n", "count", "total"]),
+        Some(&[
+            "method", "case", "quantity", "basis", "eps", "n", "count", "total",
+        ]),
         s.rows.iter().map(|r| {
             vec![
                 r.method.into(),
@@ -314,7 +329,16 @@ pub fn write_growth(out: &Path, s: &GrowthStudy) -> anyhow::Result<()> {
     )?;
     write_csv_atomic(
         &out.join("flatland_on_growth_fits.csv"),
-        Some(&["method", "case", "quantity", "basis", "eps", "fit_from_n", "points", "exponent"]),
+        Some(&[
+            "method",
+            "case",
+            "quantity",
+            "basis",
+            "eps",
+            "fit_from_n",
+            "points",
+            "exponent",
+        ]),
         s.fits.iter().map(|f| {
             vec![
                 f.method.into(),
@@ -348,7 +372,10 @@ pub fn write_growth(out: &Path, s: &GrowthStudy) -> anyhow::Result<()> {
         .filter(|e| s.rows.iter().any(|r| r.eps == *e))
         .collect();
     let refs = "grey: ∝ log n (dotted), ∝ n (dashed), ∝ n² (solid) through the first points";
-    let fit = format!("α: least-squares exponent of count ∝ n^α over n ≥ {}", s.fit_from);
+    let fit = format!(
+        "α: least-squares exponent of count ∝ n^α over n ≥ {}",
+        s.fit_from
+    );
     let mut panels = Vec::new();
     for (case, label) in [
         ("corner", "corner pair floor ← right"),
@@ -473,7 +500,10 @@ pub fn notebook(
     let sizes = cfg.bases.iter().map(largest).collect::<Vec<_>>().join(", ");
     let levels = |case: &str, basis: &str, eps: f64| {
         let v = s.per_level(case, basis, eps);
-        v.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(", ")
+        v.iter()
+            .map(|k| k.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
     };
     let fmt_max = |m: &Option<(f64, String)>| {
         m.as_ref()

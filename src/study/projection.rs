@@ -154,17 +154,16 @@ pub fn links_to_finest(basis: &Basis, links: &[Link], n: usize) -> Array2<f64> {
             .expect("filled");
         let (ls, lt) = (ps[0].len(), pt[0].len());
         let (r0, c0) = (l.recv.index as usize * ls, l.src.index as usize * lt);
-        // row_b[y] = Σ_b k_ab P_t[b][y], then K̂[x, y] += Σ_a P_s[a][x] row_a[y].
+        // row_a[y] = Σ_b k_ab P_t[b][y], then K̂[x, y] += Σ_a P_s[a][x] row_a[y].
         let mut row = vec![0.0; lt];
-        for a in 0..m {
+        for (a, psa) in ps.iter().enumerate() {
             row.fill(0.0);
-            for b in 0..m {
-                let kab = l.k[a * m + b];
-                if kab != 0.0 {
-                    row.iter_mut().zip(&pt[b]).for_each(|(r, p)| *r += kab * p);
+            for (kab, ptb) in l.k[a * m..(a + 1) * m].iter().zip(pt) {
+                if *kab != 0.0 {
+                    row.iter_mut().zip(ptb).for_each(|(r, p)| *r += kab * p);
                 }
             }
-            for (x, &pa) in ps[a].iter().enumerate() {
+            for (x, &pa) in psa.iter().enumerate() {
                 if pa == 0.0 {
                     continue;
                 }
@@ -432,10 +431,18 @@ pub fn error_study(
     let basis = &cfg.basis;
     let m = basis.m();
     let level = cfg.n.trailing_zeros() as u8;
-    let k = pair_kernel(scene, basis, cfg.recv, cfg.src, cfg.n, &default_visibility());
+    let k = pair_kernel(
+        scene,
+        basis,
+        cfg.recv,
+        cfg.src,
+        cfg.n,
+        &default_visibility(),
+    );
     let w = tableau(basis, &k);
     let order = order_by_magnitude(w.as_slice().expect("standard"));
-    let bottom_up = |keep: usize| relative_frobenius(&k, &from_tableau(basis, &keep_first(&w, &order, keep)));
+    let bottom_up =
+        |keep: usize| relative_frobenius(&k, &from_tableau(basis, &keep_first(&w, &order, keep)));
     let name = basis.name().to_string();
     let mut out = Vec::new();
     for &eps in &cfg.eps {
@@ -601,7 +608,8 @@ pub fn panels(
         })
         .collect();
     let top_down_error = relative_frobenius(&k, &links_to_finest(basis, &pl.links, n));
-    let bottom_up_error = relative_frobenius(&k, &from_tableau(basis, &keep_first(&w, &order, kept)));
+    let bottom_up_error =
+        relative_frobenius(&k, &from_tableau(basis, &keep_first(&w, &order, kept)));
     Ok(Panels {
         basis: basis.name().to_string(),
         n,

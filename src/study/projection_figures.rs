@@ -174,6 +174,42 @@ fn write_panels(out: &Path, stem: &str, p: &Panels, names: (&str, &str)) -> anyh
     )?;
     let max_abs = p.supports.iter().map(|s| s.max_abs).fold(0.0, f64::max);
     let m2 = p.kept / p.links.len().max(1);
+    let td: Vec<Patch> = p
+        .links
+        .iter()
+        .map(|l| Patch {
+            s0: l.s0,
+            s1: l.s1,
+            t0: l.t0,
+            t1: l.t1,
+            value: l.mean,
+        })
+        .collect();
+    let bu: Vec<Patch> = p
+        .supports
+        .iter()
+        .map(|s| Patch {
+            s0: s.s0,
+            s1: s.s1,
+            t0: s.t0,
+            t1: s.t1,
+            value: s.max_abs / max_abs,
+        })
+        .collect();
+    let decades = |v: &[Patch]| {
+        let (lo, hi) = v
+            .iter()
+            .filter(|q| q.value > 0.0)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+                (a.min(q.value.log10()), b.max(q.value.log10()))
+            });
+        (lo.is_finite() && hi > lo).then_some((lo, hi))
+    };
+    let (dtd, dbu) = (decades(&td), decades(&bu));
+    let zoom = 8.0;
+    let view = (1.0 - 1.0 / zoom, 1.0, 0.0, 1.0 / zoom);
+    let td_label = "mean of k = ρ G L over the link's square";
+    let bu_label = "largest kept |c| / max|c| on the support (finer on top)";
     let plot = SquaresPlot {
         title: format!(
             "Top-down links against bottom-up coefficients, one kernel ({}, n = {})",
@@ -193,18 +229,10 @@ fn write_panels(out: &Path, stem: &str, p: &Panels, names: (&str, &str)) -> anyh
         panels: vec![
             SquarePanel {
                 label: format!("top-down: {} links (--split both)", p.links.len()),
-                patches: p
-                    .links
-                    .iter()
-                    .map(|l| Patch {
-                        s0: l.s0,
-                        s1: l.s1,
-                        t0: l.t0,
-                        t1: l.t1,
-                        value: l.mean,
-                    })
-                    .collect(),
-                colour_label: "mean of k = ρ G L over the link's square".into(),
+                patches: td.clone(),
+                colour_label: td_label.into(),
+                view: None,
+                decades: dtd,
             },
             SquarePanel {
                 label: format!(
@@ -212,20 +240,27 @@ fn write_panels(out: &Path, stem: &str, p: &Panels, names: (&str, &str)) -> anyh
                     p.kept,
                     p.supports.len()
                 ),
-                patches: p
-                    .supports
-                    .iter()
-                    .map(|s| Patch {
-                        s0: s.s0,
-                        s1: s.s1,
-                        t0: s.t0,
-                        t1: s.t1,
-                        value: s.max_abs / max_abs,
-                    })
-                    .collect(),
-                colour_label: "largest kept |c| / max|c| on the support (finer on top)".into(),
+                patches: bu.clone(),
+                colour_label: bu_label.into(),
+                view: None,
+                decades: dbu,
+            },
+            SquarePanel {
+                label: format!("top-down, the corner ×{zoom}: s ≥ {}, t ≤ {}", view.0, view.3),
+                patches: td,
+                colour_label: td_label.into(),
+                view: Some(view),
+                decades: dtd,
+            },
+            SquarePanel {
+                label: format!("bottom-up, the corner ×{zoom}: s ≥ {}, t ≤ {}", view.0, view.3),
+                patches: bu,
+                colour_label: bu_label.into(),
+                view: Some(view),
+                decades: dbu,
             },
         ],
+        columns: 2,
         footer: vec![
             format!(
                 "‖K − K_N‖_F / ‖K‖_F (K_N rebuilt from the N coefficients): top-down {:.3e}, bottom-up {:.3e}.  The walls meet at s = 1, t = 0 (bottom left).",
@@ -233,6 +268,8 @@ fn write_panels(out: &Path, stem: &str, p: &Panels, names: (&str, &str)) -> anyh
             ),
             "Left: each link is one block of K (a leaf of a quadtree over the square). Right: a kept φψ/ψφ/ψψ coefficient lives on the square of its node pair,".into(),
             "so the supports are the quadtree's internal nodes: bottom-up chooses them by size of coefficient, top-down by the oracle.".into(),
+            "k is homogeneous of degree −1 in (1 − s, t), so its coefficients do not change from a level to the next: the bottom-up zoom repeats".into(),
+            "the whole square, and each level adds the same coefficients (the log n growth of the O(n) study). The oracle's absolute eps is not scale-free.".into(),
         ],
     };
     squares_plot(&out.join(format!("{stem}.png")), &plot)?;
@@ -459,7 +496,9 @@ pub fn notebook(
                 "{} ← {} ({}, n = {}): top-down at eps = {:e} makes {} links = {} coefficients, error {:.3e}; \
                  the {} largest bottom-up coefficients (|c| ≥ {:.2e}·max) lie on {} supports, error {:.3e}. \
                  Both refine into the shared corner (s = 1, t = 0); the supports of the kept details are the \
-                 internal nodes of a quadtree, the links its leaves.",
+                 internal nodes of a quadtree, the links its leaves. The kernel is homogeneous of degree −1 about the \
+                 corner, so the bottom-up pattern zoomed ×8 repeats the whole square: every level holds the same \
+                 coefficients.",
                 rn,
                 sn,
                 p.basis,
