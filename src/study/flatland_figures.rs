@@ -363,6 +363,23 @@ pub fn figures(
         fits.push((basis, alpha, growth));
         gseries.push(Series::new(format!("{basis} (α = {alpha:.2})"), pts, true));
     }
+    // The absolute-eps asymptote links ∝ leaves², through Haar's first point.
+    let reference: Vec<(f64, f64)> = gseries[0]
+        .points
+        .first()
+        .map(|&(x0, y0)| {
+            let x1 = gseries
+                .iter()
+                .flat_map(|s| s.points.iter().map(|p| p.0))
+                .fold(x0, f64::max);
+            vec![(x0, y0), (x1, y0 * (x1 / x0).powi(2))]
+        })
+        .unwrap_or_default();
+    gseries.push(Series::new(
+        "∝ leaves² (absolute-eps asymptote)",
+        reference,
+        false,
+    ));
     write_csv_atomic(
         &out.join("flatland_link_growth.csv"),
         Some(&["basis", "eps", "leaves", "links"]),
