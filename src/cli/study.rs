@@ -30,7 +30,8 @@ Example:\n  \
     wavrad study on-growth --out out/on-growth"
 )]
 pub struct OnGrowthArgs {
-    /// n ≤ 512 and L ≤ 9 (seconds rather than a minute).
+    /// n ≤ 512 and L ≤ 9, exponents fitted over n ≥ 256 (the full study:
+    /// n ≤ 4096, L ≤ 12, fitted over n ≥ 512); seconds rather than a minute.
     #[arg(long)]
     pub quick: bool,
     /// Output directory.
