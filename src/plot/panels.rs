@@ -47,7 +47,11 @@ pub struct Panel {
     pub log_x: bool,
     pub log_y: bool,
     pub curves: Vec<Curve>,
-    /// Where the legend box goes ([`Corner::Auto`]: upper left).
+    /// Room above the curves for the legend: the y range grows by this
+    /// fraction of itself at the top (of its decades on a log axis).
+    pub headroom: f64,
+    /// Where the legend box goes ([`Corner::Auto`]: the corner covering the
+    /// fewest curve pixels; ties go to upper left).
     pub legend: Corner,
 }
 
@@ -121,7 +125,19 @@ fn panel(area: &Area, p: &Panel) -> Result<(), PlotError> {
         .filter(|q| valid(q, p.log_x, p.log_y))
         .collect();
     let xs: Vec<f64> = pts.iter().map(|q| q.0).collect();
-    let ys: Vec<f64> = pts.iter().map(|q| q.1).collect();
+    let mut ys: Vec<f64> = pts.iter().map(|q| q.1).collect();
+    let (lo, hi) = ys
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    if p.headroom > 0.0 && lo.is_finite() && hi > lo {
+        ys.push(if p.log_y {
+            hi * (hi / lo).powf(p.headroom)
+        } else {
+            hi + p.headroom * (hi - lo)
+        });
+    }
     let (xa, ya) = (Axis::covering(&xs, p.log_x), Axis::covering(&ys, p.log_y));
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, bold(16.0))
@@ -181,12 +197,58 @@ fn panel(area: &Area, p: &Panel) -> Result<(), PlotError> {
         .unwrap_or(80) as i32;
     let line = 17;
     let (bw, bh) = (text_w + 44, line * named.len() as i32 + 8);
-    let (x0, y0) = match p.legend {
+    let origin = |c: Corner| match c {
         Corner::UpperRight => (aw as i32 - bw - 6, 6),
         Corner::LowerLeft => (6, ah as i32 - bh - 6),
         Corner::LowerRight => (aw as i32 - bw - 6, ah as i32 - bh - 6),
         Corner::UpperLeft | Corner::Auto => (6, 6),
     };
+    let corner = if p.legend == Corner::Auto {
+        // The corner whose box covers the fewest pixels of the curves.
+        let base = chart.plotting_area().get_base_pixel();
+        let mut ink: Vec<(i32, i32)> = Vec::new();
+        for c in &p.curves {
+            let run: Vec<(i32, i32)> = c
+                .points
+                .iter()
+                .filter(|q| valid(q, p.log_x, p.log_y))
+                .map(|q| {
+                    let b = chart.backend_coord(q);
+                    (b.0 - base.0, b.1 - base.1)
+                })
+                .collect();
+            for w in run.windows(2) {
+                let steps = ((w[1].0 - w[0].0).abs().max((w[1].1 - w[0].1).abs()) / 4).max(1);
+                for k in 0..=steps {
+                    let t = k as f64 / steps as f64;
+                    ink.push((
+                        w[0].0 + (t * (w[1].0 - w[0].0) as f64) as i32,
+                        w[0].1 + (t * (w[1].1 - w[0].1) as f64) as i32,
+                    ));
+                }
+            }
+            ink.extend(run.first().copied());
+        }
+        [
+            Corner::UpperLeft,
+            Corner::UpperRight,
+            Corner::LowerRight,
+            Corner::LowerLeft,
+        ]
+        .into_iter()
+        .min_by_key(|&c| {
+            let (x0, y0) = origin(c);
+            ink.iter()
+                .filter(|&&(x, y)| {
+                    x >= x0 - 4 && x <= x0 + bw + 4 && y >= y0 - 4 && y <= y0 + bh + 4
+                })
+                .count()
+        })
+        .unwrap_or(Corner::UpperLeft)
+    } else {
+        p.legend
+    };
+    let (x0, y0) = origin(corner);
     plot_area.draw(&Rectangle::new(
         [(x0, y0), (x0 + bw, y0 + bh)],
         WHITE.mix(0.9).filled(),
@@ -255,6 +317,7 @@ mod tests {
                         marker: false,
                     },
                 ],
+                headroom: 0.3,
                 legend: if k % 2 == 0 {
                     Corner::UpperLeft
                 } else {

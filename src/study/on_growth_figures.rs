@@ -303,7 +303,8 @@ fn growth_panel(
         log_x: true,
         log_y: true,
         curves,
-        legend: Corner::UpperLeft,
+        headroom: 0.45,
+        legend: Corner::Auto,
     }
 }
 

@@ -399,6 +399,7 @@ fn write_errors(
             log_x: true,
             log_y: true,
             curves,
+            headroom: 0.0,
             legend: Corner::LowerLeft,
         }],
         footer: vec![
