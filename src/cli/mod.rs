@@ -5,6 +5,7 @@ mod bench;
 mod figures;
 mod flatland;
 pub mod progress;
+mod project_pair;
 mod render;
 mod scene;
 mod solve;
