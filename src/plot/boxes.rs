@@ -223,8 +223,11 @@ const CORNERS: [Corner; 4] = [
     Corner::LowerLeft,
 ];
 
-/// Whether two boxes (origin, size) come within [`BOX_MARGIN`] of each other.
-fn near(a: ((i32, i32), (i32, i32)), b: ((i32, i32), (i32, i32))) -> bool {
+/// A placed box: its upper-left pixel and its size.
+pub(crate) type Placed = ((i32, i32), (i32, i32));
+
+/// Whether two boxes come within [`BOX_MARGIN`] of each other.
+fn near(a: Placed, b: Placed) -> bool {
     let m = BOX_MARGIN;
     a.0 .0 < b.0 .0 + b.1 .0 + m
         && b.0 .0 < a.0 .0 + a.1 .0 + m
@@ -238,7 +241,7 @@ fn near(a: ((i32, i32), (i32, i32)), b: ((i32, i32), (i32, i32))) -> bool {
 pub(crate) fn free_spot(
     occ: &Occupancy,
     size: (i32, i32),
-    placed: &[((i32, i32), (i32, i32))],
+    placed: &[Placed],
 ) -> Option<(i32, i32)> {
     let (w, h) = occ.dims();
     let (bw, bh) = size;

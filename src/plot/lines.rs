@@ -16,7 +16,8 @@ use plotters::prelude::*;
 
 use super::axis::Axis;
 use super::boxes::{
-    box_size, corner_origin, draw_box, fewest_hits_corner, free_spot, BoxRow, Occupancy, BOX_MARGIN,
+    box_size, corner_origin, draw_box, fewest_hits_corner, free_spot, BoxRow, Occupancy, Placed,
+    BOX_MARGIN,
 };
 use super::stroke::stroke;
 use super::{bold, render_png, Area, PlotError, FONT};
@@ -360,7 +361,7 @@ fn draw_chart<'a>(
 
     // The boxes inside: legend first, then the notes clear of it.
     let mut failed = [false, false];
-    let mut placed: Vec<((i32, i32), (i32, i32))> = Vec::new();
+    let mut placed: Vec<Placed> = Vec::new();
     let mut legend_corner = None;
     for (k, &(rows, corner)) in boxes.iter().enumerate() {
         if rows.is_empty() || below[k] {
@@ -546,6 +547,84 @@ mod tests {
         )
         .unwrap();
         check_png(&path, DEFAULT_SIZE);
+    }
+
+    /// The ink (darker than half white) of column `x` between rows `y0..y1`.
+    fn column_ink(img: &image::RgbImage, x: u32, rows: std::ops::Range<u32>) -> usize {
+        rows.filter(|&y| {
+            let p = img.get_pixel(x, y).0;
+            let lum = 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64;
+            lum < 200.0
+        })
+        .count()
+    }
+
+    /// A densely sampled gentle curve (about 25 points per pixel column)
+    /// is drawn as an even band: the ink per column varies by at most one
+    /// pixel. (plotters' mitred wide lines gave it a saw-tooth edge.)
+    #[test]
+    fn dense_curve_has_even_width() {
+        let dir = scratch("lines-dense");
+        let path = dir.join("dense.png");
+        let pts: Vec<(f64, f64)> = (0..20_000)
+            .map(|i| {
+                let s = i as f64 / 19_999.0;
+                (s, 0.5 + 0.05 * (3.0 * s).sin())
+            })
+            .collect();
+        // Two lone points in the corners stretch the y axis to [0, 1], so the
+        // curve is nearly level (slope under 0.1 pixel per pixel).
+        let corners = vec![(0.0, 0.0), (f64::NAN, f64::NAN), (1.0, 1.0)];
+        let plot = LinePlot {
+            series: vec![Series::new("", pts, false), Series::new("", corners, false)],
+            ..LinePlot::default()
+        };
+        line_plot(&path, &plot).unwrap();
+        let img = check_png(&path, DEFAULT_SIZE);
+        // Columns well inside the plotting area, rows clear of the axes.
+        let widths: Vec<usize> = (250..750).map(|x| column_ink(&img, x, 40..600)).collect();
+        let (lo, hi) = (widths.iter().min().unwrap(), widths.iter().max().unwrap());
+        assert!(*lo >= 2 && hi - lo <= 1, "ink per column from {lo} to {hi}");
+    }
+
+    /// Notes that fit nowhere free inside go below the plot: with the
+    /// plotting area crossed by curves everywhere, the notes' grey border
+    /// shows in the bottom rows of the image, under the axis label.
+    #[test]
+    fn crowded_notes_go_below() {
+        let dir = scratch("lines-below");
+        let path = dir.join("below.png");
+        let series = (0..12)
+            .map(|k| {
+                let pts = (0..200)
+                    .map(|i| {
+                        let x = i as f64 / 199.0;
+                        (x, k as f64 + 3.0 * (25.0 * x + k as f64).sin())
+                    })
+                    .collect();
+                Series::new("", pts, false)
+            })
+            .collect();
+        let plot = LinePlot {
+            series,
+            x_label: "x".into(),
+            notes: vec!["a note".into(), "another note".into(), "and a third".into()],
+            ..LinePlot::default()
+        };
+        line_plot(&path, &plot).unwrap();
+        let img = check_png(&path, DEFAULT_SIZE);
+        let grey = |y: u32| (0..DEFAULT_SIZE.0).any(|x| img.get_pixel(x, y).0 == [160, 160, 160]);
+        assert!((DEFAULT_SIZE.1 - 30..DEFAULT_SIZE.1).any(grey));
+        // Without notes the bottom rows are white.
+        let plot = LinePlot {
+            notes: vec![],
+            ..plot
+        };
+        line_plot(&path, &plot).unwrap();
+        let img = check_png(&path, DEFAULT_SIZE);
+        let white = (DEFAULT_SIZE.1 - 10..DEFAULT_SIZE.1)
+            .all(|y| (0..DEFAULT_SIZE.0).all(|x| img.get_pixel(x, y).0 == [255, 255, 255]));
+        assert!(white);
     }
 
     #[test]

@@ -27,7 +27,7 @@ use crate::quad::analytic::{exact_receiver, floor_l1_error, relative_l1_error};
 use crate::quad::{QuadWorld, Scene};
 
 mod outputs;
-pub use outputs::{bases_label, display_name, write_outputs, Summary};
+pub use outputs::{bases_label, display_name, points_text, write_outputs, Summary};
 
 /// A point within this factor of the finest error is on the plateau.
 pub const PLATEAU_FACTOR: f64 = 1.2;

@@ -191,8 +191,8 @@ pub fn figures(out: &Path, quick: bool) -> anyhow::Result<(Vec<Entry>, Vec<Claim
             .map(|s| {
                 let name = convergence::display_name(&s.basis);
                 match s.slope {
-                    Some(v) => format!("{name} {:.2} ({} pts)", v, s.points),
-                    None => format!("{name} – ({} pts)", s.points),
+                    Some(v) => format!("{name} {:.2} ({})", v, convergence::points_text(s.points)),
+                    None => format!("{name} – ({})", convergence::points_text(s.points)),
                 }
             })
             .collect::<Vec<_>>()

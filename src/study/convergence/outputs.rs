@@ -68,7 +68,7 @@ pub fn bases_label(bases: &[String]) -> String {
 }
 
 /// "1 point", "4 points".
-fn points_text(n: usize) -> String {
+pub fn points_text(n: usize) -> String {
     if n == 1 {
         "1 point".into()
     } else {
