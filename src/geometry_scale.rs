@@ -17,7 +17,7 @@ pub const MAX_LENGTH: f64 = 1e60;
 /// Checks a surface whose coordinates reach `extent` in magnitude and whose
 /// size is `size` (`what` is "segment" or "quad", `unit` "long" or "across").
 pub fn check(extent: f64, size: f64, what: &str, unit: &str) -> Result<(), String> {
-    if !(extent <= MAX_LENGTH) {
+    if extent.is_nan() || extent > MAX_LENGTH {
         return Err(format!(
             "scale: coordinates reach {extent:e}, beyond the {MAX_LENGTH:e} wavrad computes with \
              (areas and kernels would overflow); scale the scene down"

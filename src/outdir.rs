@@ -220,6 +220,21 @@ impl StagedDir {
         &self.target
     }
 
+    /// Where to write `path`, an output named apart from `--out` (a PLY, say):
+    /// inside the staging directory when `path` lies inside the target, so
+    /// that it is committed with the rest, else `path` itself.
+    pub fn redirect(&self, path: &Path) -> PathBuf {
+        let abs = if path.is_absolute() {
+            path.to_path_buf()
+        } else {
+            std::env::current_dir().unwrap_or_default().join(path)
+        };
+        match abs.strip_prefix(&self.target) {
+            Ok(rel) if !rel.as_os_str().is_empty() => self.staging.join(rel),
+            _ => path.to_path_buf(),
+        }
+    }
+
     /// Moves the staged outputs into place (see the module documentation).
     pub fn commit(mut self) -> Result<(), OutDirError> {
         let t = self.target.clone();

@@ -76,7 +76,10 @@ fn numbers(text: &str) -> Vec<(usize, usize)> {
 
 fn apply(text: &str, m: &Mutation) -> String {
     let b = text.as_bytes();
-    let n = b.len().max(1);
+    if b.is_empty() {
+        return String::new();
+    }
+    let n = b.len();
     let nums = numbers(text);
     let bytes: Vec<u8> = match *m {
         Mutation::Truncate(i) => b[..i % n].to_vec(),

@@ -310,7 +310,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             x
         );
         write_atomic(
-            p,
+            &staged.redirect(p),
             &ply::ply_bytes(tracer.geoms(), &hs.channels, x, cells, &comment),
         )
         .map_err(|e| {
