@@ -59,7 +59,7 @@ fn main() -> ExitCode {
     match cli::run(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", cli::unstage_paths(&format!("{err:#}")));
             if err.downcast_ref::<cli::InputError>().is_some() {
                 ExitCode::from(2)
             } else {

@@ -173,14 +173,36 @@ pub fn stage(out: &Path) -> anyhow::Result<StagedDir> {
 
 /// [`stage`], starting from the files of the last run when `keep_existing`.
 pub fn stage_with(out: &Path, keep_existing: bool) -> anyhow::Result<StagedDir> {
-    StagedDir::begin(
+    let staged = StagedDir::begin(
         out,
         StageOptions {
             keep_existing,
             allow_foreign: FORCE.load(std::sync::atomic::Ordering::Relaxed),
         },
     )
-    .map_err(|e| input_error(e.to_string()))
+    .map_err(|e| input_error(e.to_string()))?;
+    if let Ok(mut s) = STAGED.lock() {
+        s.push((
+            staged.path().display().to_string(),
+            out.display().to_string(),
+        ));
+    }
+    Ok(staged)
+}
+
+/// Staging directories of this run and the `--out` each stands for.
+static STAGED: std::sync::Mutex<Vec<(String, String)>> = std::sync::Mutex::new(Vec::new());
+
+/// `message` with every staging directory named as the `--out` it stands for
+/// (a full disk then says "cannot write out/samples.csv").
+pub fn unstage_paths(message: &str) -> String {
+    let mut m = message.to_string();
+    if let Ok(s) = STAGED.lock() {
+        for (staging, out) in s.iter() {
+            m = m.replace(staging.as_str(), out);
+        }
+    }
+    m
 }
 
 /// Moves the staged outputs into place (a failure is reported like a bad `--out`).
