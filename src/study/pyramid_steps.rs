@@ -283,8 +283,6 @@ pub(crate) fn write_steps_as(
         basis.name().to_uppercase()
     };
     let total = 2 * (size / m).trailing_zeros() as usize;
-    let scratch = dir.join(format!(".strip_panels{suffix}.{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).map_err(|e| io_err(&scratch, e))?;
     let mut panels: Vec<image::RgbImage> = Vec::new();
     let mut written = StepsWritten {
         stems: Vec::new(),
@@ -319,37 +317,35 @@ pub(crate) fn write_steps_as(
                 ]);
             }
         }
-        // The strip's panel: the same dot plot, drawn at 640×700 and halved.
-        let tmp = scratch.join(format!("{}.png", s.stem()));
+        // The strip's panel: the same dot plot with the matrix large, cropped
+        // before its legend (the step PNGs carry it), its header redrawn as
+        // the step's title centred on the crop, then scaled by 3/4.
         let options = DotPlotOptions {
             block_edges: edges,
-            size: (640, 700),
+            size: (800, 520),
             ..DotPlotOptions::default()
         };
-        dot_plot_with(
-            &tmp,
-            &s.matrix,
-            &format!("{}  {}", s.index, s.label()),
-            "",
-            &options,
-        )?;
-        let img = image::open(&tmp)
+        let plot = crate::plot::dot_plot_png(&s.matrix, "", "", &options)?;
+        let img = image::load_from_memory(&plot.png)
             .map_err(|e| StepsError::Io {
-                path: tmp.display().to_string(),
+                path: format!("{} (strip panel)", s.stem()),
                 message: e.to_string(),
             })?
             .to_rgb8();
+        let width = (plot.layout.panel_x().ceil() as u32).min(img.width());
+        let crop = image::imageops::crop_imm(&img, 0, 0, width, img.height()).to_image();
+        let crop =
+            crate::plot::pyramid::retitle(&crop, 100, &format!("{}  {}", s.index, s.label()))?;
         panels.push(image::imageops::resize(
-            &img,
-            320,
-            350,
+            &crop,
+            crop.width() * 3 / 4,
+            crop.height() * 3 / 4,
             image::imageops::FilterType::Triangle,
         ));
         written.stems.push(s.stem());
         written.max_abs.push(max);
         Ok(())
     });
-    let _ = std::fs::remove_dir_all(&scratch);
     result?;
     let columns = if panels.len() <= 6 {
         panels.len()
