@@ -234,6 +234,28 @@ pub fn pyramid_1d_plot(
     render_png(path, size, draw, |_, _| {})
 }
 
+/// `img` with its top `header` rows made white and `title` written centred
+/// across its width there (a strip panel cropped from a wider plot).
+pub fn retitle(
+    img: &image::RgbImage,
+    header: u32,
+    title: &str,
+) -> Result<image::RgbImage, PlotError> {
+    let (w, h) = img.dimensions();
+    let mut buf = img.clone().into_raw();
+    for y in 0..header.min(h) {
+        let row = (y * w * 3) as usize..((y + 1) * w * 3) as usize;
+        buf[row].iter_mut().for_each(|b| *b = 255);
+    }
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        centered_text(&root, title, 40, &bold(30.0).color(&BLACK))?;
+        root.present()?;
+    }
+    image::RgbImage::from_raw(w, h, buf)
+        .ok_or_else(|| PlotError::InvalidInput("a panel's buffer changed size".into()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::test_util::{check_png, scratch};
@@ -290,26 +312,4 @@ mod tests {
         }];
         assert!(pyramid_1d_plot(&dir.join("q.png"), "", "", &f, &bad).is_err());
     }
-}
-
-/// `img` with its top `header` rows made white and `title` written centred
-/// across its width there (a strip panel cropped from a wider plot).
-pub fn retitle(
-    img: &image::RgbImage,
-    header: u32,
-    title: &str,
-) -> Result<image::RgbImage, PlotError> {
-    let (w, h) = img.dimensions();
-    let mut buf = img.clone().into_raw();
-    for y in 0..header.min(h) {
-        let row = (y * w * 3) as usize..((y + 1) * w * 3) as usize;
-        buf[row].iter_mut().for_each(|b| *b = 255);
-    }
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        centered_text(&root, title, 40, &bold(30.0).color(&BLACK))?;
-        root.present()?;
-    }
-    image::RgbImage::from_raw(w, h, buf)
-        .ok_or_else(|| PlotError::InvalidInput("a panel's buffer changed size".into()))
 }
