@@ -50,6 +50,11 @@ pub struct Basis {
     d: Array2<f64>,
 }
 
+/// The largest M of any basis: callers size their per-node scratch arrays
+/// with it (`[0.0; MAX_M]` on a segment, `[0.0; MAX_M * MAX_M]` on a quad),
+/// so that a new basis changes this constant and nothing outside basis/.
+pub const MAX_M: usize = 4;
+
 /// The bases with a name on every interface, in the order figures list them.
 pub const BASIS_NAMES: [&str; 6] = ["haar", "m2", "m3", "m4", "f2", "f3"];
 
