@@ -11,7 +11,7 @@
 use wavrad::basis::Basis;
 use wavrad::colour::Colour;
 use wavrad::flatland::{solve_scene, FlatlandSolve, Projection, Scene, SolveConfig};
-use wavrad::hierarchy::{project_kernel, RefineParams, Solution, SolveParams};
+use wavrad::hierarchy::{project_kernel, Interval, RefineParams, Solution, SolveParams};
 use wavrad::quad::{QuadWorld, Scene as QuadScene};
 
 fn room() -> Scene {
@@ -28,7 +28,7 @@ fn run(scene: &Scene, basis: &str, projection: Projection, eps: f64, level: u8) 
 }
 
 /// max |a − b| / max |b| at 200 points per segment.
-fn max_rel_diff_1d(a: &Solution, b: &Solution, segments: usize) -> f64 {
+fn max_rel_diff_1d(a: &Solution<Interval>, b: &Solution<Interval>, segments: usize) -> f64 {
     let (mut d, mut m) = (0.0f64, 0.0f64);
     for s in 0..segments {
         for i in 0..200 {

@@ -8,8 +8,9 @@ use std::path::{Path, PathBuf};
 use wavrad::basis::{composite_rule, Basis};
 use wavrad::flatland::{
     dense_galerkin, exchange, form_factor, full_galerkin, pair_coefficients, point_to_segment,
-    NodeRef, Scene, Segment, Visibility,
+    Scene, Segment, Visibility,
 };
+use wavrad::hierarchy::NodeKey;
 use wavrad::quadrature::{orthonormal_legendre, GaussLegendre};
 
 type P = [f64; 2];
@@ -163,13 +164,13 @@ fn closed_room_rows_sum_to_one_and_reciprocity() {
 fn poly_reference(
     scene: &Scene,
     m: usize,
-    r: NodeRef,
-    q: NodeRef,
+    r: NodeKey,
+    q: NodeKey,
     rs: &[(f64, f64)],
     rt: &[(f64, f64)],
 ) -> Vec<f64> {
-    let a: &Segment = &scene.segments[r.segment];
-    let b: &Segment = &scene.segments[q.segment];
+    let a: &Segment = &scene.segments[r.surface()];
+    let b: &Segment = &scene.segments[q.surface()];
     let (s0, s1) = interval(r);
     let (t0, t1) = interval(q);
     let (ws, wt) = (s1 - s0, t1 - t0);
@@ -196,7 +197,7 @@ fn poly_reference(
         .collect()
 }
 
-fn interval(n: NodeRef) -> (f64, f64) {
+fn interval(n: NodeKey) -> (f64, f64) {
     let w = 1.0 / (1u64 << n.level) as f64;
     (n.index as f64 * w, (n.index + 1) as f64 * w)
 }
@@ -257,16 +258,8 @@ fn m2_separated_pairs_match_brute_force() {
         for m in [2usize, 3, 4] {
             let basis = Basis::from_name(&format!("m{m}")).unwrap();
             for &((rs, rl, ri), (qs, ql, qi)) in &pairs {
-                let r = NodeRef {
-                    segment: rs,
-                    level: rl,
-                    index: ri,
-                };
-                let q = NodeRef {
-                    segment: qs,
-                    level: ql,
-                    index: qi,
-                };
+                let r = NodeKey::new(rs, rl, ri);
+                let q = NodeKey::new(qs, ql, qi);
                 let got = pair_coefficients(&scene, &basis, r, q, &vis);
                 let want = poly_reference(&scene, m, r, q, &fine, &fine);
                 let scale = max_abs(&want);
@@ -293,18 +286,10 @@ fn m2_touching_pairs_match_graded_reference() {
             for i in 0..ns {
                 // Segment i ends where segment i+1 starts.
                 let j = (i + 1) % ns;
-                for level in [0u32, 2] {
+                for level in [0u8, 2] {
                     let last = (1u64 << level) - 1;
-                    let r = NodeRef {
-                        segment: i,
-                        level,
-                        index: last,
-                    };
-                    let q = NodeRef {
-                        segment: j,
-                        level,
-                        index: 0,
-                    };
+                    let r = NodeKey::new(i, level, last);
+                    let q = NodeKey::new(j, level, 0);
                     let got = pair_coefficients(&scene, &basis, r, q, &vis);
                     let want = poly_reference(
                         &scene,
@@ -337,16 +322,12 @@ fn haar_and_flatlet_pairs_are_form_factors() {
     let scene = load("parallel.json");
     let vis = Visibility::default();
     let haar = Basis::from_name("haar").unwrap();
-    let r = NodeRef::root(0);
-    let q = NodeRef::root(1);
+    let r = NodeKey::root(0);
+    let q = NodeKey::root(1);
     let c = pair_coefficients(&scene, &haar, r, q, &vis);
     assert!((c.k[0] - (2f64.sqrt() - 1.0)).abs() < 1e-15);
     // Different levels: F · √(w_s / w_t).
-    let q2 = NodeRef {
-        segment: 1,
-        level: 2,
-        index: 1,
-    };
+    let q2 = NodeKey::new(1, 2, 1);
     let c = pair_coefficients(&scene, &haar, r, q2, &vis);
     let s = &scene.segments;
     let f = form_factor(s[0].from, s[0].to, s[1].point(0.25), s[1].point(0.5));
@@ -362,7 +343,7 @@ fn haar_and_flatlet_pairs_are_form_factors() {
     );
     assert!((c.k[1] - f01).abs() < 1e-15);
     // Same segment and back-facing: nothing, for free.
-    let c = pair_coefficients(&scene, &f2, r, NodeRef::root(0), &vis);
+    let c = pair_coefficients(&scene, &f2, r, NodeKey::root(0), &vis);
     assert!(c.k.iter().all(|&x| x == 0.0) && c.kernel_evaluations == 0);
 }
 
@@ -376,16 +357,8 @@ fn dense_matrix_layout_and_determinism() {
     let c = pair_coefficients(
         &scene,
         &m2,
-        NodeRef {
-            segment: 0,
-            level: 3,
-            index: 5,
-        },
-        NodeRef {
-            segment: 1,
-            level: 3,
-            index: 2,
-        },
+        NodeKey::new(0, 3, 5),
+        NodeKey::new(1, 3, 2),
         &vis,
     );
     for a in 0..2 {
@@ -402,24 +375,12 @@ fn dense_matrix_layout_and_determinism() {
 fn visibility_unoccluded_is_exact() {
     let scene = load("room.json");
     let vis = Visibility::new(32, 7);
-    let e = vis.fraction(&scene, NodeRef::root(0), NodeRef::root(3));
+    let e = vis.fraction(&scene, NodeKey::root(0), NodeKey::root(3));
     assert_eq!((e.fraction, e.rays), (1.0, 0));
     let scene = load("occluded.json");
     // The upper quarters of the side walls (above the panel) see each other
     // (the left wall runs downwards, so its index 0 is the top).
-    let e = vis.fraction(
-        &scene,
-        NodeRef {
-            segment: 1,
-            level: 2,
-            index: 3,
-        },
-        NodeRef {
-            segment: 5,
-            level: 2,
-            index: 0,
-        },
-    );
+    let e = vis.fraction(&scene, NodeKey::new(1, 2, 3), NodeKey::new(5, 2, 0));
     assert_eq!((e.fraction, e.rays), (1.0, 0));
 }
 
@@ -432,19 +393,19 @@ fn visibility_blocked_and_partial() {
     ]}"#;
     let scene = Scene::from_json_str(text, "inline").unwrap();
     let vis = Visibility::new(64, 1);
-    let e = vis.fraction(&scene, NodeRef::root(0), NodeRef::root(1));
+    let e = vis.fraction(&scene, NodeKey::root(0), NodeKey::root(1));
     assert_eq!((e.fraction, e.rays), (0.0, 64));
     let c = pair_coefficients(
         &scene,
         &Basis::from_name("m2").unwrap(),
-        NodeRef::root(0),
-        NodeRef::root(1),
+        NodeKey::root(0),
+        NodeKey::root(1),
         &vis,
     );
     assert!(c.k.iter().all(|&x| x == 0.0) && c.visibility == 0.0);
     // Occluded room: the floor sees the light partly past the panel.
     let scene = load("occluded.json");
-    let e = vis.fraction(&scene, NodeRef::root(0), NodeRef::root(3));
+    let e = vis.fraction(&scene, NodeKey::root(0), NodeKey::root(3));
     assert!(
         e.rays == 64 && e.fraction > 0.0 && e.fraction < 1.0,
         "{e:?}"
@@ -459,18 +420,7 @@ fn visibility_is_seeded_by_keys_only() {
     let mut pairs = Vec::new();
     for i in 0..8u64 {
         for j in 0..8u64 {
-            pairs.push((
-                NodeRef {
-                    segment: 0,
-                    level,
-                    index: i,
-                },
-                NodeRef {
-                    segment: 3,
-                    level: 1,
-                    index: j % 2,
-                },
-            ));
+            pairs.push((NodeKey::new(0, level, i), NodeKey::new(3, 1, j % 2)));
         }
     }
     let forward: Vec<f64> = pairs

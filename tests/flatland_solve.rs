@@ -4,7 +4,7 @@
 
 use wavrad::basis::Basis;
 use wavrad::flatland::{solve_scene, FlatlandSolve, Projection, Scene, SolveConfig};
-use wavrad::hierarchy::Solution;
+use wavrad::hierarchy::{Interval, Solution};
 
 fn scene(name: &str) -> Scene {
     Scene::load(std::path::Path::new(&format!(
@@ -23,7 +23,7 @@ fn run(scene: &Scene, basis: &str, projection: Projection, eps: f64, level: u8) 
 }
 
 /// max |a − b| / max |b| over 64 points per finest element of every segment.
-fn max_rel_diff(a: &Solution, b: &Solution, segments: usize, level: u8) -> f64 {
+fn max_rel_diff(a: &Solution<Interval>, b: &Solution<Interval>, segments: usize, level: u8) -> f64 {
     let pts = 64usize << level;
     let (mut d, mut m) = (0.0f64, 0.0f64);
     for s in 0..segments {

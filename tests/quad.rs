@@ -3,8 +3,9 @@
 //! a dense Galerkin solve, occlusion and determinism.
 
 use wavrad::basis::Basis;
-use wavrad::hierarchy::solution::constant_coefficients;
-use wavrad::hierarchy::{project_kernel, NodeKey, RefineParams, SolveParams, World};
+use wavrad::hierarchy::{
+    project_kernel, Domain, NodeKey, RefineParams, SolveParams, Square, World,
+};
 use wavrad::quad::kernel::{
     ff_element_parallel_rect, ff_element_perpendicular_rect, ff_parallel_rects,
     ff_perpendicular_rects, point_polygon_ff,
@@ -191,22 +192,14 @@ fn cube_row_sums_are_one() {
     let level = 2u8;
     let per = 1u64 << (2 * level);
     for &(surface, index) in &[(0usize, 0u64), (0, 5), (2, 3), (1, 15)] {
-        let recv = NodeKey {
-            surface: surface as u32,
-            level,
-            index,
-        };
+        let recv = NodeKey::new(surface, level, index);
         let mut sum = 0.0;
         for s in 0..6 {
             if !world.can_interact(surface, s) {
                 continue;
             }
             for i in 0..per {
-                let src = NodeKey {
-                    surface: s as u32,
-                    level,
-                    index: i,
-                };
+                let src = NodeKey::new(s, level, i);
                 let v = world.visibility(recv, src);
                 assert!(v.exact && v.fraction == 1.0 && v.rays == 0);
                 sum += world.link_coefficients(&haar, recv, src).k[0];
@@ -275,31 +268,26 @@ fn dense_solution(world: &QuadWorld, basis: &Basis, level: u8) -> impl Fn(usize,
     let per = 1u64 << (2 * level);
     let elems = ns * per as usize;
     let size = elems * n;
-    let key = |e: usize| NodeKey {
-        surface: (e / per as usize) as u32,
-        level,
-        index: (e % per as usize) as u64,
-    };
+    let key = |e: usize| NodeKey::new(e / per as usize, level, (e % per as usize) as u64);
     let mut e = vec![0.0; size];
     let w = 0.5f64.powi(level as i32);
     for el in 0..elems {
-        constant_coefficients(
-            basis,
+        basis.project_constant(
             2,
             w,
-            world.emission(key(el).surface as usize),
+            world.emission(key(el).surface()),
             &mut e[el * n..(el + 1) * n],
         );
     }
     let mut k = vec![0.0; size * size];
     for i in 0..elems {
-        let (ri, si) = (key(i), key(i).surface as usize);
+        let (ri, si) = (key(i), key(i).surface());
         let rho = world.reflectance(si);
         if rho == 0.0 {
             continue;
         }
         for j in 0..elems {
-            let sj = key(j).surface as usize;
+            let sj = key(j).surface();
             if !world.can_interact(si, sj) {
                 continue;
             }
@@ -330,7 +318,7 @@ fn dense_solution(world: &QuadWorld, basis: &Basis, level: u8) -> impl Fn(usize,
     }
     let basis = basis.clone();
     move |s, u| {
-        let kk = NodeKey::containing(s, level, u, 2);
+        let kk = Square::containing(s, level, u);
         let el = s * per as usize + kk.index as usize;
         let mut phi = vec![0.0; n];
         node_functions(&basis, kk, u, &mut phi);

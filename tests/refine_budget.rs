@@ -4,10 +4,10 @@
 
 use wavrad::basis::Basis;
 use wavrad::flatland::{solve_scene, Projection, Scene, SolveConfig};
-use wavrad::hierarchy::{project_kernel, HierarchicalSolve, RefineParams, SolveParams};
+use wavrad::hierarchy::{project_kernel, HierarchicalSolve, RefineParams, SolveParams, Square};
 use wavrad::quad::{QuadWorld, Scene as QuadScene};
 
-fn cube(max_links: Option<usize>) -> HierarchicalSolve {
+fn cube(max_links: Option<usize>) -> HierarchicalSolve<Square> {
     let world = QuadWorld::new(QuadScene::builtin("cube").unwrap(), 2);
     let params = RefineParams {
         eps: 1e-4,
@@ -23,7 +23,7 @@ fn cube(max_links: Option<usize>) -> HierarchicalSolve {
     )
 }
 
-fn keys(r: &HierarchicalSolve) -> Vec<String> {
+fn keys(r: &HierarchicalSolve<Square>) -> Vec<String> {
     r.links
         .iter()
         .map(|l| format!("{:?}{:?}", l.recv, l.src))

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use wavrad::basis::Basis;
-use wavrad::hierarchy::Solution;
+use wavrad::hierarchy::{Domain, Solution, Square};
 use wavrad::quad::bvh::{ray_hits_quad, Bvh, RayBvh};
 use wavrad::quad::geom::{QuadGeom, V3};
 use wavrad::quad::{Quad, Scene};
@@ -35,7 +35,7 @@ impl Lcg {
 
 /// Random M2 coefficients on every level-2 node of the cube's six faces,
 /// with a positive mean so that the radiosity is mostly positive.
-fn synthetic(seed: u64) -> Solution {
+fn synthetic(seed: u64) -> Solution<Square> {
     let basis = Basis::from_name("m2").unwrap();
     let surfaces = 6;
     let per = 1usize << (2 * LEVEL);
@@ -51,7 +51,7 @@ fn synthetic(seed: u64) -> Solution {
         };
     }
     let e = vec![0.0; x.len()];
-    Solution::uniform(&basis, 2, surfaces, LEVEL, vec![0.0; surfaces], &x, &e)
+    Solution::uniform(&basis, surfaces, LEVEL, vec![0.0; surfaces], &x, &e)
 }
 
 fn cube() -> Scene {
@@ -350,8 +350,8 @@ fn ply_mesh_has_one_block_per_leaf_with_vertex_colours() {
     assert!(colours.len() > 20, "the basis functions' variation shows");
     // The first leaf's first vertex is its own leaf's value at its corner.
     let key = sol.tree.nodes[sol.tree.leaves()[0] as usize].key;
-    let (lo, w) = key.param_box(2);
-    let b = sol.eval(key.surface as usize, [lo[0] + 1e-9 * w, lo[1] + 1e-9 * w]);
+    let (lo, w) = Square::param_box(key);
+    let b = sol.eval(key.surface(), [lo[0] + 1e-9 * w, lo[1] + 1e-9 * w]);
     assert_eq!(body[12], tone::tone_map_channel(b, exposure));
     let faces = &body[nv * 15..];
     for f in 0..nf {

@@ -9,7 +9,7 @@ use wavrad::basis::Basis;
 use wavrad::colour::Colour;
 use wavrad::hierarchy::{
     can_stream, project_full_matrix_streamed, project_kernel, project_kernel_streaming,
-    HierarchicalSolve, RefineParams, Silent, SolveParams, StreamError,
+    HierarchicalSolve, RefineParams, Silent, SolveParams, Square, StreamError,
 };
 use wavrad::quad::analytic::{exact_receiver, relative_l1_error};
 use wavrad::quad::{Quad, QuadWorld, Scene};
@@ -36,7 +36,11 @@ fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Streamed and stored solves of `world` agree; returns both.
-fn compare(world: &QuadWorld, basis: &str, level: u8) -> (HierarchicalSolve, HierarchicalSolve) {
+fn compare(
+    world: &QuadWorld,
+    basis: &str,
+    level: u8,
+) -> (HierarchicalSolve<Square>, HierarchicalSolve<Square>) {
     let basis = Basis::from_name(basis).unwrap();
     let p = params(level);
     let stored = project_kernel(world, &basis, &p, &SolveParams::default());

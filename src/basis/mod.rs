@@ -227,6 +227,59 @@ impl Basis {
     }
 }
 
+// Queries of the shared core (hierarchy/, flatland/)
+//
+// What the tree-wavelet core asks of a basis, so that it never names a
+// family: a new basis answers these and the core runs unchanged.
+impl Basis {
+    /// Whether ProjectKernel must subdivide a touching receiver–source pair
+    /// (the kernel is singular where they meet) down to the finest level L.
+    ///
+    /// True when the smooth functions are polynomials of degree ≥ 1 (M_M,
+    /// M > 1): no closed form gives their coefficients at the singularity,
+    /// so the oracle subdivides until the pair's error is negligible (§7.3).
+    /// Box functions (Haar, F_M) have closed-form box-to-box coefficients
+    /// there, and their touching pairs are left to the oracle.
+    pub fn splits_singular_pairs(&self) -> bool {
+        self.family == Family::Multiwavelet && self.m > 1
+    }
+
+    /// Whether the radiosity at a leaf above the finest level L is
+    /// reconstructed from the leaf's gathered inner products pushed down to
+    /// level L with the dual synthesis Dᵀ (F_M, M > 1: "the final answer is
+    /// still represented as a piecewise constant function, albeit at the
+    /// finest resolution φ_L", §7.1), rather than from the leaf's own
+    /// coefficients. For M_M (and Haar) the push would leave the function
+    /// unchanged, so the leaf's coefficients are the answer.
+    pub fn reconstructs_at_finest_level(&self) -> bool {
+        self.family == Family::Flatlet && self.m > 1
+    }
+
+    /// Whether the smooth functions are M boxes of equal width, constant on
+    /// each (Haar and F_M): a pair's coefficients are then box-to-box form
+    /// factors, which closed forms give exactly.
+    pub fn has_box_functions(&self) -> bool {
+        self.family == Family::Flatlet || self.m == 1
+    }
+
+    /// The coefficients `∫ e · w^{−D/2} φ_a` of the constant `e` on a node of
+    /// parameter width `w` in `dim` = D dimensions, into `out` (M^D entries):
+    /// `e·w^{D/2}` on the constant function φ_0 ⊗ … ⊗ φ_0 and 0 elsewhere
+    /// for M_M (φ_0 ≡ 1, the others orthogonal to it); `e·(w/M)^{D/2}` on
+    /// every box for F_M (each box function is `M^{D/2}` on a box of measure
+    /// `(w/M)^D`, times the node's `w^{−D/2}`).
+    pub fn project_constant(&self, dim: usize, w: f64, e: f64, out: &mut [f64]) {
+        out.fill(0.0);
+        match self.family {
+            Family::Multiwavelet => out[0] = e * w.powf(dim as f64 / 2.0),
+            Family::Flatlet => {
+                let c = e * (w / self.m as f64).powf(dim as f64 / 2.0);
+                out.fill(c);
+            }
+        }
+    }
+}
+
 /// `k` equal panels with an `n`-point Gauss rule in each, on [0, 1].
 pub fn composite_rule(k: usize, n: usize) -> GaussLegendre {
     let g = GaussLegendre::new(n);

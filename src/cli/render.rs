@@ -8,7 +8,7 @@ use std::time::Instant;
 use clap::Args as ClapArgs;
 use wavrad::basis::Basis;
 use wavrad::hierarchy::{
-    project_kernel_observed, HierarchicalSolve, Oracle, RefineParams, SolveParams, Split,
+    project_kernel_observed, HierarchicalSolve, RefineParams, SolveParams, Square,
 };
 use wavrad::io::write_atomic;
 use wavrad::quad::analytic::{exact_receiver, relative_l1_error};
@@ -166,12 +166,8 @@ pub fn setup(
         scene,
         basis,
         params: RefineParams {
-            eps,
-            max_level,
-            split: Split::Both,
-            oracle: Oracle::Kernel,
-            max_passes: 8,
             max_links,
+            ..RefineParams::new(eps, max_level)
         },
         max_links_given: given,
         solve_params: SolveParams {
@@ -183,7 +179,7 @@ pub fn setup(
 
 impl Setup {
     /// Refine and solve, with a progress bar and a warning when `--max-links` cut it.
-    pub fn solve(&self, seed: u64) -> HierarchicalSolve {
+    pub fn solve(&self, seed: u64) -> HierarchicalSolve<Square> {
         let world = QuadWorld::new(self.scene.clone(), seed);
         let bar = RefineBar::new();
         let hs =

@@ -7,7 +7,7 @@ use clap::Args as ClapArgs;
 use wavrad::basis::Basis;
 use wavrad::colour::{radiosity_columns, radiosity_header};
 use wavrad::hierarchy::{
-    project_kernel_observed, HierarchicalSolve, Oracle, RefineParams, SolveParams, Split,
+    project_kernel_observed, HierarchicalSolve, RefineParams, SolveParams, Square,
 };
 use wavrad::io::{fmt_f64, peak_resident_bytes, write_atomic, write_csv_atomic};
 use wavrad::plot::{image_plot, ImagePanel, ImagePlot};
@@ -144,7 +144,7 @@ pub fn solve_stats(
     params: &RefineParams,
     tol: f64,
     seed: u64,
-    hs: &HierarchicalSolve,
+    hs: &HierarchicalSolve<Square>,
 ) -> serde_json::Value {
     let memory = hs.memory();
     let c = hs.counters;
@@ -232,12 +232,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let name = a.scene.clone();
     let world = QuadWorld::new(scene.clone(), a.seed);
     let params = RefineParams {
-        eps,
-        max_level: a.max_level,
-        split: Split::Both,
-        oracle: Oracle::Kernel,
-        max_passes: 8,
         max_links,
+        ..RefineParams::new(eps, a.max_level)
     };
     let solve_params = SolveParams {
         tol,

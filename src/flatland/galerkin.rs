@@ -34,11 +34,11 @@
 use ndarray::{Array1, Array2};
 use rayon::prelude::*;
 
-use crate::basis::{Basis, Family};
+use crate::basis::Basis;
+use crate::hierarchy::{Interval, NodeKey};
 
 use super::geom::{clip_front, lerp};
 use super::kernel::exchange;
-use super::node::NodeRef;
 use super::pair_quadrature::{PolyIntegrator, PolyPair, Scratch, MAX_M};
 use super::scene::Scene;
 use super::visibility::Visibility;
@@ -68,8 +68,8 @@ pub(crate) struct PairStats {
 pub fn pair_coefficients(
     scene: &Scene,
     basis: &Basis,
-    recv: NodeRef,
-    src: NodeRef,
+    recv: NodeKey,
+    src: NodeKey,
     vis: &Visibility,
 ) -> PairCoefficients {
     let m = basis.m();
@@ -88,8 +88,8 @@ pub fn pair_coefficients(
 pub(crate) fn pair_into(
     scene: &Scene,
     basis: &Basis,
-    recv: NodeRef,
-    src: NodeRef,
+    recv: NodeKey,
+    src: NodeKey,
     vis: &Visibility,
     scratch: &mut Scratch,
     out: &mut [f64],
@@ -102,16 +102,16 @@ pub(crate) fn pair_into(
         rays: 0,
         visibility: 1.0,
     };
-    if recv.segment == src.segment {
+    if recv.tree == src.tree {
         return zero;
     }
-    let a = &scene.segments[recv.segment];
-    let b = &scene.segments[src.segment];
+    let a = &scene.segments[recv.surface()];
+    let b = &scene.segments[src.surface()];
     let (la, lb) = (a.length(), b.length());
     let (na, nb) = (a.normal(), b.normal());
     let tol = 1e-12 * la.max(lb);
-    let (s0, s1) = recv.interval();
-    let (t0, t1) = src.interval();
+    let (s0, s1) = Interval::interval(recv);
+    let (t0, t1) = Interval::interval(src);
     let Some(si) = clip_front(a.from, a.to, s0, s1, b.from, nb, tol) else {
         return zero;
     };
@@ -120,7 +120,7 @@ pub(crate) fn pair_into(
     };
     let ws = s1 - s0;
     let wt = t1 - t0;
-    let evals = if basis.family() == Family::Flatlet || m == 1 {
+    let evals = if basis.has_box_functions() {
         // Boxes: exact crossed strings per box pair.
         let (bs, bt) = (ws / m as f64, wt / m as f64);
         let norm = 1.0 / (la * (bs * bt).sqrt());
@@ -192,12 +192,12 @@ pub fn dense_bytes(n: usize, m: usize) -> u128 {
     side * side * 8
 }
 
-fn level_of(n: usize) -> u32 {
+fn level_of(n: usize) -> u8 {
     assert!(
         n >= 1 && n.is_power_of_two(),
         "n = {n} must be a power of two"
     );
-    n.trailing_zeros()
+    n.trailing_zeros() as u8
 }
 
 /// The ρ-free Galerkin matrix between receiver segment `recv_seg` and source
@@ -219,11 +219,7 @@ pub fn dense_galerkin(
         .par_chunks_mut(m * side)
         .enumerate()
         .map(|(i, rows)| {
-            let recv = NodeRef {
-                segment: recv_seg,
-                level,
-                index: i as u64,
-            };
+            let recv = NodeKey::new(recv_seg, level, i as u64);
             fill_block_row(scene, basis, recv, src_seg, level, n, vis, rows, side, 0)
         })
         .reduce(|| (0, 0), |x, y| (x.0 + y.0, x.1 + y.1));
@@ -240,9 +236,9 @@ pub fn dense_galerkin(
 fn fill_block_row(
     scene: &Scene,
     basis: &Basis,
-    recv: NodeRef,
+    recv: NodeKey,
     src_seg: usize,
-    level: u32,
+    level: u8,
     n: usize,
     vis: &Visibility,
     rows: &mut [f64],
@@ -254,11 +250,7 @@ fn fill_block_row(
     let mut buf = vec![0.0; m * m];
     let (mut evals, mut rays) = (0, 0);
     for j in 0..n {
-        let src = NodeRef {
-            segment: src_seg,
-            level,
-            index: j as u64,
-        };
+        let src = NodeKey::new(src_seg, level, j as u64);
         let st = pair_into(scene, basis, recv, src, vis, &mut scratch, &mut buf);
         evals += st.kernel_evaluations;
         rays += st.rays;
@@ -303,11 +295,7 @@ pub fn full_galerkin(scene: &Scene, basis: &Basis, n: usize, vis: &Visibility) -
             if rho == 0.0 {
                 return (0, 0);
             }
-            let recv = NodeRef {
-                segment: seg,
-                level,
-                index: elem as u64,
-            };
+            let recv = NodeKey::new(seg, level, elem as u64);
             let mut tot = (0, 0);
             for src_seg in 0..ns {
                 if src_seg == seg {

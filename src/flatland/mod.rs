@@ -17,7 +17,6 @@ pub mod galerkin;
 pub mod geom;
 pub mod kernel;
 mod locate;
-pub mod node;
 mod pair_quadrature;
 pub mod scene;
 pub mod solver;
@@ -29,7 +28,6 @@ pub use galerkin::{
     FullGalerkin, PairCoefficients,
 };
 pub use kernel::{exchange, form_factor, point_kernel, point_to_segment};
-pub use node::NodeRef;
 pub use scene::{Scene, SceneError, Segment};
 pub use solver::{solve_scene, solve_scene_observed, FlatlandSolve, Projection, SolveConfig};
 pub use visibility::{Visibility, VisibilityEstimate};

@@ -18,7 +18,7 @@ use crate::basis::Basis;
 use crate::hierarchy::refine::Link;
 use crate::hierarchy::solve::{scale_blocks, solve, Operator, ScaledOperator, SolveReport, Sweep};
 use crate::hierarchy::{
-    Counters, DenseOperator, Oracle, RefineParams, Solution, SolveParams, Split,
+    Counters, DenseOperator, Interval, Oracle, RefineParams, Solution, SolveParams, Split,
 };
 use crate::transform::BottomUpOperator;
 
@@ -85,9 +85,9 @@ impl SolveConfig {
 /// A solve's result.
 pub struct FlatlandSolve {
     /// Channel 0 (the whole solution of a grey scene).
-    pub solution: Solution,
+    pub solution: Solution<Interval>,
     /// One solution per colour channel (1 for grey scenes, 3 for colour).
-    pub channels: Vec<Solution>,
+    pub channels: Vec<Solution<Interval>>,
     pub counters: Counters,
     /// Top-down links (empty for the other projections).
     pub links: Vec<Link>,
@@ -147,8 +147,8 @@ pub fn solve_scene_observed(
         // Nothing emits: B = 0 solves B = E + ρKB exactly; skip the work.
         let per = basis.m();
         let zeros = vec![0.0; surfaces * per];
-        let channels: Vec<Solution> = (0..channels)
-            .map(|c| Solution::uniform(basis, 1, surfaces, 0, emission_of(c), &zeros, &zeros))
+        let channels: Vec<Solution<Interval>> = (0..channels)
+            .map(|c| Solution::uniform(basis, surfaces, 0, emission_of(c), &zeros, &zeros))
             .collect();
         return Ok(FlatlandSolve {
             solution: channels[0].clone(),
@@ -167,12 +167,10 @@ pub fn solve_scene_observed(
         Projection::TopDown => {
             let world = FlatlandWorld::new(scene.clone(), vis);
             let rp = RefineParams {
-                eps: config.eps,
-                max_level: level,
                 split: config.split,
                 oracle: config.oracle,
-                max_passes: 8,
                 max_links: config.max_links,
+                ..RefineParams::new(config.eps, level)
             };
             let r = crate::hierarchy::project_kernel_observed(&world, basis, &rp, &sp, observer);
             Ok(FlatlandSolve {
@@ -207,7 +205,7 @@ pub fn solve_scene_observed(
             let t1 = Instant::now();
             let e = full.e.to_vec();
             let (solutions, rep) = solve_channels(scene, &op, &e, &sp, |c, x, e| {
-                Solution::uniform(basis, 1, surfaces, level, emission_of(c), x, e)
+                Solution::uniform(basis, surfaces, level, emission_of(c), x, e)
             });
             let counters = Counters {
                 links: (0..surfaces)
@@ -264,7 +262,7 @@ pub fn solve_scene_observed(
             let t1 = Instant::now();
             let e = super::galerkin::emission_vector(scene, basis, n);
             let (solutions, rep) = solve_channels(scene, &op, &e, &sp, |c, x, e| {
-                Solution::uniform(basis, 1, surfaces, level, emission_of(c), x, e)
+                Solution::uniform(basis, surfaces, level, emission_of(c), x, e)
             });
             let counters = Counters {
                 links: op.retained as u64,
@@ -299,8 +297,8 @@ fn solve_channels(
     op: &dyn Operator,
     e_max: &[f64],
     sp: &SolveParams,
-    make: impl Fn(usize, &[f64], &[f64]) -> Solution,
-) -> (Vec<Solution>, SolveReport) {
+    make: impl Fn(usize, &[f64], &[f64]) -> Solution<Interval>,
+) -> (Vec<Solution<Interval>>, SolveReport) {
     let blocks = op.blocks();
     let mut total: Option<SolveReport> = None;
     let mut solutions = Vec::new();

@@ -37,8 +37,8 @@ use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
 use super::geom::{clip_front, cross, dot, lerp, ray_hits, sub, P2};
-use super::node::NodeRef;
 use super::scene::Scene;
+use crate::hierarchy::{Interval, NodeKey};
 
 /// The visibility estimator of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -73,22 +73,22 @@ impl Visibility {
     }
 
     /// The visible fraction between node `recv` and node `src` of `scene`.
-    pub fn fraction(&self, scene: &Scene, recv: NodeRef, src: NodeRef) -> VisibilityEstimate {
+    pub fn fraction(&self, scene: &Scene, recv: NodeKey, src: NodeKey) -> VisibilityEstimate {
         const ONE: VisibilityEstimate = VisibilityEstimate {
             fraction: 1.0,
             rays: 0,
         };
-        if recv.segment == src.segment {
+        if recv.tree == src.tree {
             return ONE;
         }
-        let (a0, a1) = scene.ends(recv.segment);
-        let (b0, b1) = scene.ends(src.segment);
-        let na = scene.segments[recv.segment].normal();
-        let nb = scene.segments[src.segment].normal();
-        let tol = 1e-12
-            * (scene.segments[recv.segment].length()).max(scene.segments[src.segment].length());
-        let (s0, s1) = recv.interval();
-        let (t0, t1) = src.interval();
+        let (rs, ss) = (recv.surface(), src.surface());
+        let (a0, a1) = scene.ends(rs);
+        let (b0, b1) = scene.ends(ss);
+        let na = scene.segments[rs].normal();
+        let nb = scene.segments[ss].normal();
+        let tol = 1e-12 * (scene.segments[rs].length()).max(scene.segments[ss].length());
+        let (s0, s1) = Interval::interval(recv);
+        let (t0, t1) = Interval::interval(src);
         let Some(si) = clip_front(a0, a1, s0, s1, b0, nb, tol) else {
             return ONE;
         };
@@ -104,9 +104,9 @@ impl Visibility {
     pub(crate) fn fraction_clipped(
         &self,
         scene: &Scene,
-        recv: NodeRef,
+        recv: NodeKey,
         si: (f64, f64),
-        src: NodeRef,
+        src: NodeKey,
         ti: (f64, f64),
     ) -> VisibilityEstimate {
         if self.rays == 0 || scene.segments.len() <= 2 {
@@ -116,8 +116,9 @@ impl Visibility {
                 rays: 0,
             };
         }
-        let (a0, a1) = scene.ends(recv.segment);
-        let (b0, b1) = scene.ends(src.segment);
+        let (rs, ss) = (recv.surface(), src.surface());
+        let (a0, a1) = scene.ends(rs);
+        let (b0, b1) = scene.ends(ss);
         let p = [lerp(a0, a1, si.0), lerp(a0, a1, si.1)];
         let q = [lerp(b0, b1, ti.0), lerp(b0, b1, ti.1)];
         let others = || {
@@ -125,7 +126,7 @@ impl Visibility {
                 .segments
                 .iter()
                 .enumerate()
-                .filter(|&(i, _)| i != recv.segment && i != src.segment)
+                .filter(|&(i, _)| i != rs && i != ss)
                 .map(|(_, s)| (s.from, s.to))
         };
         let mut hull_buf = [[0.0; 2]; 8];
@@ -142,7 +143,7 @@ impl Visibility {
             .collect();
         // Canonical order of the two keys: the stream and the sample layout
         // are those of (first, second).
-        let swap = src.key() < recv.key();
+        let swap = src < recv;
         let (k1, k2) = if swap { (src, recv) } else { (recv, src) };
         let (first, second) = if swap { (q, p) } else { (p, q) };
         let mut rng = Pcg64::seed_from_u64(stream_seed(self.seed, k1, k2));
@@ -178,13 +179,13 @@ fn mix(mut z: u64) -> u64 {
 }
 
 /// The seed of the ray stream of the (ordered) key pair.
-fn stream_seed(seed: u64, a: NodeRef, b: NodeRef) -> u64 {
+fn stream_seed(seed: u64, a: NodeKey, b: NodeKey) -> u64 {
     let mut h = mix(seed);
     for v in [
-        a.segment as u64,
+        a.tree.raw() as u64,
         a.level as u64,
         a.index,
-        b.segment as u64,
+        b.tree.raw() as u64,
         b.level as u64,
         b.index,
     ] {

@@ -8,11 +8,10 @@
 use super::galerkin::pair_coefficients;
 use super::geom::{clip_front, closest_points, dist, lerp};
 use super::kernel::point_kernel;
-use super::node::NodeRef;
 use super::scene::Scene;
 use super::visibility::Visibility as RayEstimator;
 use crate::basis::Basis;
-use crate::hierarchy::{NodeKey, PairCoefficients, Visibility, World};
+use crate::hierarchy::{Interval, NodeKey, PairCoefficients, Param, Visibility, World};
 
 /// A flatland scene with its visibility estimator.
 #[derive(Debug, Clone)]
@@ -27,18 +26,8 @@ impl FlatlandWorld {
     }
 }
 
-fn node_ref(k: NodeKey) -> NodeRef {
-    NodeRef {
-        segment: k.surface as usize,
-        level: k.level as u32,
-        index: k.index,
-    }
-}
-
 impl World for FlatlandWorld {
-    fn dim(&self) -> usize {
-        1
-    }
+    type Domain = Interval;
 
     fn surface_count(&self) -> usize {
         self.scene.segments.len()
@@ -74,15 +63,13 @@ impl World for FlatlandWorld {
             && clip_front(b.from, b.to, 0.0, 1.0, a.from, a.normal(), tol).is_some()
     }
 
-    fn transport(&self, recv: usize, u: [f64; 2], src: usize, v: [f64; 2]) -> f64 {
+    fn transport(&self, recv: usize, u: Param, src: usize, v: Param) -> f64 {
         let (a, b) = (&self.scene.segments[recv], &self.scene.segments[src]);
         point_kernel(a.point(u[0]), a.normal(), b.point(v[0]), b.normal()) * a.length() * b.length()
     }
 
     fn visibility(&self, recv: NodeKey, src: NodeKey) -> Visibility {
-        let v = self
-            .vis
-            .fraction(&self.scene, node_ref(recv), node_ref(src));
+        let v = self.vis.fraction(&self.scene, recv, src);
         Visibility {
             fraction: v.fraction,
             rays: v.rays as u64,
@@ -92,11 +79,11 @@ impl World for FlatlandWorld {
 
     fn touching(&self, recv: NodeKey, src: NodeKey) -> bool {
         let (a, b) = (
-            &self.scene.segments[recv.surface as usize],
-            &self.scene.segments[src.surface as usize],
+            &self.scene.segments[recv.surface()],
+            &self.scene.segments[src.surface()],
         );
-        let (s0, s1) = node_ref(recv).interval();
-        let (t0, t1) = node_ref(src).interval();
+        let (s0, s1) = Interval::interval(recv);
+        let (t0, t1) = Interval::interval(src);
         let (p0, p1) = (lerp(a.from, a.to, s0), lerp(a.from, a.to, s1));
         let (q0, q1) = (lerp(b.from, b.to, t0), lerp(b.from, b.to, t1));
         let (d, _, _) = closest_points(p0, p1, q0, q1);
@@ -106,7 +93,7 @@ impl World for FlatlandWorld {
     fn link_coefficients(&self, basis: &Basis, recv: NodeKey, src: NodeKey) -> PairCoefficients {
         // The integrator applies the same seeded estimator itself (on the
         // pair's mutually visible sub-intervals), as the dense matrix does.
-        let c = pair_coefficients(&self.scene, basis, node_ref(recv), node_ref(src), &self.vis);
+        let c = pair_coefficients(&self.scene, basis, recv, src, &self.vis);
         PairCoefficients {
             k: c.k,
             kernel_evaluations: c.kernel_evaluations as u64,
@@ -116,8 +103,8 @@ impl World for FlatlandWorld {
     }
 
     fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64) {
-        let seg = &self.scene.segments[key.surface as usize];
-        let (s0, s1) = node_ref(key).interval();
+        let seg = &self.scene.segments[key.surface()];
+        let (s0, s1) = Interval::interval(key);
         let c = seg.point(0.5 * (s0 + s1));
         ([c[0], c[1], 0.0], seg.length() * (s1 - s0))
     }

@@ -1,27 +1,75 @@
-//! The shared tree-wavelet core (§6.2, §7.2), generic over the domain
-//! dimension D ∈ {1, 2}: a binary tree over each segment's parameter interval
-//! or a quadtree over each quadrilateral's parameter square.
+//! The shared tree-wavelet core (§6.2, §7.2), generic over the parameter
+//! domain: a binary tree over each segment's parameter interval
+//! ([`Interval`], D = 1) or a quadtree over each quadrilateral's parameter
+//! square ([`Square`], D = 2).
 //!
-//! * [`tree`]: node keys (surface, level, Morton index), the node arena built
-//!   from the link endpoints, and the per-child filter blocks.
+//! * [`domain`]: the [`Domain`] trait — key arithmetic, node measure,
+//!   tensor rules, node functions and filters of a domain.
+//! * [`key`]: node keys (tree, level, Morton index) and tree ids.
+//! * [`tree`]: the node arena built from the link endpoints, and the
+//!   per-child filter blocks.
 //! * [`oracle`]: `ask_oracle(p, q)`, the kernel-smoothness test of §7.3.
-//! * [`refine`]: top-down ProjectKernel with brightness refinement.
+//! * [`project`]: ProjectKernel, the oracle's decision and the links of one
+//!   receiver surface.
+//! * [`budget`]: refinement under a link cap (the δ-ordered queue).
+//! * [`operator`]: the link hierarchy as an operator (pull, gather, push).
+//! * [`refine`]: the driver — brightness refinement passes, the per-colour
+//!   solves, [`HierarchicalSolve`].
 //! * [`solve`]: one operator interface (`apply`, `apply_block`) and the
 //!   Jacobi and block Gauss–Seidel solvers that drive every projection.
 //! * [`solution`]: reconstruction of radiosity values from the basis functions.
 //! * [`stream`]: the full matrix of a one-bounce scene, gathered link by
 //!   link without storing it.
 //!
-//! A world (flatland, quads) supplies geometry, kernel, visibility and
-//! materials through the [`World`] trait and nothing else.
+//! A world (flatland, quads) supplies its domain, geometry, kernel,
+//! visibility and materials through the [`World`] trait and nothing else.
+//!
+//! # Nodes above the surfaces (clusters)
+//!
+//! The key space and the arena leave room for a cluster hierarchy over the
+//! surfaces, which this core does not build yet. The intended use:
+//!
+//! * A cluster is one node keyed [`NodeKey::cluster`]`(c)`: its [`TreeId`]
+//!   is [`TreeId::cluster`]`(c)`, which sorts after every surface, and its
+//!   level and index are 0. Surface keys, their order, their arithmetic
+//!   ([`Domain`]) and the visibility streams seeded from them are those of
+//!   a scene without clusters.
+//! * [`Tree::add_cluster`] appends a cluster node over surface roots or
+//!   other clusters after every surface node: it gets an arena slot (and
+//!   so `n` coefficients in every node-indexed vector) and becomes their
+//!   parent; [`Tree::cluster_children`] lists its children. No surface node
+//!   id moves, and a cluster is never a leaf, so the unknowns (the surface
+//!   leaves) stay as they are.
+//! * Links are (receiver key, source key) pairs whichever the trees, so
+//!   cluster–cluster and cluster–surface links need no new link type.
+//!   Tables kept per receiver tree index with [`TreeId::slot`]: surfaces
+//!   first, then clusters, so the per-surface tables only grow at the end.
+//! * Pull through clusters runs after the surfaces' pulls, children before
+//!   parents (a cluster's B from its children's); push runs before the
+//!   surfaces' pushes, from the top cluster down to the surface roots.
+//!   What a cluster's coefficients mean (e.g. an isotropic average on the
+//!   φ_0 slot) belongs to the clustering, as do the worlds' visibility and
+//!   coefficients of pairs with a cluster end.
 
+pub mod budget;
+pub mod domain;
+pub mod key;
+pub mod operator;
 pub mod oracle;
+pub mod project;
 pub mod refine;
 pub mod solution;
 pub mod solve;
 pub mod stream;
 pub mod tree;
 
+#[cfg(test)]
+mod tests;
+
+pub use domain::{Domain, Interval, Param, Square, MAX_COEFFS};
+pub use key::{NodeKey, TreeId};
+pub use operator::HierarchicalOperator;
+pub use project::Link;
 pub use refine::{
     project_kernel, project_kernel_observed, HierarchicalSolve, MemoryUse, Observer, Oracle,
     RefineParams, Silent, Split,
@@ -31,7 +79,7 @@ pub use solve::{gauss_seidel, jacobi, DenseOperator, Operator, SolveParams, Solv
 pub use stream::{
     can_stream, one_bounce, project_full_matrix_streamed, project_kernel_streaming, StreamError,
 };
-pub use tree::{NodeKey, Tree};
+pub use tree::Tree;
 
 use crate::basis::Basis;
 use crate::colour::{channel_count, Colour};
@@ -60,10 +108,11 @@ pub struct PairCoefficients {
 
 /// What the shared core needs from a world (flatland or quads).
 ///
-/// Parameter points are `[f64; 2]`; for D = 1 only the first entry is used.
+/// Parameter points are [`Param`]s; for D = 1 only the first entry is used.
 pub trait World: Sync {
-    /// The domain dimension D (1 for segments, 2 for quadrilaterals).
-    fn dim(&self) -> usize;
+    /// The parameter domain of every surface ([`Interval`] for segments,
+    /// [`Square`] for quadrilaterals).
+    type Domain: Domain;
     fn surface_count(&self) -> usize;
     /// The reflectance the oracle uses: the largest channel.
     fn reflectance(&self, surface: usize) -> f64;
@@ -89,17 +138,10 @@ pub trait World: Sync {
     /// False when G ≡ 0 between the two surfaces (back-facing, coplanar, same).
     fn can_interact(&self, recv: usize, src: usize) -> bool;
     /// `G(x(u), y(v)) · J_recv(u) · J_src(v)`, without visibility.
-    fn transport(&self, recv: usize, u: [f64; 2], src: usize, v: [f64; 2]) -> f64;
+    fn transport(&self, recv: usize, u: Param, src: usize, v: Param) -> f64;
     /// `out[i·vs.len() + j] = transport(recv, us[i], src, vs[j])` for every
     /// pair (the oracle's sample grids); a world may share the per-point work.
-    fn transport_grid(
-        &self,
-        recv: usize,
-        us: &[[f64; 2]],
-        src: usize,
-        vs: &[[f64; 2]],
-        out: &mut [f64],
-    ) {
+    fn transport_grid(&self, recv: usize, us: &[Param], src: usize, vs: &[Param], out: &mut [f64]) {
         for (i, &u) in us.iter().enumerate() {
             for (j, &v) in vs.iter().enumerate() {
                 out[i * vs.len() + j] = self.transport(recv, u, src, v);
@@ -150,9 +192,4 @@ pub struct Counters {
     /// The relative change of B in the last sweep of the last solve (the
     /// largest over the colour channels): below `tol` when it converged.
     pub residual: f64,
-}
-
-/// `M^D`: coefficients per node.
-pub fn coeffs_per_node(basis: &Basis, dim: usize) -> usize {
-    basis.m().pow(dim as u32)
 }

@@ -9,7 +9,7 @@
 //! (n+1)-point Gauss rule, whose nodes lie between the n sample nodes. The
 //! same pass gives `∫∫ G dA dA`, the transport used for partial visibility.
 
-use super::{NodeKey, World};
+use super::{Domain, NodeKey, World};
 use crate::basis::Basis;
 use crate::quadrature::{orthonormal_legendre, GaussLegendre};
 
@@ -76,21 +76,6 @@ pub struct OracleMeasure {
     pub kernel_evaluations: u64,
 }
 
-/// Points of a node for a per-axis rule: D = 1 gives `x`, D = 2 the tensor grid.
-fn node_points(key: NodeKey, dim: usize, axis: &[f64], out: &mut Vec<[f64; 2]>) {
-    let (lo, w) = key.param_box(dim);
-    out.clear();
-    if dim == 1 {
-        out.extend(axis.iter().map(|&x| [lo[0] + w * x, 0.0]));
-    } else {
-        for &x in axis {
-            for &y in axis {
-                out.push([lo[0] + w * x, lo[1] + w * y]);
-            }
-        }
-    }
-}
-
 /// Applies the per-axis fit along every one of the `axes` axes of a tensor
 /// of `n^axes` samples (in `cur`), giving `ne^axes` fitted values (in
 /// `cur` on return; `next` is scratch). Each value is `Σ_i fit[j,i] · s_i`
@@ -103,6 +88,7 @@ fn fit_tensor(rule: &OracleRule, cur: &mut Vec<f64>, next: &mut Vec<f64>, axes: 
         (2, 3) => fit_axes::<2, 3>(&rule.fit, cur, next, axes),
         (3, 4) => fit_axes::<3, 4>(&rule.fit, cur, next, axes),
         (4, 5) => fit_axes::<4, 5>(&rule.fit, cur, next, axes),
+        (5, 6) => fit_axes::<5, 6>(&rule.fit, cur, next, axes),
         (6, 7) => fit_axes::<6, 7>(&rule.fit, cur, next, axes),
         _ => fit_axes_dyn(n, ne, &rule.fit, cur, next, axes),
     }
@@ -233,37 +219,31 @@ pub fn ask_oracle<W: World + ?Sized>(
     p: NodeKey,
     q: NodeKey,
 ) -> OracleMeasure {
-    let dim = world.dim();
-    let (ps, qs) = (p.surface as usize, q.surface as usize);
+    let (ps, qs) = (p.surface(), q.surface());
+    let (lp, wp) = W::Domain::param_box(p);
+    let (lq, wq) = W::Domain::param_box(q);
     let most = rule
         .eval_nodes
         .len()
         .max(rule.samples.len())
-        .pow(dim as u32);
+        .pow(W::Domain::DIM as u32);
     let (mut up, mut uq) = (Vec::with_capacity(most), Vec::with_capacity(most));
-    node_points(p, dim, &rule.samples, &mut up);
-    node_points(q, dim, &rule.samples, &mut uq);
+    W::Domain::points(lp, wp, &rule.samples, &mut up);
+    W::Domain::points(lq, wq, &rule.samples, &mut uq);
     let sampled = up.len() * uq.len();
     let mut fitted = vec![0.0; sampled];
     world.transport_grid(ps, &up, qs, &uq, &mut fitted);
     let mut scratch = Vec::new();
-    fit_tensor(rule, &mut fitted, &mut scratch, 2 * dim);
-    node_points(p, dim, &rule.eval_nodes, &mut up);
-    node_points(q, dim, &rule.eval_nodes, &mut uq);
+    fit_tensor(rule, &mut fitted, &mut scratch, 2 * W::Domain::DIM);
+    W::Domain::points(lp, wp, &rule.eval_nodes, &mut up);
+    W::Domain::points(lq, wq, &rule.eval_nodes, &mut uq);
     let mut g = std::mem::take(&mut scratch);
     g.clear();
     g.resize(up.len() * uq.len(), 0.0);
     world.transport_grid(ps, &up, qs, &uq, &mut g);
     let mut weights = Vec::with_capacity(up.len());
-    if dim == 1 {
-        weights.extend_from_slice(&rule.eval_weights);
-    } else {
-        let w = &rule.eval_weights;
-        weights.extend(w.iter().flat_map(|a| w.iter().map(move |b| a * b)));
-    }
-    let (_, wp) = p.param_box(dim);
-    let (_, wq) = q.param_box(dim);
-    let measure = (wp * wq).powi(dim as i32);
+    W::Domain::weights(&rule.eval_weights, &mut weights);
+    let measure = W::Domain::measure(wp * wq);
     let (mut misfit, mut transport) = (0.0, 0.0);
     let ne = uq.len();
     for (i, &wi) in weights.iter().enumerate() {
@@ -290,20 +270,14 @@ pub fn ask_geometric<W: World + ?Sized>(
     p: NodeKey,
     q: NodeKey,
 ) -> OracleMeasure {
-    let dim = world.dim();
     let (cp, dp) = world.centre_and_diameter(p);
     let (cq, dq) = world.centre_and_diameter(q);
     let dist = ((cp[0] - cq[0]).powi(2) + (cp[1] - cq[1]).powi(2) + (cp[2] - cq[2]).powi(2)).sqrt();
-    let (lp, wp) = p.param_box(dim);
-    let (lq, wq) = q.param_box(dim);
+    let (lp, wp) = W::Domain::param_box(p);
+    let (lq, wq) = W::Domain::param_box(q);
     let mid = |lo: [f64; 2], w: f64| [lo[0] + 0.5 * w, lo[1] + 0.5 * w];
-    let g = world.transport(
-        p.surface as usize,
-        mid(lp, wp),
-        q.surface as usize,
-        mid(lq, wq),
-    );
-    let measure = (wp * wq).powi(dim as i32);
+    let g = world.transport(p.surface(), mid(lp, wp), q.surface(), mid(lq, wq));
+    let measure = W::Domain::measure(wp * wq);
     let transport = g * measure;
     let ratio = if dist > 0.0 {
         (dp + dq) / dist

@@ -21,7 +21,7 @@
 //! times (its cache, the links, the last pass's links and the operator).
 //!
 //! A source node's B is its emission's coefficients at the node's width
-//! ([`constant_coefficients`]); the stored solve pulls interior source
+//! ([`Basis::project_constant`]); the stored solve pulls interior source
 //! nodes from the leaves, which equals it to rounding.
 //!
 //! The counters are the stored solve's. Refinement is the same traversal,
@@ -38,14 +38,16 @@ use std::time::Instant;
 use rayon::prelude::*;
 use rustc_hash::FxHashMap as HashMap;
 
+use super::operator::{gather_link, HierarchicalOperator};
 use super::oracle::OracleRule;
-use super::refine::{
-    gather_link, link_block, link_tolerance, linked_pairs, prefetch_brightness, Ctx,
-    HierarchicalOperator, HierarchicalSolve, Observer, RefineParams, SurfaceCache,
+use super::project::{
+    link_block, link_tolerance, linked_pairs, prefetch_brightness, Ctx, SurfaceCache,
 };
-use super::solution::{constant_coefficients, Solution};
+use super::refine::{
+    channel_emission, channel_ratios, total_power, HierarchicalSolve, Observer, RefineParams,
+};
 use super::solve::{scale_blocks, Operator, SolveParams};
-use super::{coeffs_per_node, Counters, NodeKey, World};
+use super::{Counters, Domain, NodeKey, World};
 use crate::basis::Basis;
 
 /// Linked pairs whose coefficients are computed (in parallel) and gathered
@@ -101,7 +103,7 @@ pub fn project_kernel_streaming<W: World>(
     params: &RefineParams,
     solve_params: &SolveParams,
     observer: &dyn Observer,
-) -> HierarchicalSolve {
+) -> HierarchicalSolve<W::Domain> {
     match project_full_matrix_streamed(world, basis, params, observer) {
         Ok(hs) => hs,
         Err(_) => super::project_kernel_observed(world, basis, params, solve_params, observer),
@@ -117,17 +119,14 @@ pub fn project_full_matrix_streamed<W: World>(
     basis: &Basis,
     params: &RefineParams,
     observer: &dyn Observer,
-) -> Result<HierarchicalSolve, StreamError> {
+) -> Result<HierarchicalSolve<W::Domain>, StreamError> {
     can_stream(world, params)?;
     let t0 = Instant::now();
-    let dim = world.dim();
     let surfaces = world.surface_count();
     let channels = world.channels();
-    let n = coeffs_per_node(basis, dim);
+    let n = W::Domain::coeffs(basis);
     let rule = OracleRule::new(basis);
-    let phi_total: f64 = (0..surfaces)
-        .map(|s| world.emission(s) * world.area(s))
-        .sum();
+    let phi_total = total_power(world);
     let ctx = Ctx {
         world,
         basis,
@@ -137,13 +136,7 @@ pub fn project_full_matrix_streamed<W: World>(
         previous: None,
     };
     // e_scale[c][s]: channel c of surface s's emission over its largest channel.
-    let e_scale: Vec<Vec<f64>> = (0..channels)
-        .map(|c| {
-            (0..surfaces)
-                .map(|s| world.emission_colour(s).ratio(c))
-                .collect()
-        })
-        .collect();
+    let e_scale: Vec<Vec<f64>> = (0..channels).map(|c| channel_ratios(world, c).1).collect();
     let mut caches: Vec<SurfaceCache> = (0..surfaces).map(|_| SurfaceCache::default()).collect();
     observer.pass_started(0, surfaces);
     // The nonzero links' keys, and per channel the gathered sums at each
@@ -186,16 +179,10 @@ pub fn project_full_matrix_streamed<W: World>(
                         i
                     }
                 };
-                let (_, w) = q.param_box(dim);
+                let (_, w) = W::Domain::param_box(q);
                 for (channel, s) in sums.iter_mut().enumerate() {
-                    constant_coefficients(
-                        basis,
-                        dim,
-                        w,
-                        world.emission(q.surface as usize),
-                        &mut bq,
-                    );
-                    let f = e_scale[channel][q.surface as usize];
+                    basis.project_constant(W::Domain::DIM, w, world.emission(q.surface()), &mut bq);
+                    let f = e_scale[channel][q.surface()];
                     if f != 1.0 {
                         bq.iter_mut().for_each(|v| *v *= f);
                     }
@@ -206,9 +193,8 @@ pub fn project_full_matrix_streamed<W: World>(
         observer.surface_refined();
     }
     let links = keys.len();
-    let op = HierarchicalOperator::without_links(
+    let op = HierarchicalOperator::<W::Domain>::without_links(
         basis,
-        dim,
         surfaces,
         keys.into_iter().flat_map(|(p, q)| [p, q]),
     );
@@ -219,9 +205,7 @@ pub fn project_full_matrix_streamed<W: World>(
     let mut solutions = Vec::with_capacity(channels);
     for (c, sums) in sums.iter().enumerate() {
         observer.solving(0, links, c, channels);
-        let rho_scale: Vec<f64> = (0..surfaces)
-            .map(|s| world.reflectance_colour(s).ratio(c))
-            .collect();
+        let (rho_scale, _) = channel_ratios(world, c);
         let e = scale_blocks(&blocks, &e_max, &e_scale[c]);
         let mut g = vec![0.0; op.tree.len() * n];
         for (&key, &i) in &slot {
@@ -241,21 +225,13 @@ pub fn project_full_matrix_streamed<W: World>(
                     x[off + a] = e[off + a] + if f == 1.0 { o } else { f * o };
                 }
             }
-            if f != 1.0 {
-                for &id in &op.order[s] {
-                    let r = id as usize * n..(id as usize + 1) * n;
-                    g[r].iter_mut().for_each(|v| *v *= f);
-                }
-            }
         }
         let b_nodes = op.pull(&x);
-        solutions.push(Solution::new(
-            basis.clone(),
-            op.tree.clone(),
+        solutions.push(op.channel_solution(
+            basis,
             params.max_level,
-            (0..surfaces)
-                .map(|s| world.emission_colour(s).channel(c))
-                .collect(),
+            channel_emission(world, c),
+            &rho_scale,
             b_nodes,
             g,
         ));

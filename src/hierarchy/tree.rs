@@ -1,120 +1,29 @@
-//! Node keys and the node arena.
-//!
-//! A node is keyed by (surface, level, Morton index). At level ℓ a D = 1 node
-//! with index i covers `[i/2^ℓ, (i+1)/2^ℓ]`; a D = 2 node's index interleaves
-//! the u index (even bits) and v index (odd bits). Children of index i are
-//! `2^D·i + c`, with c in Morton order (bit 0 = upper u half, bit 1 = upper v half).
+//! The node arena and the per-child filter blocks.
 //!
 //! The arena holds every link endpoint and its ancestors; a subdivided node
 //! always has all 2^D children, so the leaves tile each surface. Node
 //! coefficients are stored flat: node `id` owns `[id·n, (id+1)·n)`, n = M^D.
+//! Surface nodes take the ids from 0, surface by surface, breadth first;
+//! cluster nodes ([`Tree::add_cluster`]) are appended after them, so adding
+//! clusters moves no surface node.
 
 use std::collections::HashMap;
+use std::marker::PhantomData;
 
-use ndarray::Array2;
-
+use super::domain::Domain;
+use super::key::NodeKey;
 use crate::basis::Basis;
-
-/// A node of a surface's tree.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
-pub struct NodeKey {
-    pub surface: u32,
-    pub level: u8,
-    pub index: u64,
-}
-
-impl NodeKey {
-    pub fn root(surface: usize) -> NodeKey {
-        NodeKey {
-            surface: surface as u32,
-            level: 0,
-            index: 0,
-        }
-    }
-
-    /// The 2^D children in Morton order.
-    pub fn children(self, dim: usize) -> impl Iterator<Item = NodeKey> {
-        let k = 1u64 << dim;
-        (0..k).map(move |c| NodeKey {
-            surface: self.surface,
-            level: self.level + 1,
-            index: self.index * k + c,
-        })
-    }
-
-    pub fn parent(self, dim: usize) -> Option<NodeKey> {
-        (self.level > 0).then(|| NodeKey {
-            surface: self.surface,
-            level: self.level - 1,
-            index: self.index >> dim,
-        })
-    }
-
-    /// Which child of its parent this node is.
-    pub fn child_slot(self, dim: usize) -> usize {
-        (self.index & ((1 << dim) - 1)) as usize
-    }
-
-    /// Integer (u, v) cell coordinates at this level.
-    pub fn cell(self, dim: usize) -> (u64, u64) {
-        if dim == 1 {
-            return (self.index, 0);
-        }
-        let (mut u, mut v) = (0u64, 0u64);
-        for b in 0..self.level as u64 {
-            u |= ((self.index >> (2 * b)) & 1) << b;
-            v |= ((self.index >> (2 * b + 1)) & 1) << b;
-        }
-        (u, v)
-    }
-
-    /// The parameter box `(lo, width)`; for D = 1 the second entries are 0 and 1.
-    pub fn param_box(self, dim: usize) -> ([f64; 2], f64) {
-        let w = 0.5f64.powi(self.level as i32);
-        let (u, v) = self.cell(dim);
-        if dim == 1 {
-            ([u as f64 * w, 0.0], w)
-        } else {
-            ([u as f64 * w, v as f64 * w], w)
-        }
-    }
-
-    /// The key at `level` whose box contains parameter point `p` of this surface.
-    pub fn containing(surface: usize, level: u8, p: [f64; 2], dim: usize) -> NodeKey {
-        let n = 1u64 << level;
-        let cell = |x: f64| ((x * n as f64).floor().max(0.0) as u64).min(n - 1);
-        let (u, v) = (cell(p[0]), if dim == 2 { cell(p[1]) } else { 0 });
-        let index = if dim == 1 {
-            u
-        } else {
-            let mut idx = 0u64;
-            for b in 0..level as u64 {
-                idx |= ((u >> b) & 1) << (2 * b);
-                idx |= ((v >> b) & 1) << (2 * b + 1);
-            }
-            idx
-        };
-        NodeKey {
-            surface: surface as u32,
-            level,
-            index,
-        }
-    }
-
-    /// Does this node's box contain `other`'s?
-    pub fn is_ancestor_or_self(self, other: NodeKey, dim: usize) -> bool {
-        self.surface == other.surface
-            && self.level <= other.level
-            && other.index >> (dim * (other.level - self.level) as usize) == self.index
-    }
-}
 
 /// One node of the arena.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Node {
     pub key: NodeKey,
+    /// The parent's id: the node above in the surface's tree, or the
+    /// cluster that holds a surface root or a cluster.
     pub parent: Option<u32>,
-    /// Index of the first of the 2^D consecutive children, if subdivided.
+    /// Index of the first of the 2^D consecutive children of a subdivided
+    /// surface node (None for a surface leaf and for a cluster, whose
+    /// children are [`Tree::cluster_children`]).
     pub first_child: Option<u32>,
 }
 
@@ -130,14 +39,11 @@ pub struct ChildBlocks {
 }
 
 impl ChildBlocks {
-    pub fn new(basis: &Basis, dim: usize) -> ChildBlocks {
-        let d: Array2<f64> = if dim == 1 {
-            basis.dual().clone()
-        } else {
-            basis.dual_2d()
-        };
-        let n = basis.m().pow(dim as u32);
-        let blocks = (0..1usize << dim)
+    /// The blocks of `basis` on domain `D`.
+    pub fn new<D: Domain>(basis: &Basis) -> ChildBlocks {
+        let d = D::dual_filter(basis);
+        let n = D::coeffs(basis);
+        let blocks = (0..D::CHILDREN)
             .map(|c| {
                 let mut b = vec![0.0; n * n];
                 for r in 0..n {
@@ -174,21 +80,23 @@ impl ChildBlocks {
     }
 }
 
-/// The node arena of every surface's tree.
+/// The node arena of every surface's tree (and of any clusters above them).
 #[derive(Debug, Clone)]
-pub struct Tree {
-    pub dim: usize,
+pub struct Tree<D> {
     pub nodes: Vec<Node>,
     /// Root node id of each surface.
     pub roots: Vec<u32>,
+    /// The node id of each cluster and the ids of its children.
+    clusters: Vec<(u32, Vec<u32>)>,
     index: HashMap<NodeKey, u32>,
+    domain: PhantomData<D>,
 }
 
-impl Tree {
+impl<D: Domain> Tree<D> {
     /// The arena holding the roots of `surfaces` surfaces and every key in
     /// `keys` with its ancestors; subdivided nodes get all their children.
     /// Node ids are assigned in a deterministic (breadth-first, key) order.
-    pub fn from_keys(dim: usize, surfaces: usize, keys: impl IntoIterator<Item = NodeKey>) -> Tree {
+    pub fn from_keys(surfaces: usize, keys: impl IntoIterator<Item = NodeKey>) -> Tree<D> {
         let mut wanted: std::collections::BTreeSet<NodeKey> = std::collections::BTreeSet::new();
         for s in 0..surfaces {
             wanted.insert(NodeKey::root(s));
@@ -199,21 +107,20 @@ impl Tree {
                 if !wanted.insert(c) {
                     break;
                 }
-                cur = c.parent(dim);
+                cur = D::parent(c);
             }
         }
         // Complete sibling sets.
-        let parents: Vec<NodeKey> = wanted.iter().filter_map(|k| k.parent(dim)).collect();
+        let parents: Vec<NodeKey> = wanted.iter().filter_map(|&k| D::parent(k)).collect();
         for p in parents {
-            for c in p.children(dim) {
-                wanted.insert(c);
-            }
+            wanted.extend(D::children(p));
         }
         let mut tree = Tree {
-            dim,
             nodes: Vec::with_capacity(wanted.len()),
             roots: Vec::with_capacity(surfaces),
+            clusters: Vec::new(),
             index: HashMap::with_capacity(wanted.len()),
+            domain: PhantomData,
         };
         // Breadth-first per surface so that children are consecutive.
         for s in 0..surfaces {
@@ -223,10 +130,10 @@ impl Tree {
             let mut queue = std::collections::VecDeque::from([id]);
             while let Some(id) = queue.pop_front() {
                 let key = tree.nodes[id as usize].key;
-                let first = key.children(dim).next().expect("at least one child");
+                let first = D::children(key).next().expect("at least one child");
                 if wanted.contains(&first) {
                     let first_id = tree.nodes.len() as u32;
-                    for c in key.children(dim) {
+                    for c in D::children(key) {
                         let cid = tree.push(c, Some(id));
                         queue.push_back(cid);
                     }
@@ -248,6 +155,38 @@ impl Tree {
         id
     }
 
+    /// Appends a cluster node over `children` (surface roots or clusters
+    /// without a parent yet), keyed [`NodeKey::cluster`] with the next
+    /// cluster index, and returns its id. No surface node moves.
+    pub fn add_cluster(&mut self, children: Vec<u32>) -> u32 {
+        let key = NodeKey::cluster(self.clusters.len());
+        let id = self.push(key, None);
+        for &c in &children {
+            let node = &mut self.nodes[c as usize];
+            assert!(node.parent.is_none(), "node {c} already has a parent");
+            assert!(
+                node.key.is_cluster() || node.key.level == 0,
+                "a cluster holds surface roots and clusters"
+            );
+            node.parent = Some(id);
+        }
+        self.clusters.push((id, children));
+        id
+    }
+
+    /// The children of a cluster node (empty for a surface node).
+    pub fn cluster_children(&self, id: u32) -> &[u32] {
+        match self.nodes[id as usize].key.tree.as_cluster() {
+            Some(c) => &self.clusters[c].1,
+            None => &[],
+        }
+    }
+
+    /// The node id of each cluster, by cluster index.
+    pub fn clusters(&self) -> impl Iterator<Item = u32> + '_ {
+        self.clusters.iter().map(|&(id, _)| id)
+    }
+
     pub fn id(&self, key: NodeKey) -> Option<u32> {
         self.index.get(&key).copied()
     }
@@ -260,17 +199,25 @@ impl Tree {
         self.nodes.is_empty()
     }
 
-    /// Ids of the children of `id`, if any.
+    /// Ids of the 2^D children of surface node `id`, if it is subdivided.
+    #[inline]
     pub fn children(&self, id: u32) -> Option<std::ops::Range<u32>> {
         self.nodes[id as usize]
             .first_child
-            .map(|f| f..f + (1u32 << self.dim))
+            .map(|f| f..f + D::CHILDREN as u32)
+    }
+
+    /// Is `id` a surface leaf (an element: a surface node not subdivided)?
+    #[inline]
+    pub fn is_leaf(&self, id: u32) -> bool {
+        let node = &self.nodes[id as usize];
+        node.first_child.is_none() && !node.key.is_cluster()
     }
 
     /// Leaf ids of the whole arena, in id order.
     pub fn leaves(&self) -> Vec<u32> {
         (0..self.nodes.len() as u32)
-            .filter(|&i| self.nodes[i as usize].first_child.is_none())
+            .filter(|&i| self.is_leaf(i))
             .collect()
     }
 
@@ -288,21 +235,13 @@ impl Tree {
     }
 
     /// The deepest existing node whose box contains parameter point `p`.
-    pub fn leaf_at(&self, surface: usize, p: [f64; 2]) -> u32 {
+    #[inline]
+    pub fn leaf_at(&self, surface: usize, p: super::Param) -> u32 {
         let mut id = self.roots[surface];
         let (mut lo, mut w) = ([0.0f64, 0.0f64], 1.0f64);
         while let Some(ch) = self.children(id) {
             w *= 0.5;
-            let mut slot = 0;
-            if p[0] >= lo[0] + w {
-                slot |= 1;
-                lo[0] += w;
-            }
-            if self.dim == 2 && p[1] >= lo[1] + w {
-                slot |= 2;
-                lo[1] += w;
-            }
-            id = ch.start + slot;
+            id = ch.start + D::descend(p, &mut lo, w) as u32;
         }
         id
     }

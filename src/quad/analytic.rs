@@ -24,7 +24,7 @@ use super::kernel::point_polygon_ff;
 use super::quadrature::node_functions;
 use super::scene::Scene;
 use crate::basis::{Basis, Family};
-use crate::hierarchy::NodeKey;
+use crate::hierarchy::{Domain, Square};
 use crate::quadrature::GaussLegendre;
 
 /// `B(u) = ρ_r E_e F(x(u) → emitter)` on surface `receiver`.
@@ -122,8 +122,7 @@ pub fn floor_l1_error(basis: &Basis, exact: impl Fn([f64; 2]) -> f64, level: u8)
     let w = 1.0 / per as f64;
     for i in 0..per {
         for j in 0..per {
-            let key =
-                NodeKey::containing(0, level, [(i as f64 + 0.5) * w, (j as f64 + 0.5) * w], 2);
+            let key = Square::containing(0, level, [(i as f64 + 0.5) * w, (j as f64 + 0.5) * w]);
             let c = &mut coeffs[(i * per + j) * n..(i * per + j + 1) * n];
             let h = w / sub as f64;
             for a in 0..sub {
@@ -143,7 +142,7 @@ pub fn floor_l1_error(basis: &Basis, exact: impl Fn([f64; 2]) -> f64, level: u8)
     let projected = |u: [f64; 2]| {
         let i = ((u[0] * per as f64) as usize).min(per - 1);
         let j = ((u[1] * per as f64) as usize).min(per - 1);
-        let key = NodeKey::containing(0, level, u, 2);
+        let key = Square::containing(0, level, u);
         let mut phi = vec![0.0; n];
         node_functions(basis, key, u, &mut phi);
         coeffs[(i * per + j) * n..(i * per + j + 1) * n]

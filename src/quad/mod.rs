@@ -26,7 +26,7 @@ use geom::{polygon_diameter, polygon_polygon, QuadGeom, V3};
 use kernel::g_kernel;
 
 use crate::basis::Basis;
-use crate::hierarchy::{NodeKey, PairCoefficients, Visibility, World};
+use crate::hierarchy::{Domain, NodeKey, PairCoefficients, Param, Square, Visibility, World};
 
 /// Default number of visibility rays per partially occluded pair.
 pub const DEFAULT_RAYS: usize = 16;
@@ -66,13 +66,13 @@ impl QuadWorld {
     }
 
     /// World point of a surface parameter point.
-    pub fn point(&self, surface: usize, p: [f64; 2]) -> V3 {
+    pub fn point(&self, surface: usize, p: Param) -> V3 {
         self.geoms[surface].point(p)
     }
 
     fn node_polygon(&self, key: NodeKey) -> [V3; 4] {
-        let (lo, w) = key.param_box(2);
-        self.geoms[key.surface as usize].box_polygon(lo, w)
+        let (lo, w) = Square::param_box(key);
+        self.geoms[key.surface()].box_polygon(lo, w)
     }
 
     /// The quads that may block segments between two nodes
@@ -82,9 +82,9 @@ impl QuadWorld {
         visibility::potential_blockers(
             &self.geoms,
             &self.bvh,
-            recv.surface as usize,
+            recv.surface(),
             &pr,
-            src.surface as usize,
+            src.surface(),
             &ps,
         )
     }
@@ -109,9 +109,7 @@ impl QuadWorld {
 }
 
 impl World for QuadWorld {
-    fn dim(&self) -> usize {
-        2
-    }
+    type Domain = Square;
     fn surface_count(&self) -> usize {
         self.geoms.len()
     }
@@ -144,20 +142,13 @@ impl World for QuadWorld {
         };
         front(r, s) && front(s, r)
     }
-    fn transport(&self, recv: usize, u: [f64; 2], src: usize, v: [f64; 2]) -> f64 {
+    fn transport(&self, recv: usize, u: Param, src: usize, v: Param) -> f64 {
         let (r, s) = (&self.geoms[recv], &self.geoms[src]);
         g_kernel(r.point(u), r.normal, s.point(v), s.normal) * r.jacobian(u) * s.jacobian(v)
     }
     /// As `transport`, with each point and Jacobian computed once (the same
     /// arithmetic, so the same bits).
-    fn transport_grid(
-        &self,
-        recv: usize,
-        us: &[[f64; 2]],
-        src: usize,
-        vs: &[[f64; 2]],
-        out: &mut [f64],
-    ) {
+    fn transport_grid(&self, recv: usize, us: &[Param], src: usize, vs: &[Param], out: &mut [f64]) {
         let (r, s) = (&self.geoms[recv], &self.geoms[src]);
         let mut stack = [([0.0; 3], 0.0); 64];
         let mut heap = Vec::new();
@@ -220,8 +211,8 @@ impl World for QuadWorld {
         c
     }
     fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64) {
-        let (lo, w) = key.param_box(2);
-        let g = &self.geoms[key.surface as usize];
+        let (lo, w) = Square::param_box(key);
+        let g = &self.geoms[key.surface()];
         let c = g.point([lo[0] + 0.5 * w, lo[1] + 0.5 * w]);
         (c, polygon_diameter(&self.node_polygon(key)))
     }

@@ -111,7 +111,7 @@ use super::geom::{
 };
 use super::kernel::{clip_to_front, g_kernel, lambert};
 use crate::basis::{Basis, Family};
-use crate::hierarchy::{NodeKey, PairCoefficients};
+use crate::hierarchy::{Domain, NodeKey, PairCoefficients, Square};
 use crate::quadrature::GaussLegendre;
 
 /// The n-point Gauss–Legendre rule on [0, 1], computed once per n ≤ 16.
@@ -155,7 +155,7 @@ impl SubBox {
 /// The node functions `w^{-1} φ_{a_u}(·) φ_{a_v}(·)` of a 2D node at
 /// surface parameter `p` (clamped into the node).
 pub fn node_functions(basis: &Basis, key: NodeKey, p: [f64; 2], out: &mut [f64]) {
-    let (lo, w) = key.param_box(2);
+    let (lo, w) = Square::param_box(key);
     let m = basis.m();
     let mut fu = [0.0; 8];
     let mut fv = [0.0; 8];
@@ -252,11 +252,11 @@ pub fn link_coefficients_occluded(
     let m = basis.m();
     let n = m * m;
     let box_inner = m == 1 || basis.family() == Family::Flatlet;
-    let rq = &quads[recv.surface as usize];
+    let rq = &quads[recv.surface()];
     let mut ctx = Ctx {
         basis,
         rq,
-        sq: &quads[src.surface as usize],
+        sq: &quads[src.surface()],
         rkey: recv,
         skey: src,
         n,
@@ -275,7 +275,7 @@ pub fn link_coefficients_occluded(
         rays: 0,
     };
     let boxes = |key: NodeKey| -> Vec<SubBox> {
-        let (lo, w) = key.param_box(2);
+        let (lo, w) = Square::param_box(key);
         let per = if basis.family() == Family::Flatlet {
             m
         } else {

@@ -23,7 +23,7 @@ use rand_pcg::Pcg64;
 
 use super::bvh::Bvh;
 use super::geom::{dot, sub, Aabb, QuadGeom, V3};
-use crate::hierarchy::{NodeKey, Visibility};
+use crate::hierarchy::{Domain, NodeKey, Square, Visibility};
 
 /// SplitMix64 finaliser.
 fn mix(mut z: u64) -> u64 {
@@ -33,8 +33,10 @@ fn mix(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// A node key's hash: of its tree id (the surface index for a surface
+/// node), level and index.
 fn key_hash(k: NodeKey) -> u64 {
-    mix(mix(k.surface as u64) ^ mix((k.level as u64) << 56 ^ k.index))
+    mix(mix(k.tree.raw() as u64) ^ mix((k.level as u64) << 56 ^ k.index))
 }
 
 /// The seed of a pair's ray stream.
@@ -107,9 +109,9 @@ pub fn estimate(
     let mut rng = Pcg64::seed_from_u64(pair_seed(seed, recv, src));
     let mut perm: Vec<usize> = (0..n).collect();
     perm.shuffle(&mut rng);
-    let (rs, ss) = (recv.surface as usize, src.surface as usize);
-    let (lr, wr) = recv.param_box(2);
-    let (ls, ws) = src.param_box(2);
+    let (rs, ss) = (recv.surface(), src.surface());
+    let (lr, wr) = Square::param_box(recv);
+    let (ls, ws) = Square::param_box(src);
     let mut clear = 0usize;
     for (i, &pi) in perm.iter().enumerate() {
         let (a, b) = ((i % k) as f64, (i / k) as f64);

@@ -17,7 +17,7 @@
 
 use super::tone::tone_map;
 use super::trace::radiance;
-use crate::hierarchy::Solution;
+use crate::hierarchy::{Domain, Solution, Square};
 use crate::quad::geom::QuadGeom;
 
 /// Grid cells per axis and leaf that show a basis's variation: M (one cell
@@ -27,7 +27,7 @@ pub fn default_cells(m: usize) -> usize {
 }
 
 /// Vertex and face counts of the mesh [`ply_bytes`] writes.
-pub fn mesh_size(channels: &[Solution], cells: usize) -> (usize, usize) {
+pub fn mesh_size(channels: &[Solution<Square>], cells: usize) -> (usize, usize) {
     let cells = cells.max(1);
     let leaves = channels.first().map_or(0, |s| s.tree.leaves().len());
     (leaves * (cells + 1).pow(2), leaves * cells * cells)
@@ -36,7 +36,7 @@ pub fn mesh_size(channels: &[Solution], cells: usize) -> (usize, usize) {
 /// The PLY bytes of the leaf mesh (module docs); `comment` goes in the header.
 pub fn ply_bytes(
     geoms: &[QuadGeom],
-    channels: &[Solution],
+    channels: &[Solution<Square>],
     exposure: f64,
     cells: usize,
     comment: &str,
@@ -53,8 +53,8 @@ pub fn ply_bytes(
     let inside = |f: f64| f.clamp(1e-9, 1.0 - 1e-9);
     for &leaf in &leaves {
         let key = first.tree.nodes[leaf as usize].key;
-        let s = key.surface as usize;
-        let (lo, w) = key.param_box(2);
+        let s = key.surface();
+        let (lo, w) = Square::param_box(key);
         let g = &geoms[s];
         for j in 0..k {
             for i in 0..k {

@@ -20,7 +20,7 @@
 use rayon::prelude::*;
 
 use super::camera::Frame;
-use crate::hierarchy::Solution;
+use crate::hierarchy::{Solution, Square};
 use crate::quad::bvh::RayBvh;
 use crate::quad::geom::{add, scale, QuadGeom, V3};
 use crate::quad::Scene;
@@ -82,7 +82,7 @@ impl Tracer {
 
 /// The radiosity (r, g, b) at parameter point `uv` of `surface`: each
 /// channel's [`Solution::eval`]; one channel is repeated as grey.
-pub fn radiance(channels: &[Solution], surface: usize, uv: [f64; 2]) -> [f64; 3] {
+pub fn radiance(channels: &[Solution<Square>], surface: usize, uv: [f64; 2]) -> [f64; 3] {
     match channels {
         [] => [0.0; 3],
         [grey] => {
@@ -154,7 +154,7 @@ pub fn sample_offset(seed: u64, pixel: u64, spp: usize, k: usize) -> [f64; 2] {
 pub fn render(
     tracer: &Tracer,
     camera: &Frame,
-    channels: &[Solution],
+    channels: &[Solution<Square>],
     params: &RenderParams,
 ) -> LinearImage {
     render_observed(tracer, camera, channels, params, &|| {})
@@ -165,7 +165,7 @@ pub fn render(
 pub fn render_observed(
     tracer: &Tracer,
     camera: &Frame,
-    channels: &[Solution],
+    channels: &[Solution<Square>],
     params: &RenderParams,
     row_done: &(dyn Fn() + Sync),
 ) -> LinearImage {

@@ -17,7 +17,7 @@ use super::quad_bench;
 use crate::basis::Basis;
 use crate::flatland::{solve_scene, Scene, SolveConfig, Visibility};
 use crate::hierarchy::{
-    project_kernel, HierarchicalSolve, Oracle, RefineParams, Solution, SolveParams, Split,
+    project_kernel, HierarchicalSolve, Interval, RefineParams, Solution, SolveParams, Split, Square,
 };
 use crate::quad::{QuadWorld, Scene as QuadScene};
 use crate::render::{default_camera, render, tone, RenderParams, Tracer};
@@ -131,7 +131,7 @@ pub fn flatland(
     scene: &Scene,
     config: &SolveConfig,
     repeat: usize,
-    reference: Option<(&crate::hierarchy::Solution, u8)>,
+    reference: Option<(&Solution<Interval>, u8)>,
 ) -> anyhow::Result<(FlatlandBench, Option<f64>)> {
     let mut runs = Vec::new();
     for _ in 0..repeat.max(1) {
@@ -166,7 +166,7 @@ fn fmt_eps(e: f64) -> String {
 pub fn run_suite(
     quick: bool,
     office: bool,
-    solved: Option<(f64, &HierarchicalSolve)>,
+    solved: Option<(f64, &HierarchicalSolve<Square>)>,
     progress: &mut dyn FnMut(String),
 ) -> anyhow::Result<BenchSuite> {
     let full = !quick;
@@ -387,7 +387,7 @@ pub fn run_suite(
 /// render from the basis functions.
 fn office_cases(
     quick: bool,
-    solved: Option<(f64, &HierarchicalSolve)>,
+    solved: Option<(f64, &HierarchicalSolve<Square>)>,
     rows: &mut Vec<BenchRow>,
     progress: &mut dyn FnMut(String),
 ) -> anyhow::Result<()> {
@@ -546,17 +546,10 @@ pub fn office_solve(
     eps: f64,
     level: u8,
     threads: Option<usize>,
-) -> anyhow::Result<(f64, HierarchicalSolve)> {
+) -> anyhow::Result<(f64, HierarchicalSolve<Square>)> {
     let scene = QuadScene::builtin("office")?;
     let world = QuadWorld::new(scene, 0);
-    let params = RefineParams {
-        eps,
-        max_level: level,
-        split: Split::Both,
-        oracle: Oracle::Kernel,
-        max_passes: 8,
-        ..RefineParams::default()
-    };
+    let params = RefineParams::new(eps, level);
     let run = || {
         let t = Instant::now();
         let hs = project_kernel(&world, basis, &params, &SolveParams::default());
@@ -586,7 +579,7 @@ pub struct Picture {
 /// `wavrad render` does with `--exposure auto` and seed 0.
 pub fn render_png(
     scene: &QuadScene,
-    channels: &[Solution],
+    channels: &[Solution<Square>],
     width: usize,
     height: usize,
     spp: usize,
@@ -617,7 +610,7 @@ pub fn render_png(
 /// `scene` (already solved) from its default camera.
 pub fn render_seconds(
     scene: &QuadScene,
-    channels: &[Solution],
+    channels: &[Solution<Square>],
     width: usize,
     height: usize,
     spp: usize,

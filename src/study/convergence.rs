@@ -25,8 +25,8 @@ use std::time::Instant;
 
 use crate::basis::Basis;
 use crate::hierarchy::{
-    can_stream, project_kernel_streaming, HierarchicalSolve, Oracle, RefineParams, Silent,
-    SolveParams, Split,
+    can_stream, project_kernel_streaming, HierarchicalSolve, RefineParams, Silent, SolveParams,
+    Square,
 };
 use crate::quad::analytic::{exact_receiver, floor_l1_error, relative_l1_error};
 use crate::quad::{QuadWorld, Scene};
@@ -85,19 +85,12 @@ pub struct Skipped {
 
 /// The refinement parameters every study uses.
 pub fn refine_params(eps: f64, level: u8) -> RefineParams {
-    RefineParams {
-        eps,
-        max_level: level,
-        split: Split::Both,
-        oracle: Oracle::Kernel,
-        max_passes: 8,
-        max_links: None,
-    }
+    RefineParams::new(eps, level)
 }
 
 /// Refine plus solve of a world; the full matrix of a one-bounce world is
 /// streamed, not stored (the result then holds no links).
-pub fn solve(world: &QuadWorld, basis: &Basis, level: u8, eps: f64) -> HierarchicalSolve {
+pub fn solve(world: &QuadWorld, basis: &Basis, level: u8, eps: f64) -> HierarchicalSolve<Square> {
     project_kernel_streaming(
         world,
         basis,

@@ -201,7 +201,10 @@ pub fn run_observed(
     let mut links: Vec<super::notebook::PageLink> = Vec::new();
     // Under --quick the office is solved at a reduced size (bench_suite::office_size).
     let office_wanted = wanted(Part::Office);
-    let mut office: Option<(f64, crate::hierarchy::HierarchicalSolve)> = None;
+    let mut office: Option<(
+        f64,
+        crate::hierarchy::HierarchicalSolve<crate::hierarchy::Square>,
+    )> = None;
     let parts: Vec<Part> = Part::ALL
         .into_iter()
         .filter(|&p| wanted(p) && (p != Part::Office || office_wanted))
@@ -554,7 +557,10 @@ fn office_figure(
     quick: bool,
     nb: &mut Notebook,
     progress: &mut dyn FnMut(String),
-) -> anyhow::Result<(f64, crate::hierarchy::HierarchicalSolve)> {
+) -> anyhow::Result<(
+    f64,
+    crate::hierarchy::HierarchicalSolve<crate::hierarchy::Square>,
+)> {
     let (level, eps) = bench_suite::office_size(quick);
     let (w, h, spp) = if quick { (400, 300, 4) } else { (800, 600, 4) };
     progress(format!("M2, eps = {}, L = {level}", fmt_f64(eps)));

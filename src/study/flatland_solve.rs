@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use crate::colour::{radiosity_columns, radiosity_header};
 use crate::flatland::{solve_scene, FlatlandSolve, Projection, Scene, SolveConfig};
-use crate::hierarchy::{NodeKey, Solution};
+use crate::hierarchy::{Domain, Interval, NodeKey, Solution};
 use crate::io::{fmt_f64, write_atomic, write_csv_atomic};
 use crate::plot::{line_plot, links_plot, LinePlot, LinkRect, LinksPlot, Series};
 
@@ -18,7 +18,7 @@ use crate::plot::{line_plot, links_plot, LinePlot, LinkRect, LinksPlot, Series};
 pub const POINTS_PER_LEAF: usize = 64;
 
 /// The leaves of `surface`, ordered along the parameter.
-pub fn leaves_in_order(sol: &Solution, surface: usize) -> Vec<NodeKey> {
+pub fn leaves_in_order(sol: &Solution<Interval>, surface: usize) -> Vec<NodeKey> {
     let t = &sol.tree;
     let mut keys: Vec<NodeKey> = t
         .surface_nodes(surface)
@@ -26,16 +26,16 @@ pub fn leaves_in_order(sol: &Solution, surface: usize) -> Vec<NodeKey> {
         .filter(|&id| t.nodes[id as usize].first_child.is_none())
         .map(|id| t.nodes[id as usize].key)
         .collect();
-    keys.sort_by(|a, b| a.param_box(1).0[0].total_cmp(&b.param_box(1).0[0]));
+    keys.sort_by(|&a, &b| Interval::param_box(a).0[0].total_cmp(&Interval::param_box(b).0[0]));
     keys
 }
 
 /// `(segment, s, x, y, radiosity)` samples of a solution.
-pub fn samples(scene: &Scene, sol: &Solution) -> Vec<(usize, f64, [f64; 2], f64)> {
+pub fn samples(scene: &Scene, sol: &Solution<Interval>) -> Vec<(usize, f64, [f64; 2], f64)> {
     let mut out = Vec::new();
     for (i, seg) in scene.segments.iter().enumerate() {
         for key in leaves_in_order(sol, i) {
-            let (lo, w) = key.param_box(1);
+            let (lo, w) = Interval::param_box(key);
             for k in 0..POINTS_PER_LEAF {
                 let s = lo[0] + w * (k as f64 + 0.5) / POINTS_PER_LEAF as f64;
                 out.push((i, s, seg.point(s), sol.eval(i, [s, 0.0])));
@@ -51,7 +51,7 @@ pub fn samples(scene: &Scene, sol: &Solution) -> Vec<(usize, f64, [f64; 2], f64)
 /// separated by a NaN point, which breaks the drawn curve. The bases are
 /// discontinuous between elements, so a jump there shows as a step between
 /// two pieces, never as a line drawn across it.
-pub fn solution_series(scene: &Scene, sol: &Solution) -> Vec<Series> {
+pub fn solution_series(scene: &Scene, sol: &Solution<Interval>) -> Vec<Series> {
     scene
         .segments
         .iter()
@@ -62,7 +62,7 @@ pub fn solution_series(scene: &Scene, sol: &Solution) -> Vec<Series> {
                 if !pts.is_empty() {
                     pts.push((f64::NAN, f64::NAN));
                 }
-                let (lo, w) = key.param_box(1);
+                let (lo, w) = Interval::param_box(key);
                 let inset = 1e-9;
                 for k in 0..POINTS_PER_LEAF {
                     let f = k as f64 / (POINTS_PER_LEAF - 1) as f64;
@@ -78,7 +78,11 @@ pub fn solution_series(scene: &Scene, sol: &Solution) -> Vec<Series> {
 /// Writes [`samples`] as `segment,s,x,y,radiosity`, or for colour solves
 /// (one solution per channel, sharing one tree) as
 /// `segment,s,x,y,radiosity,r,g,b` with `radiosity` the Rec. 709 luminance.
-pub fn write_samples_csv(path: &Path, scene: &Scene, channels: &[Solution]) -> std::io::Result<()> {
+pub fn write_samples_csv(
+    path: &Path,
+    scene: &Scene,
+    channels: &[Solution<Interval>],
+) -> std::io::Result<()> {
     let pts: Vec<_> = channels.iter().map(|sol| samples(scene, sol)).collect();
     let mut header = vec!["segment", "s", "x", "y"];
     header.extend(radiosity_header(channels.len()));
@@ -128,11 +132,11 @@ pub fn link_rects(r: &FlatlandSolve) -> (Vec<LinkRect>, Vec<(usize, usize)>) {
         .links
         .iter()
         .map(|l| {
-            let (a, w) = l.recv.param_box(1);
-            let (b, v) = l.src.param_box(1);
+            let (a, w) = Interval::param_box(l.recv);
+            let (b, v) = Interval::param_box(l.src);
             LinkRect {
-                recv: l.recv.surface as usize,
-                src: l.src.surface as usize,
+                recv: l.recv.surface(),
+                src: l.src.surface(),
                 s0: a[0],
                 s1: a[0] + w,
                 t0: b[0],
@@ -252,7 +256,7 @@ pub struct CompareStudy {
 }
 
 /// The fine dense M2 reference at `level`.
-pub fn reference_solution(scene: &Scene, level: u8) -> Solution {
+pub fn reference_solution(scene: &Scene, level: u8) -> Solution<Interval> {
     let mut c = SolveConfig::new(crate::basis::Basis::from_name("m2").expect("m2 exists"));
     c.projection = Projection::Dense;
     c.max_level = level;
@@ -263,7 +267,7 @@ pub fn reference_solution(scene: &Scene, level: u8) -> Solution {
 }
 
 /// Relative L1 error of `a` against `b` over every segment.
-pub fn scene_l1(scene: &Scene, a: &Solution, b: &Solution, level: u8) -> f64 {
+pub fn scene_l1(scene: &Scene, a: &Solution<Interval>, b: &Solution<Interval>, level: u8) -> f64 {
     let all: Vec<usize> = (0..scene.segments.len()).collect();
     let areas: Vec<f64> = scene.segments.iter().map(|s| s.length()).collect();
     a.relative_l1(b, &all, &areas, level)
@@ -274,7 +278,7 @@ pub fn compare_study(
     scene: &Scene,
     cfg: &CompareConfig,
     progress: &mut dyn FnMut(String),
-    reference: Option<&Solution>,
+    reference: Option<&Solution<Interval>>,
 ) -> anyhow::Result<CompareStudy> {
     let owned;
     let reference = match reference {

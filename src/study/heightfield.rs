@@ -67,7 +67,10 @@ pub fn run(
     for basis in bases {
         // links decrease with eps: bisect ln eps.
         let (mut lo, mut hi) = (1e-9f64.ln(), 1e-1f64.ln());
-        let mut best: Option<(f64, crate::hierarchy::HierarchicalSolve)> = None;
+        let mut best: Option<(
+            f64,
+            crate::hierarchy::HierarchicalSolve<crate::hierarchy::Square>,
+        )> = None;
         let mut tried = Vec::new();
         let dist = |l: u64| ((l.max(1) as f64) / target as f64).ln().abs();
         for _ in 0..STEPS {

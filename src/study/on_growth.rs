@@ -126,7 +126,7 @@ pub fn top_down_counts(
     let pair_links = r
         .links
         .iter()
-        .filter(|l| l.recv.surface as usize == pair.0 && l.src.surface as usize == pair.1)
+        .filter(|l| l.recv.surface() == pair.0 && l.src.surface() == pair.1)
         .count() as u64;
     Ok(TopDownCounts {
         links: r.counters.links,

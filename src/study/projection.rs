@@ -40,7 +40,7 @@ use ndarray::Array2;
 use crate::basis::Basis;
 use crate::flatland::{dense_galerkin, phi_means, solve_scene, Scene, SolveConfig, Visibility};
 use crate::hierarchy::refine::Link;
-use crate::hierarchy::Split;
+use crate::hierarchy::{Domain, Interval, Split};
 use crate::transform::{nonstandard_down_slice, nonstandard_up_slice, pyramid_down, CoeffKind};
 
 /// The corner pair of `flatland_scenes/room.json`: the floor (the room's
@@ -101,7 +101,7 @@ pub fn pair_links(
     let links = r
         .links
         .into_iter()
-        .filter(|l| l.recv.surface as usize == recv && l.src.surface as usize == src)
+        .filter(|l| l.recv.surface() == recv && l.src.surface() == src)
         .collect();
     Ok(PairLinks {
         links,
@@ -549,8 +549,8 @@ pub fn panels(
         .links
         .iter()
         .map(|l| {
-            let (a, w) = l.recv.param_box(1);
-            let (b, v) = l.src.param_box(1);
+            let (a, w) = Interval::param_box(l.recv);
+            let (b, v) = Interval::param_box(l.src);
             LinkSquare {
                 level: l.recv.level as u32,
                 s0: a[0],

@@ -1,0 +1,313 @@
+//! The link hierarchy as an operator: pull → gather → push (§6.1, §7.2).
+
+use rayon::prelude::*;
+
+use super::domain::Domain;
+use super::key::NodeKey;
+use super::project::Link;
+use super::solution::Solution;
+use super::solve::Operator;
+use super::tree::{ChildBlocks, Tree};
+use super::World;
+use crate::basis::Basis;
+
+/// The links of one receiver surface as tree ids, their n×n coefficient
+/// blocks stored one after another.
+#[derive(Debug, Clone, Default)]
+struct SurfaceLinks {
+    ends: Vec<(u32, u32)>,
+    k: Vec<f64>,
+}
+
+/// Gather of one link: `g_r += K b_s` (K row-major n×n).
+pub(super) fn gather_link(k: &[f64], bs: &[f64], gr: &mut [f64]) {
+    let n = bs.len();
+    for (a, ga) in gr.iter_mut().enumerate() {
+        *ga += k[a * n..(a + 1) * n]
+            .iter()
+            .zip(bs)
+            .map(|(x, y)| x * y)
+            .sum::<f64>();
+    }
+}
+
+/// The link hierarchy as an operator: pull → gather → push (§6.1, §7.2).
+///
+/// The unknowns are the leaf coefficients of every surface, surface-major.
+pub struct HierarchicalOperator<D> {
+    pub tree: Tree<D>,
+    blocks: ChildBlocks,
+    n: usize,
+    /// Per receiver surface, its links.
+    links: Vec<SurfaceLinks>,
+    /// Leaf ids of each surface, and their offset in the unknown vector.
+    pub leaves: Vec<Vec<u32>>,
+    pub(super) offsets: Vec<usize>,
+    /// Every node id of each surface, parents before children.
+    pub(super) order: Vec<Vec<u32>>,
+}
+
+impl<D: Domain> HierarchicalOperator<D> {
+    pub fn new(basis: &Basis, surfaces: usize, links: &[Vec<Link>]) -> Self {
+        let keys = links
+            .iter()
+            .flatten()
+            .flat_map(|l| [l.recv, l.src].into_iter());
+        let mut op = Self::without_links(basis, surfaces, keys);
+        for l in links.iter().flatten() {
+            let r = op.tree.id(l.recv).expect("link endpoints are in the tree");
+            let s = op.tree.id(l.src).expect("link endpoints are in the tree");
+            let to = &mut op.links[l.recv.surface()];
+            to.ends.push((r, s));
+            to.k.extend_from_slice(&l.k);
+        }
+        op
+    }
+
+    /// The tree of the link endpoints `keys`, its leaves and node order,
+    /// with no links stored (the streamed solve gathers without them).
+    pub(super) fn without_links(
+        basis: &Basis,
+        surfaces: usize,
+        keys: impl IntoIterator<Item = NodeKey>,
+    ) -> Self {
+        let tree = Tree::<D>::from_keys(surfaces, keys);
+        let order: Vec<Vec<u32>> = (0..surfaces).map(|s| tree.surface_nodes(s)).collect();
+        let leaves: Vec<Vec<u32>> = order
+            .iter()
+            .map(|o| o.iter().copied().filter(|&i| tree.is_leaf(i)).collect())
+            .collect();
+        let n = D::coeffs(basis);
+        let mut offsets = vec![0; surfaces + 1];
+        for s in 0..surfaces {
+            offsets[s + 1] = offsets[s] + leaves[s].len() * n;
+        }
+        HierarchicalOperator {
+            blocks: ChildBlocks::new::<D>(basis),
+            tree,
+            n,
+            links: vec![SurfaceLinks::default(); surfaces],
+            leaves,
+            offsets,
+            order,
+        }
+    }
+
+    pub fn link_count(&self) -> usize {
+        self.links.iter().map(|l| l.ends.len()).sum()
+    }
+
+    /// Pull: B at every node from the leaf coefficients (analysis with D).
+    pub fn pull(&self, x: &[f64]) -> Vec<f64> {
+        let mut b = vec![0.0; self.tree.len() * self.n];
+        for s in 0..self.leaves.len() {
+            self.pull_surface(s, x, &mut b);
+        }
+        b
+    }
+
+    /// Pull within surface `s` only (its nodes of `b`).
+    fn pull_surface(&self, s: usize, x: &[f64], b: &mut [f64]) {
+        let n = self.n;
+        for (i, &leaf) in self.leaves[s].iter().enumerate() {
+            let off = self.offsets[s] + i * n;
+            b[leaf as usize * n..(leaf as usize + 1) * n].copy_from_slice(&x[off..off + n]);
+        }
+        let mut acc = vec![0.0; n];
+        for &id in self.order[s].iter().rev() {
+            if let Some(ch) = self.tree.children(id) {
+                acc.iter_mut().for_each(|v| *v = 0.0);
+                for (slot, c) in ch.enumerate() {
+                    let child = &b[c as usize * n..(c as usize + 1) * n];
+                    self.blocks.pull_add(slot, child, &mut acc);
+                }
+                b[id as usize * n..(id as usize + 1) * n].copy_from_slice(&acc);
+            }
+        }
+    }
+
+    /// Gather and push for receiver surface `s` into `g`, whose nodes of
+    /// `s` are zeroed first (other surfaces' nodes are left alone).
+    pub(super) fn gather_push_surface(&self, s: usize, b: &[f64], g: &mut [f64]) {
+        let n = self.n;
+        for &id in &self.order[s] {
+            g[id as usize * n..(id as usize + 1) * n]
+                .iter_mut()
+                .for_each(|v| *v = 0.0);
+        }
+        self.gather(s, b, g);
+        self.push(s, g);
+    }
+
+    /// Gather over the links of receiver surface `s` into `g` (node-indexed).
+    fn gather(&self, s: usize, b: &[f64], g: &mut [f64]) {
+        let n = self.n;
+        let links = &self.links[s];
+        for (&(r, src), k) in links.ends.iter().zip(links.k.chunks_exact(n * n)) {
+            let bs = &b[src as usize * n..(src as usize + 1) * n];
+            gather_link(k, bs, &mut g[r as usize * n..(r as usize + 1) * n]);
+        }
+    }
+
+    /// Push within surface `s`: `g_c += P_cᵀ g_parent` from the root down.
+    pub(super) fn push(&self, s: usize, g: &mut [f64]) {
+        let n = self.n;
+        for &id in &self.order[s] {
+            if let Some(ch) = self.tree.children(id) {
+                let parent = g[id as usize * n..(id as usize + 1) * n].to_vec();
+                for (slot, c) in ch.enumerate() {
+                    self.blocks.push_add(
+                        slot,
+                        &parent,
+                        &mut g[c as usize * n..(c as usize + 1) * n],
+                    );
+                }
+            }
+        }
+    }
+
+    /// The gathered-and-pushed inner products at every node of surface `s`.
+    pub fn gathered(&self, s: usize, b: &[f64]) -> Vec<f64> {
+        let mut g = vec![0.0; self.tree.len() * self.n];
+        self.gather(s, b, &mut g);
+        self.push(s, &mut g);
+        g
+    }
+
+    /// The leaf coefficients of `prev`'s radiosity, projected onto this
+    /// tree's leaves (a warm start for the next solve).
+    pub fn project(&self, basis: &Basis, prev: &Solution<D>) -> Vec<f64> {
+        let n = self.n;
+        let rule = basis.product_rule(1);
+        let mut x = vec![0.0; self.len()];
+        let mut phi = vec![0.0; n];
+        for s in 0..self.leaves.len() {
+            for (i, &leaf) in self.leaves[s].iter().enumerate() {
+                let key = self.tree.nodes[leaf as usize].key;
+                let (lo, w) = D::param_box(key);
+                let off = self.offsets[s] + i * n;
+                let measure = D::measure(w);
+                D::for_each_point(lo, w, &rule.nodes, &rule.weights, |p, wt| {
+                    let b = prev.eval(s, p);
+                    prev.node_functions(key, p, &mut phi);
+                    for a in 0..n {
+                        x[off + a] += wt * measure * b * phi[a];
+                    }
+                });
+            }
+        }
+        x
+    }
+
+    /// The emission coefficients at the leaves.
+    pub fn emission(&self, basis: &Basis, world: &dyn EmissionSource) -> Vec<f64> {
+        let n = self.n;
+        let mut e = vec![0.0; self.len()];
+        for s in 0..self.leaves.len() {
+            for (i, &leaf) in self.leaves[s].iter().enumerate() {
+                let (_, w) = D::param_box(self.tree.nodes[leaf as usize].key);
+                let off = self.offsets[s] + i * n;
+                basis.project_constant(D::DIM, w, world.emission_of(s), &mut e[off..off + n]);
+            }
+        }
+        e
+    }
+
+    /// One colour channel's solution from its node coefficients `b` and
+    /// the gathered inner products `g` of the largest-channel links, `g`
+    /// scaled per receiver surface by the channel's reflectance ratio
+    /// `rho_scale` (a ratio of exactly 1 leaves it untouched).
+    pub(super) fn channel_solution(
+        &self,
+        basis: &Basis,
+        max_level: u8,
+        emission: Vec<f64>,
+        rho_scale: &[f64],
+        b: Vec<f64>,
+        mut g: Vec<f64>,
+    ) -> Solution<D> {
+        let n = self.n;
+        for (order, &f) in self.order.iter().zip(rho_scale) {
+            if f != 1.0 {
+                for &id in order {
+                    let r = id as usize * n..(id as usize + 1) * n;
+                    g[r].iter_mut().for_each(|v| *v *= f);
+                }
+            }
+        }
+        Solution::new(basis.clone(), self.tree.clone(), max_level, emission, b, g)
+    }
+}
+
+/// Emission per surface (an object-safe slice of [`World`]).
+pub trait EmissionSource {
+    fn emission_of(&self, surface: usize) -> f64;
+}
+
+impl<W: World + ?Sized> EmissionSource for W {
+    fn emission_of(&self, surface: usize) -> f64 {
+        self.emission(surface)
+    }
+}
+
+impl<D: Domain> Operator for HierarchicalOperator<D> {
+    fn len(&self) -> usize {
+        *self.offsets.last().unwrap_or(&0)
+    }
+    fn blocks(&self) -> Vec<std::ops::Range<usize>> {
+        self.offsets.windows(2).map(|w| w[0]..w[1]).collect()
+    }
+    fn apply_block(&self, block: usize, x: &[f64], out: &mut [f64]) {
+        let b = self.pull(x);
+        let g = self.gathered(block, &b);
+        let n = self.n;
+        for (i, &leaf) in self.leaves[block].iter().enumerate() {
+            out[i * n..(i + 1) * n].copy_from_slice(&g[leaf as usize * n..(leaf as usize + 1) * n]);
+        }
+    }
+    /// Gather in parallel per receiver surface (each thread keeps one
+    /// node-indexed buffer and touches only the receiver's nodes), then
+    /// push; the output is independent of the thread count.
+    fn apply(&self, x: &[f64], out: &mut [f64]) {
+        let b = self.pull(x);
+        let n = self.n;
+        let len = self.tree.len() * n;
+        let parts: Vec<Vec<f64>> = (0..self.leaves.len())
+            .into_par_iter()
+            .map_init(
+                || vec![0.0; len],
+                |g, s| {
+                    self.gather_push_surface(s, &b, g);
+                    let mut part = Vec::with_capacity(self.leaves[s].len() * n);
+                    for &leaf in &self.leaves[s] {
+                        part.extend_from_slice(&g[leaf as usize * n..(leaf as usize + 1) * n]);
+                    }
+                    part
+                },
+            )
+            .collect();
+        for (s, part) in parts.into_iter().enumerate() {
+            out[self.offsets[s]..self.offsets[s + 1]].copy_from_slice(&part);
+        }
+    }
+
+    /// Gauss–Seidel with one pull per sweep: after block `s` is updated only
+    /// surface `s` is pulled again, so a sweep costs O(links + nodes), not
+    /// O(surfaces · nodes).
+    fn gauss_seidel_sweep(&self, e: &[f64], x: &mut [f64], scale: &[f64]) {
+        let n = self.n;
+        let mut b = self.pull(x);
+        let mut g = vec![0.0; self.tree.len() * n];
+        for (s, &f) in scale.iter().enumerate().take(self.leaves.len()) {
+            self.gather_push_surface(s, &b, &mut g);
+            for (i, &leaf) in self.leaves[s].iter().enumerate() {
+                let off = self.offsets[s] + i * n;
+                for a in 0..n {
+                    let o = g[leaf as usize * n + a];
+                    x[off + a] = e[off + a] + if f == 1.0 { o } else { f * o };
+                }
+            }
+            self.pull_surface(s, x, &mut b);
+        }
+    }
+}

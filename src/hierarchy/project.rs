@@ -1,0 +1,438 @@
+//! ProjectKernel (§6.2, §7.3): the oracle's decision on a pair, and the
+//! links of one receiver surface.
+//!
+//! ```text
+//! ProjectKernel(p, q):
+//!   if ask_oracle(p, q) says smooth, or both are at level L: link(p, q)
+//!   else recurse on the children (both nodes, or the larger one)
+//! ```
+//!
+//! The pair (p, q) is linked iff `δ = ρ_p · max|B_q| · ∫∫|G − Ĝ| ≤ eps · Φ`
+//! (Φ = Σ E_i A_i), no partially visible transfer `ρ_p·max|B_q|·∫∫G` exceeds
+//! `eps · Φ`, and, where the basis asks for it
+//! ([`Basis::splits_singular_pairs`], M_M), the pair is not at the kernel's
+//! singularity (there the oracle forces subdivision to level L). Pairs with
+//! ρ_p = 0 or G ≡ 0 get nothing.
+//!
+//! Work runs in parallel per receiver surface; each surface keeps its own
+//! cache of oracle measures and link coefficients, so results do not depend
+//! on the thread count.
+
+use rustc_hash::FxHashMap as HashMap;
+
+use rayon::prelude::*;
+
+use super::oracle::{ask_geometric, ask_oracle, OracleMeasure, OracleRule};
+use super::refine::{Observer, Oracle, RefineParams, Split};
+use super::solution::Solution;
+use super::{Domain, NodeKey, Visibility, World};
+use crate::basis::Basis;
+
+/// A link: receiver, source and its n×n φφ coefficients (ρ_p included).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Link {
+    pub recv: NodeKey,
+    pub src: NodeKey,
+    pub k: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct PairInfo {
+    measure: OracleMeasure,
+    vis: Visibility,
+    near_singular: bool,
+}
+
+/// Per-receiver-surface caches, kept across refinement passes (but
+/// `brightness`, which depends on the previous solution, per pass).
+#[derive(Debug, Default)]
+pub(super) struct SurfaceCache {
+    info: HashMap<(NodeKey, NodeKey), PairInfo>,
+    /// Link coefficients and the quadrature tolerance they were computed to.
+    coeffs: HashMap<(NodeKey, NodeKey), (f64, Vec<f64>)>,
+    brightness: HashMap<NodeKey, f64>,
+    /// The links (and linked pairs) of the last unbudgeted pass, kept to
+    /// be reused as they are when no brightness it read has changed.
+    last_links: Option<(Vec<Link>, usize)>,
+    pub(super) kernel_evaluations: u64,
+    pub(super) rays: u64,
+}
+
+impl SurfaceCache {
+    /// Drops this pass's brightness and the last links: a budgeted pass
+    /// reads its own brightness, and its links are not an unbudgeted
+    /// pass's to reuse.
+    pub(super) fn start_budgeted_pass(&mut self) {
+        self.brightness.clear();
+        self.last_links = None;
+    }
+}
+
+/// What a refinement pass reads: the world, the basis and its oracle rule,
+/// the parameters, Φ and the previous pass's solution.
+pub(super) struct Ctx<'a, W: World + ?Sized> {
+    pub(super) world: &'a W,
+    pub(super) basis: &'a Basis,
+    pub(super) rule: &'a OracleRule,
+    pub(super) params: &'a RefineParams,
+    pub(super) phi_total: f64,
+    /// The previous pass's solution, one per colour channel.
+    pub(super) previous: Option<&'a [Solution<W::Domain>]>,
+}
+
+impl<W: World + ?Sized> Ctx<'_, W> {
+    fn brightness(&self, q: NodeKey) -> f64 {
+        match self.previous {
+            None => self.world.emission(q.surface()).abs(),
+            Some(sols) => sols
+                .iter()
+                .map(|sol| sol.max_abs_over(q, &self.rule.samples))
+                .fold(0.0, f64::max),
+        }
+    }
+
+    fn area(&self, key: NodeKey) -> f64 {
+        let (_, w) = W::Domain::param_box(key);
+        self.world.area(key.surface()) * W::Domain::measure(w)
+    }
+}
+
+/// The quadrature error a link from `q` may have this pass: a tenth of the
+/// power the oracle lets a link neglect, eps · Φ / (10 ρ max|B_q|) in
+/// ∫∫ G dA dA (eps = 0: exact; infinite where ρ B_q = 0, the cheapest rule,
+/// recomputed once B_q > 0).
+pub(super) fn link_tolerance<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    q: NodeKey,
+    rho: f64,
+) -> f64 {
+    let bq = brightness(ctx, cache, q);
+    let tolerance = 0.1 * ctx.params.eps * ctx.phi_total / (rho * bq);
+    if ctx.params.eps > 0.0 && tolerance >= 0.0 {
+        tolerance
+    } else {
+        0.0
+    }
+}
+
+/// The quadrature tolerance to compute (p, q)'s coefficients to, or None
+/// when the cached ones suffice ([`link_tolerance`]). Coefficients are
+/// computed to half of it, so that the next passes (whose brightness
+/// differs a little) reuse them.
+fn coefficients_needed<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    p: NodeKey,
+    q: NodeKey,
+    rho: f64,
+) -> Option<f64> {
+    let tolerance = link_tolerance(ctx, cache, q, rho);
+    match cache.coeffs.get(&(p, q)) {
+        Some(&(used, _)) if used <= tolerance => None,
+        _ => Some(0.5 * tolerance),
+    }
+}
+
+/// Appends the link (p, q) with ρ_p times its cached coefficients, unless
+/// they are all zero.
+fn push_link(cache: &SurfaceCache, p: NodeKey, q: NodeKey, rho: f64, out: &mut Vec<Link>) {
+    if let Some(k) = link_block(&cache.coeffs[&(p, q)].1, rho) {
+        out.push(Link { recv: p, src: q, k });
+    }
+}
+
+/// A link's coefficients, ρ_p times the world's, or None when they are all
+/// zero (no link is made).
+pub(super) fn link_block(coefficients: &[f64], rho: f64) -> Option<Vec<f64>> {
+    let k: Vec<f64> = coefficients.iter().map(|x| x * rho).collect();
+    k.iter().any(|&x| x != 0.0).then_some(k)
+}
+
+/// max|B_q| of this pass, cached.
+fn brightness<W: World + ?Sized>(ctx: &Ctx<'_, W>, cache: &mut SurfaceCache, q: NodeKey) -> f64 {
+    *cache
+        .brightness
+        .entry(q)
+        .or_insert_with(|| ctx.brightness(q))
+}
+
+/// Caches the brightness of every node in `nodes` not cached yet, computed
+/// in parallel.
+pub(super) fn prefetch_brightness<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    nodes: impl Iterator<Item = NodeKey>,
+) {
+    let mut todo: Vec<NodeKey> = nodes
+        .filter(|q| !cache.brightness.contains_key(q))
+        .collect();
+    todo.sort_unstable();
+    todo.dedup();
+    let values: Vec<f64> = todo.par_iter().map(|&q| ctx.brightness(q)).collect();
+    cache.brightness.extend(todo.into_iter().zip(values));
+}
+
+/// The oracle's measures of a pair (no caching).
+fn pair_info<W: World + ?Sized>(ctx: &Ctx<'_, W>, p: NodeKey, q: NodeKey) -> PairInfo {
+    let world = ctx.world;
+    let vis = world.visibility(p, q);
+    let measure = match ctx.params.oracle {
+        Oracle::Kernel => ask_oracle(world, ctx.rule, p, q),
+        Oracle::Geometric => ask_geometric(world, ctx.basis, p, q),
+    };
+    PairInfo {
+        measure,
+        vis,
+        near_singular: world.touching(p, q),
+    }
+}
+
+/// Caches `info` for (p, q) and counts its work.
+fn store_info(cache: &mut SurfaceCache, p: NodeKey, q: NodeKey, info: PairInfo) {
+    cache.kernel_evaluations += info.measure.kernel_evaluations;
+    cache.rays += info.vis.rays;
+    cache.info.insert((p, q), info);
+}
+
+/// What ProjectKernel does with a pair.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Decision {
+    /// Link the pair here.
+    Link,
+    /// Subdivide the receiver and/or the source. `priority` is the pair's
+    /// δ (or, where it is forced or eps = 0, the energy it carries): the
+    /// order in which a link budget refines.
+    Split {
+        split_p: bool,
+        split_q: bool,
+        priority: f64,
+    },
+}
+
+/// The oracle's verdict on (p, q), cached per receiver surface.
+pub(super) fn decide<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    p: NodeKey,
+    q: NodeKey,
+) -> Decision {
+    let world = ctx.world;
+    let l = ctx.params.max_level;
+    if p.level >= l && q.level >= l {
+        return Decision::Link;
+    }
+    let rho = world.reflectance(p.surface());
+    let info = match cache.info.get(&(p, q)) {
+        Some(&info) => info,
+        None => {
+            let info = pair_info(ctx, p, q);
+            store_info(cache, p, q, info);
+            info
+        }
+    };
+    let bq = brightness(ctx, cache, q);
+    let budget = ctx.params.eps * ctx.phi_total;
+    // M_M pairs at the singularity split down to L, except where all the
+    // light they can carry is within the budget: their transport is at
+    // most min(A_p, A_q) (F ≤ 1 both ways), whatever the oracle's samples
+    // say near the singularity.
+    let forced = ctx.basis.splits_singular_pairs()
+        && info.near_singular
+        && (ctx.params.eps == 0.0 || rho * bq * ctx.area(p).min(ctx.area(q)) > budget);
+    let delta = rho * bq * info.measure.misfit * info.vis.fraction;
+    let energy = rho * bq * info.measure.transport.abs();
+    let partial = if info.vis.exact { 0.0 } else { energy };
+    // eps = 0 links every pair that carries light at the finest level,
+    // even where the oracle's samples happen to see no kernel at all.
+    let smooth = if ctx.params.eps == 0.0 {
+        bq == 0.0
+    } else {
+        delta <= budget && partial <= budget
+    };
+    if !forced && smooth {
+        return Decision::Link;
+    }
+    let split_p = p.level < l
+        && (q.level >= l || ctx.params.split == Split::Both || ctx.area(p) >= ctx.area(q));
+    let split_q = q.level < l && (p.level >= l || ctx.params.split == Split::Both || !split_p);
+    let priority = if forced || ctx.params.eps == 0.0 {
+        energy.max(delta)
+    } else {
+        delta.max(partial)
+    };
+    Decision::Split {
+        split_p,
+        split_q,
+        priority,
+    }
+}
+
+/// The child pairs of a split.
+pub(super) fn child_pairs<D: Domain>(
+    p: NodeKey,
+    q: NodeKey,
+    split_p: bool,
+    split_q: bool,
+) -> Vec<(NodeKey, NodeKey)> {
+    match (split_p, split_q) {
+        (true, true) => D::children(p)
+            .flat_map(|c| D::children(q).map(move |d| (c, d)))
+            .collect(),
+        (true, false) => D::children(p).map(|c| (c, q)).collect(),
+        (false, true) => D::children(q).map(|d| (p, d)).collect(),
+        (false, false) => unreachable!("a pair below level L is always split"),
+    }
+}
+
+/// ProjectKernel(p, q) for every source of receiver surface `ps`, then the
+/// coefficients of every linked pair ([`links_of`]). Each pair's measures
+/// and coefficients depend on the pair and the pass alone, so the links
+/// (sorted by receiver, then source) do not depend on the thread count.
+fn project_surface<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    ps: usize,
+) -> (Vec<Link>, usize) {
+    let linked = linked_pairs(ctx, cache, ps);
+    (links_of(ctx, cache, ps, &linked), linked.len())
+}
+
+/// The pairs ProjectKernel links for every source of receiver surface
+/// `ps`, sorted, breadth first: the oracle measures and brightnesses a
+/// level of pairs needs are computed in parallel; the decisions in between
+/// are taken in order.
+pub(super) fn linked_pairs<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    ps: usize,
+) -> Vec<(NodeKey, NodeKey)> {
+    let world = ctx.world;
+    let l = ctx.params.max_level;
+    let mut frontier: Vec<(NodeKey, NodeKey)> = (0..world.surface_count())
+        .filter(|&q| q != ps && world.can_interact(ps, q))
+        .map(|q| (NodeKey::root(ps), NodeKey::root(q)))
+        .collect();
+    let mut linked = Vec::new();
+    while !frontier.is_empty() {
+        let missing: Vec<(NodeKey, NodeKey)> = frontier
+            .iter()
+            .copied()
+            .filter(|&(p, q)| (p.level < l || q.level < l) && !cache.info.contains_key(&(p, q)))
+            .collect();
+        let infos: Vec<PairInfo> = missing
+            .par_iter()
+            .map(|&(p, q)| pair_info(ctx, p, q))
+            .collect();
+        for (&(p, q), info) in missing.iter().zip(infos) {
+            store_info(cache, p, q, info);
+        }
+        prefetch_brightness(ctx, cache, frontier.iter().map(|&(_, q)| q));
+        let mut next = Vec::new();
+        for (p, q) in frontier {
+            match decide(ctx, cache, p, q) {
+                Decision::Link => linked.push((p, q)),
+                Decision::Split {
+                    split_p, split_q, ..
+                } => next.extend(child_pairs::<W::Domain>(p, q, split_p, split_q)),
+            }
+        }
+        frontier = next;
+    }
+    linked.sort_unstable();
+    linked
+}
+
+/// The links of the sorted pairs `linked` of receiver surface `ps`: ρ_p
+/// times the world's coefficients, those not cached to the tolerance the
+/// pass needs computed in parallel (each depends on its pair and tolerance
+/// alone). The world's integrator applies visibility itself; a pair it
+/// finds fully hidden, or with G ≡ 0, gets no link.
+pub(super) fn links_of<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    cache: &mut SurfaceCache,
+    ps: usize,
+    linked: &[(NodeKey, NodeKey)],
+) -> Vec<Link> {
+    let rho = ctx.world.reflectance(ps);
+    prefetch_brightness(ctx, cache, linked.iter().map(|&(_, q)| q));
+    let todo: Vec<((NodeKey, NodeKey), f64)> = linked
+        .iter()
+        .filter_map(|&(p, q)| coefficients_needed(ctx, cache, p, q, rho).map(|t| ((p, q), t)))
+        .collect();
+    let computed: Vec<_> = todo
+        .par_iter()
+        .map(|&((p, q), t)| ctx.world.link_coefficients_within(ctx.basis, p, q, t))
+        .collect();
+    for (&(key, t), c) in todo.iter().zip(computed) {
+        cache.kernel_evaluations += c.kernel_evaluations;
+        cache.rays += c.rays;
+        cache.coeffs.insert(key, (t, c.k));
+    }
+    let mut links = Vec::with_capacity(linked.len());
+    for &(p, q) in linked {
+        push_link(cache, p, q, rho, &mut links);
+    }
+    links
+}
+
+/// One refinement pass over every interacting surface pair, in parallel per
+/// receiver surface. Returns the links sorted by (receiver, source), and
+/// whether every surface's links are the last pass's.
+///
+/// A receiver's decisions and coefficients depend on the pass only through
+/// the brightness of the source nodes it reads (the oracle's measures are
+/// cached). When each of those is bit for bit what the last pass read, the
+/// last pass's links are reused: the same links the traversal would build.
+///
+/// With `cap`, the pass is abandoned (None) as soon as its linked pairs
+/// (counted as the budgeted queue counts them, zero links included) pass
+/// `cap`; whether that happens does not depend on the thread count.
+pub(super) fn refine_pass<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    caches: &mut [SurfaceCache],
+    observer: &dyn Observer,
+    cap: Option<usize>,
+) -> Option<(Vec<Vec<Link>>, bool)> {
+    let world = ctx.world;
+    let total = std::sync::atomic::AtomicUsize::new(0);
+    let over = |t: usize| cap.is_some_and(|c| t > c);
+    let passes: Vec<(Vec<Link>, bool)> = caches
+        .par_iter_mut()
+        .enumerate()
+        .map(|(p, cache)| {
+            if world.reflectance(p) == 0.0 {
+                cache.brightness.clear();
+                return (Vec::new(), true);
+            }
+            if over(total.load(std::sync::atomic::Ordering::Relaxed)) {
+                return (Vec::new(), false);
+            }
+            let unchanged = cache.last_links.is_some()
+                && cache
+                    .brightness
+                    .par_iter()
+                    .all(|(&q, &b)| ctx.brightness(q).to_bits() == b.to_bits());
+            let (links, pairs) = match (unchanged, &cache.last_links) {
+                (true, Some((links, n))) => (links.clone(), *n),
+                _ => {
+                    cache.brightness.clear();
+                    let (links, n) = project_surface(ctx, cache, p);
+                    cache.last_links = Some((links.clone(), n));
+                    (links, n)
+                }
+            };
+            total.fetch_add(pairs, std::sync::atomic::Ordering::Relaxed);
+            observer.surface_refined();
+            (links, unchanged)
+        })
+        .collect();
+    if over(total.into_inner()) {
+        return None;
+    }
+    let all_reused = passes.iter().all(|(_, reused)| *reused);
+    Some((
+        passes.into_iter().map(|(links, _)| links).collect(),
+        all_reused,
+    ))
+}
