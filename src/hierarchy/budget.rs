@@ -1,12 +1,12 @@
 //! Refinement under a link cap (`RefineParams::max_links`).
 //!
-//! A capped pass first runs as an ordinary pass ([`refine_pass`]) that is
+//! A capped pass first runs as an ordinary pass (`refine_pass`) that is
 //! abandoned once its linked pairs pass the cap. When it stays within the
 //! cap its links are exactly the budgeted pass's (which never cuts then,
 //! tests/refine_budget.rs), and it is faster. When it passes the cap, every
 //! cache is dropped, so that the budgeted pass sees the same state for any
 //! thread count, and this and every later pass refine from one global queue
-//! ordered by δ ([`refine_pass_budgeted`]), which stops cleanly when the
+//! ordered by δ (`refine_pass_budgeted`), which stops cleanly when the
 //! next split would exceed the cap.
 
 use rayon::prelude::*;
