@@ -11,10 +11,10 @@
 
 use rayon::prelude::*;
 
+use super::params::Observer;
 use super::project::{
     child_pairs, decide, links_of, refine_pass, Ctx, Decision, Link, SurfaceCache,
 };
-use super::refine::Observer;
 use super::{NodeKey, World};
 
 /// A pair waiting in the budgeted refinement queue: largest δ first, ties

@@ -117,11 +117,17 @@ pub trait Domain: Copy + Default + std::fmt::Debug + Send + Sync + 'static {
 
     /// The tensor points of a per-axis rule `axis` (on [0, 1]) mapped into
     /// the box `(lo, w)`, u-major, into `out` (cleared first).
-    fn points(lo: Param, w: f64, axis: &[f64], out: &mut Vec<Param>);
+    fn points(lo: Param, w: f64, axis: &[f64], out: &mut Vec<Param>) {
+        out.clear();
+        Self::for_each_point(lo, w, axis, axis, |p, _| out.push(p));
+    }
 
     /// The tensor weights of a per-axis rule, u-major (as [`Domain::points`]),
     /// into `out` (cleared first).
-    fn weights(axis: &[f64], out: &mut Vec<f64>);
+    fn weights(axis: &[f64], out: &mut Vec<f64>) {
+        out.clear();
+        Self::for_each_point([0.0; 2], 1.0, axis, axis, |_, w| out.push(w));
+    }
 
     /// `f(point, weight)` for every point of the tensor rule of the
     /// per-axis rule (`nodes`, `weights`) mapped into the box `(lo, w)`,
@@ -196,16 +202,6 @@ impl Domain for Interval {
         }
     }
 
-    fn points(lo: Param, w: f64, axis: &[f64], out: &mut Vec<Param>) {
-        out.clear();
-        out.extend(axis.iter().map(|&x| [lo[0] + w * x, 0.0]));
-    }
-
-    fn weights(axis: &[f64], out: &mut Vec<f64>) {
-        out.clear();
-        out.extend_from_slice(axis);
-    }
-
     #[inline]
     fn for_each_point(
         lo: Param,
@@ -272,20 +268,6 @@ impl Domain for Square {
             lo[1] += h;
         }
         slot
-    }
-
-    fn points(lo: Param, w: f64, axis: &[f64], out: &mut Vec<Param>) {
-        out.clear();
-        for &x in axis {
-            for &y in axis {
-                out.push([lo[0] + w * x, lo[1] + w * y]);
-            }
-        }
-    }
-
-    fn weights(axis: &[f64], out: &mut Vec<f64>) {
-        out.clear();
-        out.extend(axis.iter().flat_map(|a| axis.iter().map(move |b| a * b)));
     }
 
     #[inline]

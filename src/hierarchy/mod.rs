@@ -13,6 +13,8 @@
 //!   receiver surface.
 //! * [`budget`]: refinement under a link cap (the δ-ordered queue).
 //! * [`operator`]: the link hierarchy as an operator (pull, gather, push).
+//! * [`params`]: [`RefineParams`] (with their defaults) and the progress
+//!   [`Observer`].
 //! * [`refine`]: the driver — brightness refinement passes, the per-colour
 //!   solves, [`HierarchicalSolve`].
 //! * [`solve`]: one operator interface (`apply`, `apply_block`) and the
@@ -56,6 +58,7 @@ pub mod domain;
 pub mod key;
 pub mod operator;
 pub mod oracle;
+pub mod params;
 pub mod project;
 pub mod refine;
 pub mod solution;
@@ -69,11 +72,9 @@ mod tests;
 pub use domain::{Domain, Interval, Param, Square, MAX_COEFFS};
 pub use key::{NodeKey, TreeId};
 pub use operator::HierarchicalOperator;
+pub use params::{Observer, Oracle, RefineParams, Silent, Split};
 pub use project::Link;
-pub use refine::{
-    project_kernel, project_kernel_observed, HierarchicalSolve, MemoryUse, Observer, Oracle,
-    RefineParams, Silent, Split,
-};
+pub use refine::{project_kernel, project_kernel_observed, HierarchicalSolve, MemoryUse};
 pub use solution::Solution;
 pub use solve::{gauss_seidel, jacobi, DenseOperator, Operator, SolveParams, SolveReport};
 pub use stream::{

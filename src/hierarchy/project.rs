@@ -23,7 +23,7 @@ use rustc_hash::FxHashMap as HashMap;
 use rayon::prelude::*;
 
 use super::oracle::{ask_geometric, ask_oracle, OracleMeasure, OracleRule};
-use super::refine::{Observer, Oracle, RefineParams, Split};
+use super::params::{Observer, Oracle, RefineParams, Split};
 use super::solution::Solution;
 use super::{Domain, NodeKey, Visibility, World};
 use crate::basis::Basis;

@@ -40,12 +40,11 @@ use rustc_hash::FxHashMap as HashMap;
 
 use super::operator::{gather_link, HierarchicalOperator};
 use super::oracle::OracleRule;
+use super::params::{Observer, RefineParams};
 use super::project::{
     link_block, link_tolerance, linked_pairs, prefetch_brightness, Ctx, SurfaceCache,
 };
-use super::refine::{
-    channel_emission, channel_ratios, total_power, HierarchicalSolve, Observer, RefineParams,
-};
+use super::refine::{channel_emission, channel_ratios, total_power, HierarchicalSolve};
 use super::solve::{scale_blocks, Operator, SolveParams};
 use super::{Counters, Domain, NodeKey, World};
 use crate::basis::Basis;

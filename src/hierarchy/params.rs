@@ -1,0 +1,81 @@
+//! What a top-down projection is asked for: its parameters
+//! ([`RefineParams`], with the one place of their defaults) and the
+//! progress observer.
+
+/// How ProjectKernel subdivides a pair that is not smooth enough.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Split {
+    /// All child pairs, as in the paper's pseudocode.
+    Both,
+    /// Only the larger node, as in HR.
+    Larger,
+}
+
+/// Which smoothness test decides.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Oracle {
+    /// Interpolation error of the kernel samples (§7.3).
+    Kernel,
+    /// Size over distance, as in the original HR.
+    Geometric,
+}
+
+/// Parameters of top-down refinement.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct RefineParams {
+    pub eps: f64,
+    pub max_level: u8,
+    pub split: Split,
+    pub oracle: Oracle,
+    /// Refine–solve passes at most (brightness refinement).
+    pub max_passes: usize,
+    /// A cap on the links (memory): refinement then runs from one queue
+    /// ordered by δ and stops cleanly when the next split would exceed it.
+    pub max_links: Option<usize>,
+}
+
+impl RefineParams {
+    /// The default tolerance eps.
+    pub const DEFAULT_EPS: f64 = 1e-4;
+    /// The default finest level L.
+    pub const DEFAULT_MAX_LEVEL: u8 = 8;
+    /// The default number of refine–solve passes at most.
+    pub const DEFAULT_MAX_PASSES: usize = 8;
+
+    /// Refinement to `eps` down to level `max_level`, every other parameter
+    /// its default: both children split, the kernel oracle,
+    /// [`RefineParams::DEFAULT_MAX_PASSES`] passes, no link cap.
+    pub fn new(eps: f64, max_level: u8) -> RefineParams {
+        RefineParams {
+            eps,
+            max_level,
+            split: Split::Both,
+            oracle: Oracle::Kernel,
+            max_passes: Self::DEFAULT_MAX_PASSES,
+            max_links: None,
+        }
+    }
+}
+
+impl Default for RefineParams {
+    fn default() -> Self {
+        RefineParams::new(Self::DEFAULT_EPS, Self::DEFAULT_MAX_LEVEL)
+    }
+}
+
+/// Progress of a long refine + solve, for progress bars. Methods are called
+/// from worker threads; the default does nothing.
+pub trait Observer: Sync {
+    /// A refinement pass begins over `surfaces` receiver surfaces.
+    fn pass_started(&self, _pass: usize, _surfaces: usize) {}
+    /// One receiver surface of the current pass is refined.
+    fn surface_refined(&self) {}
+    /// The pass's links are built; channel `channel` of `channels` is solving.
+    fn solving(&self, _pass: usize, _links: usize, _channel: usize, _channels: usize) {}
+}
+
+/// An observer that ignores everything.
+pub struct Silent;
+impl Observer for Silent {}
