@@ -1,11 +1,12 @@
 //! Bases against exact mathematics: orthonormality, vanishing moments, the
 //! dual relation and the two-scale relation, by quadrature to 1e-12.
 
-use wavrad::basis::{composite_rule, Basis, Family};
+use wavrad::basis::{composite_rule, names_help, Basis, BASIS_NAMES, MAX_M};
 use wavrad::quadrature::GaussLegendre;
 
 /// A rule exact for the piecewise polynomials of every basis here
-/// (degree ≤ 2·3 + 7 on each of 12 panels, which contain all box edges).
+/// (degree ≤ 23 on each of 12 panels, which contain all box edges: M5's
+/// ψ_j of degree 4 against the moments up to degree 9).
 fn fine_rule() -> GaussLegendre {
     composite_rule(12, 12)
 }
@@ -63,21 +64,19 @@ fn check_orthonormal(basis: &Basis) {
     }
 }
 
-/// ∫ ψ_j(s) s^k ds for k < moments(j) vanishes; the next moment does not (M_M).
+/// ∫ ψ_j(s) s^k ds for k < moments(j) vanishes; the next moment does not
+/// for the orthonormal bases (Alpert's count is exact).
 fn check_vanishing_moments(basis: &Basis) {
     let m = basis.m();
     let rule = fine_rule();
     let mut q = vec![0.0; m];
     for j in 0..m {
-        let moments = match basis.family() {
-            Family::Multiwavelet => m + j,
-            Family::Flatlet => m,
-        };
+        let moments = basis.vanishing_moments(j);
         for k in 0..=moments {
             let mut integral = 0.0;
             for (&x, &w) in rule.nodes.iter().zip(&rule.weights) {
                 basis.eval_psi(x, &mut q);
-                // Centre at ½ so moments are O(1) for every k.
+                // Centred at ½, the best-conditioned monomials on [0, 1].
                 integral += w * q[j] * (x - 0.5).powi(k as i32);
             }
             if k < moments {
@@ -86,10 +85,15 @@ fn check_vanishing_moments(basis: &Basis) {
                     "{} psi_{j}: moment {k} = {integral}",
                     basis.name()
                 );
-            } else if basis.family() == Family::Multiwavelet {
+            } else if basis.is_orthonormal() {
+                // Against the size of what (s − ½)^k has beyond degree
+                // k − 1: the norm of the monic Legendre polynomial of
+                // degree k on [0, 1], (k!)² / ((2k)! √(2k + 1)).
+                let fact = |n: usize| (1..=n).map(|i| i as f64).product::<f64>();
+                let scale = fact(k).powi(2) / (fact(2 * k) * ((2 * k + 1) as f64).sqrt());
                 assert!(
-                    integral.abs() > 1e-6,
-                    "{} psi_{j}: moment {k} should not vanish",
+                    integral.abs() > 1e-2 * scale,
+                    "{} psi_{j}: moment {k} = {integral} should not vanish (scale {scale})",
                     basis.name()
                 );
             }
@@ -161,7 +165,7 @@ macro_rules! basis_tests {
 }
 
 basis_tests! {
-    haar => "haar", m2 => "m2", m3 => "m3", m4 => "m4", f2 => "f2", f3 => "f3",
+    haar => "haar", m2 => "m2", m3 => "m3", m4 => "m4", m5 => "m5", f2 => "f2", f3 => "f3",
 }
 
 #[test]
@@ -204,6 +208,163 @@ fn tensor_filters_are_kronecker_products() {
                 let want = if r == c { 1.0 } else { 0.0 };
                 assert!((p[[r, c]] - want).abs() < 1e-12);
             }
+        }
+    }
+}
+
+#[test]
+fn names_come_from_one_table() {
+    let all = Basis::all();
+    assert_eq!(all.len(), BASIS_NAMES.len());
+    let help = names_help();
+    for (b, name) in all.iter().zip(BASIS_NAMES) {
+        assert_eq!(b.name(), name);
+        assert!(help.contains(name), "{help} lacks {name}");
+    }
+    assert!(BASIS_NAMES.contains(&"m5"));
+    assert_eq!(all.iter().map(Basis::m).max(), Some(MAX_M));
+    let err = Basis::from_name("m9").unwrap_err().to_string();
+    assert!(err.contains("`m9`") && err.contains(&help), "{err}");
+}
+
+#[test]
+fn m5_is_alpert_with_five_functions() {
+    let b = Basis::from_name("M5").unwrap();
+    assert_eq!((b.name(), b.m()), ("m5", 5));
+    assert!(b.is_orthonormal());
+    assert_eq!(b.boxes_per_axis(), None);
+    assert_eq!(b.polynomial_degree(), 4);
+    assert_eq!(b.samples_per_axis(), 5);
+    assert_eq!(b.separated_points(), 5);
+    assert_eq!(
+        (0..5).map(|j| b.vanishing_moments(j)).collect::<Vec<_>>(),
+        [5, 6, 7, 8, 9]
+    );
+    assert_eq!(b.synthesis().dim(), (10, 10));
+    assert_eq!(b.synthesis_2d().dim(), (100, 100));
+}
+
+/// Every detail row of S starts with a positive entry (the sign convention).
+#[test]
+fn detail_rows_start_positive() {
+    for b in Basis::all() {
+        let s = b.synthesis();
+        let m = b.m();
+        for j in m..2 * m {
+            let first = (0..2 * m)
+                .map(|c| s[[j, c]])
+                .find(|x| x.abs() > 1e-12)
+                .unwrap();
+            assert!(first > 0.0, "{} row {j}", b.name());
+        }
+    }
+}
+
+/// The smooth rows of M_M are the parent's φ in the children's φ:
+/// `S[a, side·M + b] = ∫ φ_a(s) √2 φ_b(2s − side) ds`, here by quadrature
+/// of the evaluated functions on each half.
+#[test]
+fn multiwavelet_smooth_rows_are_child_projections() {
+    for b in Basis::all()
+        .into_iter()
+        .filter(|b| b.boxes_per_axis().is_none())
+    {
+        let m = b.m();
+        let s = b.synthesis();
+        let g = GaussLegendre::new(m + 2);
+        let (mut parent, mut child) = (vec![0.0; m], vec![0.0; m]);
+        for side in 0..2 {
+            let mut want = vec![vec![0.0; m]; m];
+            for (x, w) in g.mapped(0.5 * side as f64, 0.5 * (side + 1) as f64) {
+                b.eval_phi(x, &mut parent);
+                b.eval_phi(2.0 * x - side as f64, &mut child);
+                for a in 0..m {
+                    for c in 0..m {
+                        want[a][c] += w * parent[a] * 2f64.sqrt() * child[c];
+                    }
+                }
+            }
+            for a in 0..m {
+                for c in 0..m {
+                    let got = s[[a, side * m + c]];
+                    assert!(
+                        (got - want[a][c]).abs() < 1e-13,
+                        "{} S[{a},{side}·M+{c}]",
+                        b.name()
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// The last detail of M_M is fixed, up to sign, by its 2M − 1 vanishing
+/// moments alone: solve the moment equations for its child coefficients
+/// (last coefficient 1, Gaussian elimination) and compare with S's last row.
+#[test]
+fn multiwavelet_last_detail_solves_the_moment_equations() {
+    for b in Basis::all()
+        .into_iter()
+        .filter(|b| b.boxes_per_axis().is_none())
+    {
+        let m = b.m();
+        let n = 2 * m;
+        let g = GaussLegendre::new(n + 1);
+        let mut child = vec![0.0; m];
+        // mom[k][c] = ∫ (s − ½)^k √2 φ_c^child(s) ds, k < 2M − 1.
+        let mut mom = vec![vec![0.0; n]; n - 1];
+        for side in 0..2 {
+            for (x, w) in g.mapped(0.5 * side as f64, 0.5 * (side + 1) as f64) {
+                b.eval_phi(2.0 * x - side as f64, &mut child);
+                for (k, row) in mom.iter_mut().enumerate() {
+                    for c in 0..m {
+                        row[side * m + c] += w * (x - 0.5).powi(k as i32) * 2f64.sqrt() * child[c];
+                    }
+                }
+            }
+        }
+        // Unknowns y_0..y_{n−2}, y_{n−1} = 1: Σ_c mom[k][c] y_c = 0.
+        let mut a: Vec<Vec<f64>> = mom
+            .iter()
+            .map(|r| {
+                let mut e = r[..n - 1].to_vec();
+                e.push(-r[n - 1]);
+                e
+            })
+            .collect();
+        for col in 0..n - 1 {
+            let piv = (col..n - 1)
+                .max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))
+                .unwrap();
+            a.swap(col, piv);
+            let pivot_row = a[col].clone();
+            for (r, row) in a.iter_mut().enumerate() {
+                if r != col {
+                    let f = row[col] / pivot_row[col];
+                    row.iter_mut()
+                        .zip(&pivot_row)
+                        .skip(col)
+                        .for_each(|(x, p)| *x -= f * p);
+                }
+            }
+        }
+        let mut y: Vec<f64> = (0..n - 1).map(|i| a[i][n - 1] / a[i][i]).collect();
+        y.push(1.0);
+        let norm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let sign = if y.iter().find(|v| v.abs() > 1e-12).unwrap() > &0.0 {
+            1.0
+        } else {
+            -1.0
+        };
+        let s = b.synthesis();
+        for (c, v) in y.iter().enumerate() {
+            let want = sign * v / norm;
+            assert!(
+                (s[[n - 1, c]] - want).abs() < 1e-10,
+                "{} S[{},{c}]",
+                b.name(),
+                n - 1
+            );
         }
     }
 }

@@ -3,7 +3,7 @@
 
 use ndarray::Array2;
 use proptest::prelude::*;
-use wavrad::basis::Basis;
+use wavrad::basis::{Basis, BASIS_NAMES};
 use wavrad::transform::{
     nonstandard_down, nonstandard_up, pull, push, pyramid_down, pyramid_up, significant_count,
     threshold, CoeffKind, Filters,
@@ -35,7 +35,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
 
     #[test]
-    fn pyramid_round_trip(bi in 0usize..6, levels in 0u32..7, seed in any::<u64>(), dual in any::<bool>()) {
+    fn pyramid_round_trip(bi in 0usize..BASIS_NAMES.len(), levels in 0u32..7, seed in any::<u64>(), dual in any::<bool>()) {
         let basis = &Basis::all()[bi];
         let kind = if dual { CoeffKind::Dual } else { CoeffKind::Primal };
         let v = random_vec((1 << levels) * basis.m(), seed);
@@ -45,7 +45,7 @@ proptest! {
     }
 
     #[test]
-    fn nonstandard_round_trip(bi in 0usize..6, levels in 0u32..5, seed in any::<u64>(), dual in any::<bool>()) {
+    fn nonstandard_round_trip(bi in 0usize..BASIS_NAMES.len(), levels in 0u32..5, seed in any::<u64>(), dual in any::<bool>()) {
         let basis = &Basis::all()[bi];
         let kind = if dual { CoeffKind::Dual } else { CoeffKind::Primal };
         let n = (1 << levels) * basis.m();
@@ -58,7 +58,7 @@ proptest! {
     }
 
     #[test]
-    fn pull_then_push_of_details_only(bi in 0usize..6, levels in 1u32..7, seed in any::<u64>()) {
+    fn pull_then_push_of_details_only(bi in 0usize..BASIS_NAMES.len(), levels in 1u32..7, seed in any::<u64>()) {
         // Push of a pulled pyramid with its finer φ zeroed rebuilds the input:
         // the φ_L and the (φ_0, ψ_0..ψ_{L−1}) parts each carry the whole function.
         let basis = &Basis::all()[bi];
@@ -202,5 +202,32 @@ fn tableau_blocks_name_the_transform_layout() {
         );
         assert!(locate(n, m, n, 0).is_none());
         assert!(tableau_blocks(n + 1, m).is_none());
+    }
+}
+
+/// Every basis, every level up to 5, both kinds: pyramid and non-standard
+/// transforms reconstruct their input (the proptests above sample bases at
+/// random; this covers each one every run).
+#[test]
+fn every_basis_reconstructs_at_every_level() {
+    for basis in Basis::all() {
+        for levels in 0..=5u32 {
+            for kind in [CoeffKind::Primal, CoeffKind::Dual] {
+                let n = (1 << levels) * basis.m();
+                let v = random_vec(n, 5 + levels as u64);
+                let back = pyramid_down(&basis, kind, &pyramid_up(&basis, kind, &v));
+                assert!(
+                    max_abs_diff(&v, &back) < 1e-12,
+                    "{} L{levels}",
+                    basis.name()
+                );
+                let a = Array2::from_shape_vec((n, n), random_vec(n * n, 9)).unwrap();
+                let mut t = a.clone();
+                nonstandard_up(&basis, kind, &mut t);
+                nonstandard_down(&basis, kind, &mut t);
+                let d = (&t - &a).iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                assert!(d < 1e-11, "{} L{levels}: {d}", basis.name());
+            }
+        }
     }
 }

@@ -39,7 +39,7 @@ pub(super) fn synthesis(m: usize) -> Array2<f64> {
     }
     for j in 0..m {
         let mut row = g[m + j].clone();
-        super::sign_first_positive(&mut row);
+        super::linalg::sign_first_positive(&mut row);
         for c in 0..n {
             s[[m + j, c]] = row[c];
         }

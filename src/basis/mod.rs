@@ -17,28 +17,20 @@
 //! Every function lives on the unit node [0, 1] and is orthonormal with respect
 //! to the parameter measure, so a child φ on [0, ½] is `√2 · φ(2s)`.
 
+mod describe;
 mod flatlet;
+mod linalg;
 mod multiwavelet;
+mod rules;
+mod table;
 
 use ndarray::Array2;
 
-use crate::quadrature::{orthonormal_legendre, GaussLegendre};
+use crate::quadrature::orthonormal_legendre;
 
-/// The two families of §7.1.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Family {
-    /// M_M: smooth functions are the orthonormal Legendre polynomials of degree < M.
-    Multiwavelet,
-    /// F_M: smooth functions are M adjacent boxes of equal width.
-    Flatlet,
-}
-
-/// An unknown basis name.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown basis `{name}` (expected one of: haar, m1, m2, m3, m4, f1, f2, f3)")]
-pub struct UnknownBasis {
-    pub name: String,
-}
+pub use linalg::composite_rule;
+pub(crate) use linalg::invert;
+pub use table::{names_help, Family, UnknownBasis, BASIS_NAMES};
 
 /// A tree-wavelet basis with M smooth and M detail functions per node.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,41 +45,28 @@ pub struct Basis {
 /// The largest M of any basis: callers size their per-node scratch arrays
 /// with it (`[0.0; MAX_M]` on a segment, `[0.0; MAX_M * MAX_M]` on a quad),
 /// so that a new basis changes this constant and nothing outside basis/.
-pub const MAX_M: usize = 4;
-
-/// The bases with a name on every interface, in the order figures list them.
-pub const BASIS_NAMES: [&str; 6] = ["haar", "m2", "m3", "m4", "f2", "f3"];
+pub const MAX_M: usize = table::TABLE_MAX_M;
 
 impl Basis {
-    /// The basis called `name`: `haar` (= `m1` = `f1`), `m2`, `m3`, `m4`, `f2`, `f3`.
+    /// The basis called `name` (any case): one of [`BASIS_NAMES`] or an
+    /// alias ([`names_help`] lists them).
     pub fn from_name(name: &str) -> Result<Basis, UnknownBasis> {
-        match name.to_ascii_lowercase().as_str() {
-            "haar" | "m1" | "f1" => Ok(Self::multiwavelet(1, "haar")),
-            "m2" => Ok(Self::multiwavelet(2, "m2")),
-            "m3" => Ok(Self::multiwavelet(3, "m3")),
-            "m4" => Ok(Self::multiwavelet(4, "m4")),
-            "f2" => Ok(Self::flatlet(2, "f2")),
-            "f3" => Ok(Self::flatlet(3, "f3")),
-            _ => Err(UnknownBasis {
-                name: name.to_string(),
-            }),
-        }
+        let e = table::lookup(name).ok_or_else(|| UnknownBasis {
+            name: name.to_string(),
+        })?;
+        let s = match e.family {
+            Family::Multiwavelet => multiwavelet::synthesis(e.m),
+            Family::Flatlet => flatlet::synthesis(e.m),
+        };
+        Ok(Self::with_synthesis(e.name, e.family, e.m, s))
     }
 
-    /// Every named basis.
+    /// Every named basis, in the order of [`BASIS_NAMES`].
     pub fn all() -> Vec<Basis> {
         BASIS_NAMES
             .iter()
             .map(|n| Self::from_name(n).expect("built-in names are valid"))
             .collect()
-    }
-
-    fn multiwavelet(m: usize, name: &'static str) -> Basis {
-        Self::with_synthesis(name, Family::Multiwavelet, m, multiwavelet::synthesis(m))
-    }
-
-    fn flatlet(m: usize, name: &'static str) -> Basis {
-        Self::with_synthesis(name, Family::Flatlet, m, flatlet::synthesis(m))
     }
 
     fn with_synthesis(name: &'static str, family: Family, m: usize, s: Array2<f64>) -> Basis {
@@ -105,6 +84,9 @@ impl Basis {
         self.name
     }
 
+    /// The family of §7.1. What quadrature and figures need of it are the
+    /// queries of rules.rs and describe.rs; the family itself stays a
+    /// description for basis/ and the shared core's queries.
     pub fn family(&self) -> Family {
         self.family
     }
@@ -181,131 +163,17 @@ impl Basis {
         }
     }
 
-    /// The points per axis at which the oracle samples the kernel and the
-    /// link quadrature evaluates it (§7.3): M Gauss points for M_M, two per
-    /// box for F_M, and two for Haar ("at least a two point quadrature rule").
-    pub fn samples_per_axis(&self) -> usize {
-        match (self.family, self.m) {
-            (_, 1) => 2,
-            (Family::Multiwavelet, m) => m,
-            (Family::Flatlet, m) => 2 * m,
-        }
-    }
-
-    /// The sample points on the unit node used by [`Basis::samples_per_axis`]:
-    /// a Gauss rule of that many points for M_M, a 2-point rule in each box
-    /// for F_M. Returned as `(nodes, weights)` of a rule on [0, 1].
-    pub fn sample_rule(&self) -> GaussLegendre {
-        match (self.family, self.m) {
-            (Family::Multiwavelet, m) if m > 1 => GaussLegendre::new(m),
-            (_, m) => composite_rule(m, 2),
-        }
-    }
-
-    /// An exact rule for products of two smooth functions on the node:
-    /// M Gauss points suffice for M_M (degree 2M − 2), one per box for F_M.
-    /// Used for basis checks, not for the kernel.
-    pub fn product_rule(&self, extra: usize) -> GaussLegendre {
-        match self.family {
-            Family::Multiwavelet => GaussLegendre::new(self.m + extra),
-            Family::Flatlet => composite_rule(2 * self.m, 1 + extra),
-        }
-    }
-
     /// The tensor-product synthesis filter for D = 2 (quadtree nodes): a
     /// 4M²×4M² matrix. Rows: kind (φφ, ψφ, φψ, ψψ — the first letter for u),
     /// then a_u, then a_v. Columns: child in Morton order (bit 0 = u half,
     /// bit 1 = v half), then b_u, then b_v. Node coefficient (a_u, a_v) is at
     /// `a_u·M + a_v`.
     pub fn synthesis_2d(&self) -> Array2<f64> {
-        tensor2(&self.s, self.m)
+        linalg::tensor2(&self.s, self.m)
     }
 
     /// The tensor-product dual filter for D = 2, laid out as [`Basis::synthesis_2d`].
     pub fn dual_2d(&self) -> Array2<f64> {
-        tensor2(&self.d, self.m)
-    }
-}
-
-/// `k` equal panels with an `n`-point Gauss rule in each, on [0, 1].
-pub fn composite_rule(k: usize, n: usize) -> GaussLegendre {
-    let g = GaussLegendre::new(n);
-    let mut nodes = Vec::with_capacity(k * n);
-    let mut weights = Vec::with_capacity(k * n);
-    for p in 0..k {
-        let a = p as f64 / k as f64;
-        let b = (p + 1) as f64 / k as f64;
-        for (x, w) in g.mapped(a, b) {
-            nodes.push(x);
-            weights.push(w);
-        }
-    }
-    GaussLegendre { nodes, weights }
-}
-
-fn tensor2(f: &Array2<f64>, m: usize) -> Array2<f64> {
-    let mm = m * m;
-    let mut out = Array2::zeros((4 * mm, 4 * mm));
-    for kind in 0..4 {
-        let (ku, kv) = (kind & 1, kind >> 1);
-        for au in 0..m {
-            for av in 0..m {
-                let row = kind * mm + au * m + av;
-                for child in 0..4 {
-                    let (cu, cv) = (child & 1, child >> 1);
-                    for bu in 0..m {
-                        for bv in 0..m {
-                            let col = child * mm + bu * m + bv;
-                            out[[row, col]] =
-                                f[[ku * m + au, cu * m + bu]] * f[[kv * m + av, cv * m + bv]];
-                        }
-                    }
-                }
-            }
-        }
-    }
-    out
-}
-
-/// Inverse of a small square matrix by Gauss–Jordan with partial pivoting.
-pub(crate) fn invert(a: &Array2<f64>) -> Array2<f64> {
-    let n = a.nrows();
-    let mut m = a.clone();
-    let mut inv = Array2::<f64>::eye(n);
-    for col in 0..n {
-        let piv = (col..n)
-            .max_by(|&i, &j| m[[i, col]].abs().total_cmp(&m[[j, col]].abs()))
-            .expect("non-empty");
-        assert!(m[[piv, col]].abs() > 1e-14, "singular filter matrix");
-        for k in 0..n {
-            m.swap([col, k], [piv, k]);
-            inv.swap([col, k], [piv, k]);
-        }
-        let p = m[[col, col]];
-        for k in 0..n {
-            m[[col, k]] /= p;
-            inv[[col, k]] /= p;
-        }
-        for r in 0..n {
-            if r != col {
-                let f = m[[r, col]];
-                if f != 0.0 {
-                    for k in 0..n {
-                        m[[r, k]] -= f * m[[col, k]];
-                        inv[[r, k]] -= f * inv[[col, k]];
-                    }
-                }
-            }
-        }
-    }
-    inv
-}
-
-/// Signs a detail row so that its first entry of magnitude > 1e-12 is positive.
-pub(crate) fn sign_first_positive(row: &mut [f64]) {
-    if let Some(&first) = row.iter().find(|x| x.abs() > 1e-12) {
-        if first < 0.0 {
-            row.iter_mut().for_each(|x| *x = -*x);
-        }
+        linalg::tensor2(&self.d, self.m)
     }
 }

@@ -62,7 +62,7 @@ pub(super) fn synthesis(m: usize) -> Array2<f64> {
     }
     for j in m..n {
         let mut row: Vec<f64> = (0..n).map(|c| s[[j, c]]).collect();
-        super::sign_first_positive(&mut row);
+        super::linalg::sign_first_positive(&mut row);
         for c in 0..n {
             s[[j, c]] = row[c];
         }

@@ -11,8 +11,8 @@ use super::{commit, parse_basis, stage};
 #[derive(Debug, ClapArgs)]
 #[command(after_help = "Example:\n  wavrad basis --basis m2 --out out/m2")]
 pub struct Args {
-    /// Basis: haar, m2, m3, m4, f2, f3.
-    #[arg(long, value_parser = parse_basis)]
+    /// Basis (one of the names below).
+    #[arg(long, value_parser = parse_basis, help = format!("Basis: {}.", wavrad::basis::names_help()))]
     pub basis: Basis,
     /// Output directory.
     #[arg(long)]
@@ -31,7 +31,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         Some(&["matrix", "row", "col", "value"]),
         filter_rows(&a.basis),
     )?;
-    if a.basis.m() == 1 {
+    if a.basis.is_haar() {
         wavrad::plot::haar_construction_plot(&out.join("haar_construction.png"), 8)?;
     }
     commit(staged)?;

@@ -8,21 +8,12 @@ use plotters::prelude::*;
 
 use super::raster::{Canvas, PixelMap, Stroke};
 use super::{bold, centered_text, render_png, subscript, Area, PlotError, FONT};
-use crate::basis::{Basis, Family};
+use crate::basis::Basis;
 
 /// Samples per function in [`basis_plot`]: at the midpoints (i + ½)/N, so a
 /// jump between samples is drawn as a (nearly) vertical segment and never
 /// sampled exactly on a box edge.
 const SAMPLES: usize = 800;
-
-/// The display name of a basis: `Haar`, `M2`, `F3`, …
-fn display_name(basis: &Basis) -> String {
-    if basis.m() == 1 {
-        "Haar".to_string()
-    } else {
-        basis.name().to_ascii_uppercase()
-    }
-}
 
 /// Splits `text` into lines of at most about `width` characters at spaces.
 fn wrap(text: &str, width: usize) -> Vec<String> {
@@ -84,12 +75,12 @@ pub fn basis_plot(path: &Path, basis: &Basis, caption: &str) -> Result<(), PlotE
         )));
     }
     let ylim = nice_limit(ymax * 1.08);
-    let family = match basis.family() {
-        Family::Multiwavelet if m == 1 => "piecewise constant, Haar",
-        Family::Multiwavelet => "multiwavelet: Legendre polynomials",
-        Family::Flatlet => "flatlet: piecewise constant boxes",
-    };
-    let title = format!("{} basis ({}), M = {}", display_name(basis), family, m);
+    let title = format!(
+        "{} basis ({}), M = {}",
+        basis.display_name(),
+        basis.family_description(),
+        m
+    );
     let caption_lines = wrap(caption, (width as usize / 10).max(40));
 
     let draw = |root: &Area| -> Result<Vec<Stroke>, PlotError> {

@@ -14,16 +14,16 @@
 //!
 //! **Floor.** The L2 projection of B onto the finest space of level L is
 //! computed element by element, `c_a = ∫_e B φ_a du` (the node functions
-//! are orthonormal in parameter measure), with an 8×8-sub-cell, 6×6-Gauss
-//! rule (sub-cells aligned to the flatlet boxes), and its error is measured
-//! with the same composite rule. For F_M the composite rule's sub-cell count
-//! is rounded up to a multiple of M ([`subcells_for`]) so that no sub-cell
-//! straddles a box edge.
+//! are orthonormal in parameter measure), with a composite 6×6-Gauss rule
+//! on sub-cells (8×8 per element for M_M and Haar), and its error is measured
+//! with the same composite rule. For box bases the sub-cells of both rules
+//! are aligned to the boxes ([`Basis::projection_subcells`],
+//! [`subcells_for`]), so that no sub-cell straddles a box edge.
 
 use super::kernel::point_polygon_ff;
 use super::quadrature::node_functions;
 use super::scene::Scene;
-use crate::basis::{Basis, Family};
+use crate::basis::Basis;
 use crate::hierarchy::NodeKey;
 use crate::quadrature::GaussLegendre;
 
@@ -56,12 +56,11 @@ pub fn exact_receiver<'a>(
 }
 
 /// Composite sub-cells per element axis for a basis: 4, rounded up to a
-/// multiple of M for F_M.
+/// multiple of the boxes per axis of a box basis (M for F_M), so that no
+/// sub-cell straddles a box edge.
 pub fn subcells_for(basis: &Basis) -> usize {
-    match basis.family() {
-        Family::Flatlet => 4usize.div_ceil(basis.m()) * basis.m(),
-        Family::Multiwavelet => 4,
-    }
+    let boxes = basis.boxes_per_axis().unwrap_or(1);
+    4usize.div_ceil(boxes) * boxes
 }
 
 /// Σ over the composite rule of `f(u)·w` for level L, `sub` sub-cells.
@@ -112,10 +111,7 @@ pub fn floor_l1_error(basis: &Basis, exact: impl Fn([f64; 2]) -> f64, level: u8)
     let m = basis.m();
     let n = m * m;
     let per = 1usize << level;
-    let sub = match basis.family() {
-        Family::Flatlet => 2 * m,
-        Family::Multiwavelet => 8,
-    };
+    let sub = basis.projection_subcells();
     let g = GaussLegendre::new(6);
     let mut coeffs = vec![0.0; per * per * n];
     let mut phi = vec![0.0; n];

@@ -1,25 +1,12 @@
 //! Basis shapes and filters (§4, §7.1, Figs 2–4).
 
-use crate::basis::{Basis, Family};
+use crate::basis::Basis;
 use crate::io::fmt_f64;
 
-/// One caption line: the family and each detail's vanishing moments.
+/// One caption line: the family and each detail's vanishing moments
+/// ([`Basis::caption`]).
 pub fn basis_caption(basis: &Basis) -> String {
-    let m = basis.m();
-    match basis.family() {
-        Family::Multiwavelet if m == 1 => {
-            "Haar (= M1 = F1): box φ, ψ with 1 vanishing moment".to_string()
-        }
-        Family::Multiwavelet => format!(
-            "M{m}: Legendre φ of degree < {m}; ψ_j has {} vanishing moments (Alpert)",
-            (0..m).map(|j| (m + j).to_string()).collect::<Vec<_>>().join(", ")
-        ),
-        Family::Flatlet => format!(
-            "F{m}: {m} boxes per node; every ψ has {m} vanishing moments (Gram polynomials of degree {}..{})",
-            m,
-            2 * m - 1
-        ),
-    }
+    basis.caption()
 }
 
 /// `matrix,row,col,value` rows for S and D = S^-T.

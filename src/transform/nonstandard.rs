@@ -17,7 +17,7 @@
 use ndarray::Array2;
 
 use super::{CoeffKind, Filters};
-use crate::basis::Basis;
+use crate::basis::{Basis, MAX_M};
 
 fn check_square(a: &Array2<f64>, m: usize) -> usize {
     let n = a.nrows();
@@ -150,7 +150,7 @@ fn row_down(f: &Filters, row: &mut [f64], tmp: &mut [f64]) {
     let size = row.len();
     let half = size / 2;
     let w = 2 * m;
-    let mut inp = [0.0; 16];
+    let mut inp = [0.0; 2 * MAX_M];
     for j in 0..half / m {
         inp[..m].copy_from_slice(&row[j * m..(j + 1) * m]);
         inp[m..w].copy_from_slice(&row[half + j * m..half + (j + 1) * m]);

@@ -1,0 +1,78 @@
+//! The classification of a sub-pair: separated pairs take the Gauss rule
+//! (`separated.rs`), nearly touching M_M pairs split, and touching pairs
+//! take the box rules (`boxes.rs`) or the singular M_M rule
+//! (`singular.rs`).
+
+use super::super::geom::{add, norm, polygon_diameter, polygon_polygon, scale as scale3, sub, V3};
+use super::ctx::{Ctx, SubBox};
+use super::rules::gauss_rule;
+use super::separated::points_for;
+
+/// A lower bound of the distance between two polygons: the distance of
+/// their vertex centroids less the radii of the spheres about them that
+/// hold each polygon (0 when the spheres overlap).
+fn sphere_gap(a: &[V3; 4], b: &[V3; 4]) -> f64 {
+    let centre = |q: &[V3; 4]| scale3(add(add(q[0], q[1]), add(q[2], q[3])), 0.25);
+    let radius = |q: &[V3; 4], c: V3| q.iter().map(|&x| norm(sub(x, c))).fold(0.0, f64::max);
+    let (ca, cb) = (centre(a), centre(b));
+    (norm(sub(ca, cb)) - radius(a, ca) - radius(b, cb)).max(0.0)
+}
+
+impl Ctx<'_> {
+    pub(super) fn pair(&mut self, p: SubBox, q: SubBox, depth: usize) {
+        let pp = self.rq.box_polygon(p.lo, p.w);
+        let qp = self.sq.box_polygon(q.lo, q.w);
+        let size = polygon_diameter(&pp).max(polygon_diameter(&qp));
+        // A far pair's rule is the basis's own whatever its exact distance:
+        // when a lower bound of the distance (bounding spheres) already
+        // gives p_min points, the exact polygon distance (the costlier part
+        // of a far pair) would give the same rule.
+        let bound = sphere_gap(&pp, &qp);
+        let separated = if self.box_inner { 2.0 } else { 1.0 };
+        if bound >= separated * size {
+            let full = if self.box_inner { 7.5 } else { 5.0 };
+            let digits = self.digits(&pp, &qp, bound, full);
+            if points_for(bound / size, self.p_min, digits) == self.p_min {
+                self.gauss(p, q, self.p_min);
+                return;
+            }
+        }
+        let dist = polygon_polygon(&pp, &qp);
+        let rho = dist / size;
+        if self.box_inner {
+            if rho >= 2.0 {
+                let digits = self.digits(&pp, &qp, dist, 7.5);
+                let np = points_for(rho, self.p_min, digits);
+                if np <= 3 {
+                    self.gauss(p, q, np);
+                } else {
+                    // Exact inner integral (Lambert, ~10 kernel samples' cost)
+                    // under a p×p Gauss outer rule: p² evaluations, not p⁴.
+                    let rule: Vec<(f64, f64)> = gauss_rule(np).mapped(0.0, 1.0).collect();
+                    self.box_lambert(p, q, &pp, &qp, &rule, &rule);
+                }
+            } else if let Some(jr) = self.recv_jacobian {
+                self.box_contour(p, q, &pp, &qp, jr);
+            } else {
+                self.box_graded(p, q, &pp, &qp);
+            }
+        } else if rho >= 1.0 {
+            // M_M pairs that the oracle links away from the singularity need
+            // less than boxes: 5/ln 2ρ gives ~1e-6 relative.
+            let digits = self.digits(&pp, &qp, dist, 5.0);
+            let np = points_for(rho, self.p_min, digits);
+            self.gauss(p, q, np);
+        } else if rho > 0.1 && depth < 4 {
+            let tolerance = self.tolerance;
+            self.tolerance /= 16.0;
+            for c in p.children() {
+                for d in q.children() {
+                    self.pair(c, d, depth + 1);
+                }
+            }
+            self.tolerance = tolerance;
+        } else {
+            self.singular(p, q, &pp, &qp);
+        }
+    }
+}

@@ -1,0 +1,108 @@
+//! The state of one node pair's integration: the pair, the accumulated
+//! coefficients and the counts, with the node functions and the parameter
+//! sub-boxes the rules work on.
+
+use super::super::bvh::Bvh;
+use super::super::geom::QuadGeom;
+use crate::basis::{Basis, MAX_M};
+use crate::hierarchy::NodeKey;
+
+/// A parameter sub-box of a surface.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct SubBox {
+    pub(super) lo: [f64; 2],
+    pub(super) w: f64,
+}
+
+impl SubBox {
+    pub(super) fn children(self) -> [SubBox; 4] {
+        let h = 0.5 * self.w;
+        let [a, b] = self.lo;
+        [
+            SubBox { lo: [a, b], w: h },
+            SubBox {
+                lo: [a + h, b],
+                w: h,
+            },
+            SubBox {
+                lo: [a, b + h],
+                w: h,
+            },
+            SubBox {
+                lo: [a + h, b + h],
+                w: h,
+            },
+        ]
+    }
+    pub(super) fn at(self, s: f64, t: f64) -> [f64; 2] {
+        [self.lo[0] + self.w * s, self.lo[1] + self.w * t]
+    }
+}
+
+/// The node functions `w^{-1} φ_{a_u}(·) φ_{a_v}(·)` of a 2D node at
+/// surface parameter `p` (clamped into the node).
+pub fn node_functions(basis: &Basis, key: NodeKey, p: [f64; 2], out: &mut [f64]) {
+    let (lo, w) = key.param_box(2);
+    let m = basis.m();
+    let mut fu = [0.0; MAX_M];
+    let mut fv = [0.0; MAX_M];
+    basis.eval_phi(((p[0] - lo[0]) / w).clamp(0.0, 1.0), &mut fu[..m]);
+    basis.eval_phi(((p[1] - lo[1]) / w).clamp(0.0, 1.0), &mut fv[..m]);
+    for a in 0..m {
+        for c in 0..m {
+            out[a * m + c] = fu[a] * fv[c] / w;
+        }
+    }
+}
+
+/// One node pair under integration.
+pub(super) struct Ctx<'a> {
+    pub(super) basis: &'a Basis,
+    pub(super) rq: &'a QuadGeom,
+    pub(super) sq: &'a QuadGeom,
+    pub(super) rkey: NodeKey,
+    pub(super) skey: NodeKey,
+    pub(super) n: usize,
+    /// The smooth functions are constant on boxes ([`Basis::boxes_per_axis`]):
+    /// the inner integral against a source box is a form factor.
+    pub(super) box_inner: bool,
+    /// Points per axis of the coarsest separated rule
+    /// ([`Basis::separated_points`]).
+    pub(super) p_min: usize,
+    /// The receiver's Jacobian when it is constant (a parallelogram).
+    pub(super) recv_jacobian: Option<f64>,
+    /// Allowed absolute error in `∫∫ G dA dA` of the current sub-pair.
+    pub(super) tolerance: f64,
+    /// Partial visibility sampled per Gauss point pair (the separated
+    /// rules); the other rules take the pair's fraction, `scale`.
+    pub(super) occlusion: Option<Occlusion<'a>>,
+    pub(super) scale: f64,
+    /// The coefficients, `k[a·n + b]`.
+    pub(super) k: Vec<f64>,
+    pub(super) evals: u64,
+    pub(super) rays: u64,
+}
+
+/// The quads that may block segments between a pair (none: all visible).
+#[derive(Debug, Clone, Copy)]
+pub struct Occlusion<'a> {
+    pub bvh: &'a Bvh,
+    pub blockers: &'a [usize],
+}
+
+impl Ctx<'_> {
+    /// `k[a,b] += w · scale · phr[a] · h[b]`.
+    pub(super) fn accumulate(&mut self, w: f64, phr: &[f64], h: &[f64]) {
+        let n = self.n;
+        let w = w * self.scale;
+        for (a, &fa) in phr.iter().enumerate() {
+            if fa == 0.0 {
+                continue;
+            }
+            let c = w * fa;
+            for (kb, hb) in self.k[a * n..(a + 1) * n].iter_mut().zip(h) {
+                *kb += c * hb;
+            }
+        }
+    }
+}

@@ -1,0 +1,173 @@
+//! The touching M_M rule (polynomial weights). Plain tensor rules fail at
+//! touching pairs even when graded: the inner integrand for outer points at
+//! distance a from a shared edge is a peak of width a *along* the edge,
+//! which no fixed tensor rule resolves (each grading level then contributes
+//! an O(1/n) error). So the inner integral is done per outer point x with
+//! singularity subtraction:
+//!
+//! ```text
+//!   ∫_Q G J φ_b dv = φ_b(v*) · F(dx → image Q) + ∫_Q G J (φ_b(v) − φ_b(v*)) dv,
+//! ```
+//!
+//! v* the clamped projection of x onto Q. The first term is exact
+//! (Lambert); the remainder's integrand is O(|v − v*|)·G, integrated on a
+//! quadtree of Q refined toward x (a cell splits while x is closer to it
+//! than half its diameter and the cell is larger than twice x's distance
+//! to Q and than 1e-3 diam Q, at most 8 levels), with a Gauss rule per cell
+//! of [`Basis::polynomial_degree`] + 2 points per axis (M + 1 for M_M).
+//! The outer rule is the graded tensor
+//! rule of the box rules (down to 2^{-8}, Gauss 4/3/2). Accurate to about
+//! 1e-6 relative on touching unit squares (tests/quad.rs). That is the full
+//! rule; given a tolerance, [`SingularRule::for_relative`] picks a coarser
+//! grading and quadtree from the tolerance relative to the pair's exact
+//! transport (the contour form), down to about 2e3 evaluations per pair.
+//!
+//! [`Basis::polynomial_degree`]: crate::basis::Basis::polynomial_degree
+use super::super::geom::{point_polygon, polygon_diameter, V3};
+use super::super::kernel::{clip_to_front, g_kernel, lambert};
+use super::contour::contour_area_form_factor;
+use super::ctx::{node_functions, Ctx, SubBox};
+use super::rules::{gauss_rule, graded_rule, singular_points};
+
+impl Ctx<'_> {
+    /// Touching or nearly touching M_M sub-pair.
+    pub(super) fn singular(&mut self, p: SubBox, q: SubBox, pp: &[V3; 4], qp: &[V3; 4]) {
+        let mut qc = Vec::with_capacity(6);
+        clip_to_front(qp, self.rq.corners[0], self.rq.normal, &mut qc);
+        if qc.len() < 3 || pp.iter().all(|&x| self.sq.height(x) <= 0.0) {
+            return;
+        }
+        // The rule's resolution follows the tolerance relative to the
+        // pair's transport A_P F_PQ, exact and cheap by the contour form.
+        let rule = if self.tolerance > 0.0 {
+            let mut pc = Vec::with_capacity(6);
+            clip_to_front(pp, self.sq.corners[0], self.sq.normal, &mut pc);
+            let transport = if pc.len() < 3 {
+                0.0
+            } else {
+                let (af, evals) = contour_area_form_factor(&pc, &qc);
+                self.evals += evals;
+                af
+            };
+            SingularRule::for_relative(self.tolerance / transport)
+        } else {
+            SingularRule::for_relative(0.0)
+        };
+        let (sp, tp) = singular_points(self.rq, p, pp, &qc);
+        let ru = graded_rule(&sp, rule.hmin, rule.sizes);
+        let rv = graded_rule(&tp, rule.hmin, rule.sizes);
+        let n = self.n;
+        let mut phr = vec![0.0; n];
+        let mut h = vec![0.0; n];
+        let mut phs = vec![0.0; n];
+        let qdiam = polygon_diameter(qp);
+        for &(s, ws) in &ru {
+            for &(t, wt) in &rv {
+                let u = p.at(s, t);
+                let w = ws * wt * p.w * p.w;
+                let x = self.rq.point(u);
+                node_functions(self.basis, self.rkey, u, &mut phr);
+                if self.sq.height(x) <= 0.0 {
+                    continue;
+                }
+                let f = lambert(x, self.rq.normal, &qc);
+                self.evals += 1;
+                // Singularity subtraction around v*.
+                let vs = self.sq.inverse(x);
+                let vs = [
+                    vs[0].clamp(q.lo[0], q.lo[0] + q.w),
+                    vs[1].clamp(q.lo[1], q.lo[1] + q.w),
+                ];
+                node_functions(self.basis, self.skey, vs, &mut phs);
+                h.iter_mut().zip(&phs).for_each(|(hb, fb)| *hb = f * fb);
+                let dx = point_polygon(x, qp);
+                self.remainder(&rule, x, q, &phs, [dx, qdiam], 0, &mut h);
+                self.accumulate(w, &phr, &h);
+            }
+        }
+    }
+
+    /// `h_b += ∫_cell G(x, y) J (φ_b − φ*_b) dv` on a quadtree toward x.
+    #[allow(clippy::too_many_arguments)]
+    fn remainder(
+        &mut self,
+        rule: &SingularRule,
+        x: V3,
+        cell: SubBox,
+        phs: &[f64],
+        [dx, qdiam]: [f64; 2],
+        depth: usize,
+        h: &mut [f64],
+    ) {
+        let poly = self.sq.box_polygon(cell.lo, cell.w);
+        let diam = polygon_diameter(&poly);
+        let dc = point_polygon(x, &poly);
+        if depth < rule.depth && dc < 0.5 * diam && diam > 2.0 * dx && diam > rule.cell_min * qdiam
+        {
+            for c in cell.children() {
+                self.remainder(rule, x, c, phs, [dx, qdiam], depth + 1, h);
+            }
+            return;
+        }
+        let np = self.basis.polynomial_degree() + 2;
+        let g = gauss_rule(np);
+        let mut phi = vec![0.0; self.n];
+        for (i, &a) in g.nodes.iter().enumerate() {
+            for (j, &b) in g.nodes.iter().enumerate() {
+                let v = cell.at(a, b);
+                let y = self.sq.point(v);
+                let gk = g_kernel(x, self.rq.normal, y, self.sq.normal);
+                if gk == 0.0 {
+                    continue;
+                }
+                let wgt = g.weights[i] * g.weights[j] * cell.w * cell.w * self.sq.jacobian(v) * gk;
+                node_functions(self.basis, self.skey, v, &mut phi);
+                for ((hb, f), fs) in h.iter_mut().zip(&phi).zip(phs) {
+                    *hb += wgt * (f - fs);
+                }
+            }
+        }
+        self.evals += (np * np) as u64;
+    }
+}
+
+/// The touching M_M rule's resolution: the outer graded rule's smallest
+/// panel and points per panel size ([`graded_rule`]), and the depth and
+/// smallest cell (relative to diam Q) of the remainder's quadtree.
+#[derive(Debug, Clone, Copy)]
+struct SingularRule {
+    hmin: f64,
+    sizes: [usize; 3],
+    depth: usize,
+    cell_min: f64,
+}
+
+impl SingularRule {
+    /// The rule for a relative tolerance `r` of the pair's transport
+    /// (`r` = 0: full accuracy, about 1e-6 relative).
+    fn for_relative(r: f64) -> SingularRule {
+        let tier = |k: i32, sizes, depth, cell_min| SingularRule {
+            hmin: 0.5f64.powi(k),
+            sizes,
+            depth,
+            cell_min,
+        };
+        // (smallest relative tolerance, rule). The errors measured on
+        // touching perpendicular rectangles (1×1 by 1×1 and 1×0.5 by 1×2,
+        // M2 and M3, every coefficient against the full rule relative to
+        // the pair's transport; tests/quad.rs, calibrate_touching_*) are at
+        // most 2e-4, 1.5e-3, 1.2e-2, 5e-2 and 1e-1 for the coarser rules;
+        // each is used from twice its error.
+        let tiers = [
+            (0.2, tier(2, [2, 2, 2], 1, 0.5)),
+            (0.1, tier(2, [2, 2, 2], 2, 0.25)),
+            (2.5e-2, tier(3, [2, 2, 2], 3, 0.1)),
+            (3e-3, tier(4, [3, 2, 2], 4, 3e-2)),
+            (4e-4, tier(6, [3, 3, 2], 6, 1e-2)),
+        ];
+        tiers
+            .iter()
+            .find(|(from, _)| r >= *from)
+            .map_or(tier(8, [4, 3, 2], 8, 1e-3), |&(_, rule)| rule)
+    }
+}
