@@ -16,8 +16,12 @@
 //! to Q and than 1e-3 diam Q, at most 8 levels), with a Gauss rule per cell
 //! of [`Basis::polynomial_degree`] + 2 points per axis (M + 1 for M_M).
 //! The outer rule is the graded tensor
-//! rule of the box rules (down to 2^{-8}, Gauss 4/3/2). Accurate to about
-//! 1e-6 relative on touching unit squares (tests/quad.rs). That is the full
+//! rule of the box rules (down to 2^{-8}, Gauss 4/3/2). k[0,0], whose φ_0
+//! is constant and so has no remainder, is accurate to about 1e-6 relative
+//! on touching unit squares (tests/quad.rs); the other coefficients also
+//! carry the remainder rule's error, which falls as M (and with it the
+//! cell rule) grows: about 1e-3 of k[0,0] for M2 at a touching root pair,
+//! 1e-6 for M5 (tests/basis_m5.rs compares M5 with M4). That is the full
 //! rule; given a tolerance, [`SingularRule::for_relative`] picks a coarser
 //! grading and quadtree from the tolerance relative to the pair's exact
 //! transport (the contour form), down to about 2e3 evaluations per pair.
