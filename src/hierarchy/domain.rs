@@ -130,9 +130,10 @@ pub trait Domain: Copy + Default + std::fmt::Debug + Send + Sync + 'static {
     }
 
     /// `f(point, weight)` for every point of the tensor rule of the
-    /// per-axis rule (`nodes`, `weights`) mapped into the box `(lo, w)`,
-    /// u-major: the weights are the products of the per-axis weights.
-    fn for_each_point(lo: Param, w: f64, nodes: &[f64], weights: &[f64], f: impl FnMut(Param, f64));
+    /// per-axis rule (nodes `xs`, weights `ws`, on [0, 1]) mapped into the
+    /// box `(lo, w)`, u-major: the weights are the products of the per-axis
+    /// weights.
+    fn for_each_point(lo: Param, w: f64, xs: &[f64], ws: &[f64], f: impl FnMut(Param, f64));
 
     /// Coefficients per node: `M^D`.
     #[inline]
@@ -203,14 +204,8 @@ impl Domain for Interval {
     }
 
     #[inline]
-    fn for_each_point(
-        lo: Param,
-        w: f64,
-        nodes: &[f64],
-        weights: &[f64],
-        mut f: impl FnMut(Param, f64),
-    ) {
-        for (&u, &wu) in nodes.iter().zip(weights) {
+    fn for_each_point(lo: Param, w: f64, xs: &[f64], ws: &[f64], mut f: impl FnMut(Param, f64)) {
+        for (&u, &wu) in xs.iter().zip(ws) {
             f([lo[0] + w * u, 0.0], wu);
         }
     }
@@ -271,15 +266,9 @@ impl Domain for Square {
     }
 
     #[inline]
-    fn for_each_point(
-        lo: Param,
-        w: f64,
-        nodes: &[f64],
-        weights: &[f64],
-        mut f: impl FnMut(Param, f64),
-    ) {
-        for (&u, &wu) in nodes.iter().zip(weights) {
-            for (&v, &wv) in nodes.iter().zip(weights) {
+    fn for_each_point(lo: Param, w: f64, xs: &[f64], ws: &[f64], mut f: impl FnMut(Param, f64)) {
+        for (&u, &wu) in xs.iter().zip(ws) {
+            for (&v, &wv) in xs.iter().zip(ws) {
                 f([lo[0] + w * u, lo[1] + w * v], wu * wv);
             }
         }
