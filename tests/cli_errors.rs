@@ -1,18 +1,14 @@
 //! Bad input through the real binary: a one-line error naming the file,
 //! line or option, exit code 2, and no output written.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wavrad"))
-}
+use std::path::Path;
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wavrad-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+use common::bin;
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    common::scratch("cli", name)
 }
 
 const GOOD: &str = r#"{
@@ -215,22 +211,8 @@ fn flatland_solve_is_reproducible_and_validates_options() {
         "same seed, same bytes"
     );
     assert!(String::from_utf8_lossy(&ca).starts_with("segment,s,x,y,radiosity\n"));
-    let stats: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(a.join("stats.json")).unwrap()).unwrap();
-    for k in [
-        "basis",
-        "eps",
-        "max_level",
-        "links",
-        "kernel_evaluations",
-        "visibility_rays",
-        "leaves",
-        "iterations",
-        "refine_seconds",
-        "solve_seconds",
-    ] {
-        assert!(stats.get(k).is_some(), "stats.json lacks {k}");
-    }
+    let stats = common::read_stats(&a);
+    common::assert_stats_keys(&stats, &[]);
     assert!(
         stats["visibility_rays"].as_u64().unwrap() > 0,
         "the occluder casts rays"

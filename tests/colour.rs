@@ -10,7 +10,7 @@
 
 use wavrad::basis::Basis;
 use wavrad::colour::Colour;
-use wavrad::flatland::{solve_scene, FlatlandSolve, Projection, Scene, SolveConfig};
+use wavrad::flatland::{solve_scene, FlatlandSolve, Options, Projection, Scene};
 use wavrad::hierarchy::{project_kernel, RefineParams, Solution, SolveParams};
 use wavrad::quad::{QuadWorld, Scene as QuadScene};
 
@@ -19,7 +19,7 @@ fn room() -> Scene {
 }
 
 fn run(scene: &Scene, basis: &str, projection: Projection, eps: f64, level: u8) -> FlatlandSolve {
-    let mut c = SolveConfig::new(Basis::from_name(basis).unwrap());
+    let mut c = Options::new(Basis::from_name(basis).unwrap());
     c.projection = projection;
     c.eps = eps;
     c.max_level = level;

@@ -7,8 +7,11 @@
 //! mapped to pixels through the layout the plot returns, never through
 //! pixel numbers written here.
 
+mod common;
+
 use std::path::Path;
-use std::process::Command;
+
+use common::wavrad;
 
 use image::RgbImage;
 use ndarray::Array2;
@@ -207,14 +210,6 @@ fn strong_and_faint() {
     };
     let (pos, neg) = (at(0, 0), at(3, 5));
     assert!(pos[2] > pos[0] && neg[0] > neg[2], "{pos:?} {neg:?}");
-}
-
-fn wavrad(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wavrad"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
 }
 
 #[test]

@@ -3,7 +3,7 @@
 //! finest-level Galerkin solution; the furnace; energy balance.
 
 use wavrad::basis::Basis;
-use wavrad::flatland::{solve_scene, FlatlandSolve, Projection, Scene, SolveConfig};
+use wavrad::flatland::{solve_scene, FlatlandSolve, Options, Projection, Scene};
 use wavrad::hierarchy::Solution;
 
 fn scene(name: &str) -> Scene {
@@ -14,7 +14,7 @@ fn scene(name: &str) -> Scene {
 }
 
 fn run(scene: &Scene, basis: &str, projection: Projection, eps: f64, level: u8) -> FlatlandSolve {
-    let mut c = SolveConfig::new(Basis::from_name(basis).unwrap());
+    let mut c = Options::new(Basis::from_name(basis).unwrap());
     c.projection = projection;
     c.eps = eps;
     c.max_level = level;

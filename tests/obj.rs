@@ -2,8 +2,9 @@
 //! solution), triangles import as degenerate quadrilaterals of the right
 //! area, and bad faces are reported with their file, line and face number.
 
+mod common;
+
 use std::path::Path;
-use std::process::Command;
 
 use wavrad::basis::Basis;
 use wavrad::colour::Colour;
@@ -207,7 +208,7 @@ fn bad_faces_and_materials_name_line_and_face() {
 #[test]
 fn cli_reports_a_bad_obj_in_one_line_with_exit_code_2() {
     let out = std::env::temp_dir().join(format!("wavrad-obj-cli-{}", std::process::id()));
-    let r = Command::new(env!("CARGO_BIN_EXE_wavrad"))
+    let r = common::bin()
         .args([
             "solve",
             "--scene",
@@ -234,7 +235,7 @@ fn the_shipped_sample_obj_is_the_cube_room_and_solves_from_the_cli() {
     assert_eq!(imported, Scene::builtin("cube").unwrap());
     let out = std::env::temp_dir().join(format!("wavrad-obj-sample-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let r = Command::new(env!("CARGO_BIN_EXE_wavrad"))
+    let r = common::bin()
         .args([
             "--quiet",
             "solve",

@@ -2,7 +2,9 @@
 //! quad faces free space), touching furniture, JSON round trip, and
 //! `wavrad scene export`.
 
-use std::process::Command;
+mod common;
+
+use common::wavrad;
 
 use wavrad::colour::Colour;
 use wavrad::quad::geom::{add, dot, scale, sub, V3};
@@ -177,13 +179,6 @@ fn office_json_round_trips() {
     for (a, b) in back.quads.iter().zip(&s.quads) {
         assert_eq!(a, b, "{}", b.name);
     }
-}
-
-fn wavrad(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wavrad"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 #[test]

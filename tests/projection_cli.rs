@@ -2,18 +2,14 @@
 //! real binary: their files, determinism, and bad input (exit code 2, one
 //! line naming the option, nothing written).
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wavrad"))
-}
+use std::path::{Path, PathBuf};
+
+use common::bin;
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wavrad-proj-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("proj", name)
 }
 
 /// Runs project-pair with the small settings, `extra` replacing any of

@@ -4,8 +4,11 @@
 //! on the same rows or columns, and the 1D pyramid of one function is Fig 2's
 //! averaging and differencing.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
+
+use common::bin;
 
 use ndarray::Array2;
 use wavrad::basis::Basis;
@@ -132,15 +135,8 @@ fn pyramid_rejects_a_matrix_of_the_wrong_shape() {
     assert!(pyramid_steps(&basis, &Array2::zeros((8, 8))).is_ok());
 }
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wavrad"))
-}
-
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wavrad-pyramid-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("pyramid", name)
 }
 
 fn read_matrix(path: &Path) -> Array2<f64> {

@@ -1,16 +1,15 @@
 //! The real `wavrad` binary: `solve` outputs, determinism, bad input.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wavrad"))
-}
+use common::bin;
 
+/// A path for `--out`, with nothing at it yet.
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wavrad_quad_cli_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    common::fresh("quad-cli", name)
 }
 
 fn solve(args: &[&str], out: &Path) -> Output {
@@ -56,24 +55,8 @@ fn solve_parallel_writes_three_files() {
     let rows = std::fs::read_to_string(out.join("samples.csv")).unwrap();
     assert_eq!(rows.lines().count(), 1 + 2 * 8 * 8);
     assert!(rows.lines().nth(1).unwrap().starts_with("receiver,"));
-    let stats: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("stats.json")).unwrap()).unwrap();
-    for k in [
-        "basis",
-        "eps",
-        "max_level",
-        "links",
-        "kernel_evaluations",
-        "visibility_rays",
-        "leaves",
-        "iterations",
-        "refine_seconds",
-        "solve_seconds",
-        "relative_l1_error",
-        "floor_l1_error",
-    ] {
-        assert!(stats.get(k).is_some(), "stats.json lacks {k}");
-    }
+    let stats = common::read_stats(&out);
+    common::assert_stats_keys(&stats, &["relative_l1_error", "floor_l1_error"]);
     let err = stats["relative_l1_error"].as_f64().unwrap();
     let floor = stats["floor_l1_error"].as_f64().unwrap();
     assert!(err >= 0.99 * floor && err < 1.5 * floor, "{err} vs {floor}");
@@ -126,10 +109,7 @@ fn bad(name: &str, args: &[&str], expect: &str) {
 }
 
 fn scene_file(name: &str, text: &str) -> PathBuf {
-    let p = std::env::temp_dir().join(format!(
-        "wavrad_quad_cli_{}_{name}.json",
-        std::process::id()
-    ));
+    let p = common::fresh("quad-cli", &format!("{name}.json"));
     std::fs::write(&p, text).unwrap();
     p
 }

@@ -3,7 +3,7 @@
 //! links; one that binds stops within it, cleanly, and deterministically.
 
 use wavrad::basis::Basis;
-use wavrad::flatland::{solve_scene, Projection, Scene, SolveConfig};
+use wavrad::flatland::{solve_scene, Options, Projection, Scene};
 use wavrad::hierarchy::{project_kernel, HierarchicalSolve, RefineParams, SolveParams};
 use wavrad::quad::{QuadWorld, Scene as QuadScene};
 
@@ -79,7 +79,7 @@ fn a_binding_budget_stops_within_it_deterministically() {
 #[test]
 fn flatland_budget_caps_links() {
     let scene = Scene::load(std::path::Path::new("flatland_scenes/room.json")).unwrap();
-    let mut c = SolveConfig::new(Basis::from_name("m2").unwrap());
+    let mut c = Options::new(Basis::from_name("m2").unwrap());
     c.projection = Projection::TopDown;
     c.eps = 1e-6;
     c.max_level = 8;

@@ -1,15 +1,15 @@
-//! The renderer (`wavrad::render`, `wavrad render`): pixels are the basis
-//! functions at the primary ray's hit, channels map to r, g, b, the image is
-//! the same for any thread count, the PLY mesh is well formed, bad input is
-//! refused.
+//! The renderer (`wavrad::render`): pixels are the basis functions at the
+//! primary ray's hit, channels map to r, g, b, the image is the same for
+//! any thread count, the PLY mesh is well formed. `wavrad render` itself is
+//! tests/render_cli.rs's.
 //!
 //! Most tests render a synthetic solution (random M2 coefficients on the
 //! uniform level-2 tree of the cube), so that the radiosity varies inside
 //! every leaf and no solve is needed.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
+use common::ply_header;
 use wavrad::basis::Basis;
 use wavrad::hierarchy::Solution;
 use wavrad::quad::bvh::{ray_hits_quad, Bvh, RayBvh};
@@ -284,32 +284,6 @@ fn image_is_identical_for_one_and_two_threads() {
     assert_ne!(bits(&a), bits(&c));
 }
 
-/// Parsed PLY header: (vertex count, face count, header length in bytes,
-/// property lines).
-fn ply_header(bytes: &[u8]) -> (usize, usize, usize, Vec<String>) {
-    let end = b"end_header\n";
-    let pos = bytes
-        .windows(end.len())
-        .position(|w| w == end)
-        .expect("end_header")
-        + end.len();
-    let text = std::str::from_utf8(&bytes[..pos]).unwrap();
-    let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("ply"));
-    assert_eq!(lines.next(), Some("format binary_little_endian 1.0"));
-    let (mut nv, mut nf, mut props) = (None, None, Vec::new());
-    for l in lines {
-        let f: Vec<&str> = l.split_whitespace().collect();
-        match f.as_slice() {
-            ["element", "vertex", n] => nv = Some(n.parse().unwrap()),
-            ["element", "face", n] => nf = Some(n.parse().unwrap()),
-            ["property", ..] => props.push(l.to_string()),
-            _ => {}
-        }
-    }
-    (nv.unwrap(), nf.unwrap(), pos, props)
-}
-
 #[test]
 fn ply_mesh_has_one_block_per_leaf_with_vertex_colours() {
     let scene = cube();
@@ -568,127 +542,4 @@ fn tone_mapping_closed_forms() {
     // the 95th percentile is index round(98·0.95) = 93, luminance 94.
     let x = tone::auto_exposure(&img);
     assert!((x - 0.6 / 94.0).abs() < 1e-12 * x, "{x}");
-}
-
-// ---- The real binary ----
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_wavrad"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wavrad_render_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn render_cli(args: &[&str], out: &Path, threads: &str) -> Output {
-    bin()
-        .arg("render")
-        .args(args)
-        .arg("--out")
-        .arg(out)
-        .env("RAYON_NUM_THREADS", threads)
-        .output()
-        .expect("run wavrad")
-}
-
-const SMALL: [&str; 12] = [
-    "--scene",
-    "cube",
-    "--basis",
-    "haar",
-    "--max-level",
-    "1",
-    "--width",
-    "32",
-    "--height",
-    "24",
-    "--spp",
-    "2",
-];
-
-#[test]
-fn cli_writes_png_stats_and_ply_identically_for_any_thread_count() {
-    let out = scratch("cube");
-    let ply_path = out.join("mesh").join("cube.ply");
-    let mut args: Vec<&str> = SMALL.to_vec();
-    let ply_arg = ply_path.to_str().unwrap().to_string();
-    args.extend(["--export-ply", &ply_arg]);
-    let o = render_cli(&args, &out, "1");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{err}");
-    let last = err.lines().last().unwrap_or_default();
-    assert!(
-        last.starts_with("render: ") && last.contains("links"),
-        "{last}"
-    );
-    assert!(last.contains(&ply_arg), "{last}");
-    assert!(last.contains("render.png"), "{last}");
-    let png = std::fs::read(out.join("render.png")).unwrap();
-    let img = image::load_from_memory(&png).unwrap().to_rgb8();
-    assert_eq!(img.dimensions(), (32, 24));
-    // A grey scene gives grey pixels; inside the cube every pixel is lit.
-    for p in img.pixels() {
-        assert!(p[0] == p[1] && p[1] == p[2] && p[0] > 0, "{p:?}");
-    }
-    let stats: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("stats.json")).unwrap()).unwrap();
-    for key in [
-        "links",
-        "kernel_evaluations",
-        "visibility_rays",
-        "leaves",
-        "iterations",
-        "refine_seconds",
-        "solve_seconds",
-        "render_seconds",
-        "exposure",
-        "camera",
-    ] {
-        assert!(stats.get(key).is_some(), "stats.json lacks {key}");
-    }
-    assert_eq!(stats["basis"], "haar");
-    assert_eq!(stats["width"], 32);
-    let ply_bytes = std::fs::read(&ply_path).unwrap();
-    let (nv, nf, start, _) = ply_header(&ply_bytes);
-    assert_eq!(ply_bytes.len() - start, nv * 15 + nf * 17);
-    assert_eq!(stats["ply"]["vertices"], nv);
-    assert!(nf >= 6);
-
-    let out2 = scratch("cube2");
-    let ply2 = out2.join("cube.ply");
-    let ply2_arg = ply2.to_str().unwrap().to_string();
-    let mut args2: Vec<&str> = SMALL.to_vec();
-    args2.extend(["--export-ply", &ply2_arg]);
-    let o2 = render_cli(&args2, &out2, "2");
-    assert!(o2.status.success());
-    assert_eq!(png, std::fs::read(out2.join("render.png")).unwrap());
-    assert_eq!(ply_bytes, std::fs::read(&ply2).unwrap());
-}
-
-#[test]
-fn cli_bad_input_is_one_line_exit_2_nothing_written() {
-    let cases: [(&[&str], &str); 9] = [
-        (&["--camera", "1,2,3"], "--camera"),
-        (&["--camera", "0,0,0,0,0,0,0,0,1,60"], "--camera"),
-        (&["--camera", "0.5,0.5,0.5,1,1,1,0,0,1,180"], "--camera"),
-        (&["--width", "0"], "--width"),
-        (&["--height", "100000"], "--height"),
-        (&["--spp", "0"], "--spp"),
-        (&["--exposure", "-1"], "--exposure"),
-        (&["--exposure", "bright"], "--exposure"),
-        (&["--max-links", "0"], "--max-links"),
-    ];
-    for (i, (extra, needle)) in cases.iter().enumerate() {
-        let out = scratch(&format!("bad{i}"));
-        let mut args: Vec<&str> = SMALL.to_vec();
-        args.extend_from_slice(extra);
-        let o = render_cli(&args, &out, "1");
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: {err}");
-        assert!(err.contains(needle), "{extra:?}: {err}");
-        assert!(!out.exists(), "{extra:?}: nothing may be written");
-    }
 }

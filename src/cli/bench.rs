@@ -41,13 +41,13 @@ pub enum Command {
     )]
     Quad(QuadBenchArgs),
     /// Render phase alone (solve once, untimed): `--scene S --width 800 --height 600 --spp 4`.
-    Render(super::render::BenchArgs),
+    Render(super::bench_render::BenchArgs),
 }
 
 #[derive(Debug, ClapArgs)]
 pub struct FlatBenchArgs {
     #[command(flatten)]
-    pub opts: super::flatland::SolveOptions,
+    pub opts: super::flatland_solve::SolveOptions,
     /// Level of the fine dense M2 reference for the error column (0: skip).
     #[arg(long, default_value_t = 0)]
     pub reference_level: u8,
@@ -103,7 +103,7 @@ pub fn run(cmd: Command) -> anyhow::Result<()> {
         }
         Command::Refine(a) | Command::Solve(a) => flat_bench(a),
         Command::Quad(a) => quad_bench(a),
-        Command::Render(a) => super::render::bench(a),
+        Command::Render(a) => super::bench_render::bench(a),
         Command::Transform(a) => {
             let size = a.n * a.basis.m();
             let bytes = (size as u128).pow(2) * 8 * 2;
@@ -125,7 +125,7 @@ pub fn run(cmd: Command) -> anyhow::Result<()> {
 
 fn flat_bench(a: FlatBenchArgs) -> anyhow::Result<()> {
     let scene = super::flatland::load_scene(&a.opts.scene)?;
-    let config = a.opts.config(scene.segments.len())?;
+    let config = a.opts.plan(&scene)?.solve_options();
     let mut runs = Vec::new();
     for _ in 0..a.repeat.max(1) {
         let t = Instant::now();
@@ -164,19 +164,15 @@ fn flat_bench(a: FlatBenchArgs) -> anyhow::Result<()> {
 }
 
 fn quad_bench(a: QuadBenchArgs) -> anyhow::Result<()> {
+    use wavrad::defaults::{OFFICE_EPS, OFFICE_MAX_LEVEL};
+    use wavrad::quad::pipeline::MAX_LEVEL;
     use wavrad::study::quad_bench::{cube_haar, parallel_m2, PARALLEL_M2_EPS};
     // The checks of `wavrad solve`: the level, eps, and the full matrix at
     // eps = 0.
-    use wavrad::quad::office::{OFFICE_DEFAULT_EPS, OFFICE_DEFAULT_LEVEL};
     let (scene, basis, level, eps) = match a.case.as_str() {
-        "parallel-m2" => (
-            "parallel",
-            "m2",
-            5,
-            wavrad::study::quad_bench::PARALLEL_M2_EPS,
-        ),
+        "parallel-m2" => ("parallel", "m2", 5, PARALLEL_M2_EPS),
         "cube-haar" => ("cube", "haar", 6, 1e-5),
-        "office-m2" => ("office", "m2", OFFICE_DEFAULT_LEVEL, OFFICE_DEFAULT_EPS),
+        "office-m2" => ("office", "m2", OFFICE_MAX_LEVEL, OFFICE_EPS),
         other => {
             return Err(input_error(format!(
                 "--case `{other}`: expected parallel-m2, cube-haar or office-m2"
@@ -184,19 +180,19 @@ fn quad_bench(a: QuadBenchArgs) -> anyhow::Result<()> {
         }
     };
     let (level, eps) = (a.max_level.unwrap_or(level), a.eps.unwrap_or(eps));
-    if level > super::solve::MAX_LEVEL {
+    if level > MAX_LEVEL {
         return Err(input_error(format!(
-            "--max-level {level}: at most {} is supported",
-            super::solve::MAX_LEVEL
+            "--max-level {level}: at most {MAX_LEVEL} is supported"
         )));
     }
     if !(eps >= 0.0 && eps.is_finite()) {
         return Err(input_error(format!("--eps {eps}: expected a number >= 0")));
     }
     if eps == 0.0 {
-        let surfaces = wavrad::quad::Scene::builtin(scene)?.quads.len();
+        let world = wavrad::quad::QuadWorld::new(wavrad::quad::Scene::builtin(scene)?, 0);
         let basis = wavrad::basis::Basis::from_name(basis).expect("built-in basis");
-        super::solve::link_cap(surfaces, level, &basis, eps, None)?;
+        wavrad::quad::pipeline::link_cap(&world, &basis, level, eps, None, super::memory_budget())
+            .map_err(|e| super::quad_args::refusal(scene, e))?;
     }
     println!("name,level,eps,seconds,relative_l1_error,floor_l1_error");
     match a.case.as_str() {
@@ -221,20 +217,19 @@ fn quad_bench(a: QuadBenchArgs) -> anyhow::Result<()> {
         "office-m2" => {
             // Refine + solve at the office's defaults on every thread and
             // on one, alternating, so that both medians see the same machine.
-            use wavrad::quad::office::{OFFICE_DEFAULT_EPS, OFFICE_DEFAULT_LEVEL};
             let (l, eps) = (
-                a.max_level.unwrap_or(OFFICE_DEFAULT_LEVEL),
-                a.eps.unwrap_or(OFFICE_DEFAULT_EPS),
+                a.max_level.unwrap_or(OFFICE_MAX_LEVEL),
+                a.eps.unwrap_or(OFFICE_EPS),
             );
             let basis = wavrad::basis::Basis::from_name("m2").expect("m2");
             let threads = rayon::current_num_threads();
             let (mut all, mut one) = (Vec::new(), Vec::new());
             let mut links = 0;
             for _ in 0..a.repeat.max(1) {
-                let (s, hs) = bench_suite::office_solve(&basis, eps, l, None)?;
+                let (s, hs) = wavrad::study::office::office_solve(&basis, eps, l, None)?;
                 links = hs.counters.links;
                 all.push(s);
-                one.push(bench_suite::office_solve(&basis, eps, l, Some(1))?.0);
+                one.push(wavrad::study::office::office_solve(&basis, eps, l, Some(1))?.0);
             }
             let (s_all, s_one) = (bench_suite::median(all), bench_suite::median(one));
             println!(

@@ -1,24 +1,21 @@
-//! `wavrad flatland matrix|pyramid|solve|compare|project-pair`.
+//! `wavrad flatland matrix|pyramid|solve|compare|project-pair`: the
+//! subcommands, and the pair matrix and its PyramidUp steps
+//! (`solve` and `compare` are in `flatland_solve.rs`).
 
 use std::path::{Path, PathBuf};
 
 use clap::{Args as ClapArgs, Subcommand};
 use wavrad::basis::Basis;
-use wavrad::flatland::{dense_bytes, Projection, Scene, SolveConfig, Visibility};
-use wavrad::hierarchy::solve::Sweep;
-use wavrad::hierarchy::{Oracle, Split};
+use wavrad::flatland::{dense_bytes, Scene, Visibility};
 use wavrad::io::{fmt_f64, write_csv_atomic, write_matrix_csv_atomic};
+use wavrad::pipeline::{human_bytes, memory_budget};
 use wavrad::plot::{dot_plot_with, DotPlotOptions, DotScale};
-use wavrad::study::flatland_solve::{compare_study, write_solve_outputs, CompareConfig};
 use wavrad::study::pyramid_steps::write_steps;
 use wavrad::study::sparsity::pair_matrices;
 use wavrad::transform::significant_count;
 
-use super::progress::{say, warn};
-use super::{
-    commit, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_positive,
-    parse_pow2, stage,
-};
+use super::progress::say;
+use super::{commit, input_error, parse_basis, parse_nonneg, parse_pow2, stage};
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
@@ -30,9 +27,9 @@ pub enum Command {
     Pyramid(PyramidArgs),
     /// Solve a scene with one projection: solution.csv, stats.json,
     /// solution.png and links.png.
-    Solve(SolveArgs),
+    Solve(super::flatland_solve::SolveArgs),
     /// Bottom-up against top-down over an eps sweep: compare.csv, compare.png.
-    Compare(CompareArgs),
+    Compare(super::flatland_solve::CompareArgs),
     /// Bottom-up against top-down on one pair's matrix: the links and the
     /// same number of kept coefficients in the (s, t) square, and the kernel
     /// error against retained coefficients.
@@ -91,8 +88,8 @@ pub fn run(cmd: Command) -> anyhow::Result<()> {
     match cmd {
         Command::Matrix(a) => matrix(a),
         Command::Pyramid(a) => pyramid(a),
-        Command::Solve(a) => solve(a),
-        Command::Compare(a) => compare(a),
+        Command::Solve(a) => super::flatland_solve::solve(a),
+        Command::Compare(a) => super::flatland_solve::compare(a),
         Command::ProjectPair(a) => super::project_pair::run(a),
     }
 }
@@ -265,356 +262,5 @@ fn pyramid(a: PyramidArgs) -> anyhow::Result<()> {
         w.stems.last().map_or("", String::as_str),
         a.out.display()
     ));
-    Ok(())
-}
-
-/// Arguments shared by `solve` and the benches.
-#[derive(Debug, Clone, ClapArgs)]
-pub struct SolveOptions {
-    /// Flatland scene (JSON).
-    #[arg(long)]
-    pub scene: PathBuf,
-    /// Basis: haar, m2, m3, m4, f2, f3.
-    #[arg(long, value_parser = parse_basis)]
-    pub basis: Basis,
-    /// Oracle tolerance: a pair is linked when ρ·max|B|·∫∫|G−Ĝ| ≤ eps·Φ
-    /// (top-down), or a coefficient kept when |c| > eps·max|c| (bottom-up).
-    #[arg(long, default_value = "1e-4", value_parser = parse_nonneg, allow_negative_numbers = true)]
-    pub eps: f64,
-    /// Finest level L: elements of parameter size 2^-L.
-    #[arg(long, default_value_t = 8)]
-    pub max_level: u8,
-    /// Kernel projection.
-    #[arg(long, value_enum, default_value = "top-down")]
-    pub projection: Projection,
-    /// Stop when the relative L1 change of B falls under tol.
-    #[arg(long, default_value = "1e-6", value_parser = parse_positive)]
-    pub tol: f64,
-    /// Seed of the jittered visibility rays.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Rays per partially occluded pair.
-    #[arg(long, default_value_t = 16)]
-    pub rays: usize,
-    /// How ProjectKernel splits a pair: both nodes (the paper) or the larger (HR).
-    #[arg(long, value_enum, default_value = "both")]
-    pub split: SplitArg,
-    /// The smoothness test: kernel interpolation error (§7.3) or size/distance.
-    #[arg(long, value_enum, default_value = "kernel")]
-    pub oracle: OracleArg,
-    /// Block Gauss–Seidel or Jacobi sweeps.
-    #[arg(long, value_enum, default_value = "gauss-seidel")]
-    pub sweep: SweepArg,
-    /// Top-down only: cap on the links (memory); refinement stops cleanly
-    /// with a warning, refining the pairs of largest δ first.
-    #[arg(long)]
-    pub max_links: Option<usize>,
-}
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum SplitArg {
-    Both,
-    Larger,
-}
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum OracleArg {
-    Kernel,
-    Geometric,
-}
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum SweepArg {
-    GaussSeidel,
-    Jacobi,
-}
-
-/// Deepest level a tree may reach: node indices are 64-bit.
-pub const MAX_LEVEL: u8 = 40;
-
-/// Most Galerkin entries a dense or bottom-up assembly may take on: about a
-/// minute or two on this kind of machine (the closed room's bottom-up Haar
-/// matrices at L = 10 are 31 M entries and take ~30 s on 2 busy cores).
-pub const MAX_DENSE_ENTRIES: u128 = 1 << 27;
-
-/// Most segment pairs a top-down solve may start from (flatland has no
-/// clustering: every pair of segments is linked or refined).
-pub const MAX_ROOT_PAIRS: u128 = 10_000_000;
-
-/// Bytes a top-down link of `m` functions holds while refinement runs
-/// (its M² coefficients and bookkeeping, five copies: as in 3D).
-fn link_bytes(m: u128) -> u128 {
-    5 * (m * m * 8 + 64)
-}
-
-/// The Galerkin entries of `what` (every reflecting pair's dense block, or
-/// the whole scene matrix): refused beyond [`MAX_DENSE_ENTRIES`], with the
-/// estimate.
-pub fn check_dense_work(option: &str, level: u8, what: &str, entries: u128) -> anyhow::Result<()> {
-    if entries > MAX_DENSE_ENTRIES {
-        return Err(input_error(format!(
-            "{option} {level}: the {what} would assemble {} M Galerkin entries (about {} min at ~1 M \
-             entries/s), more than the {} M wavrad accepts; use a lower level or the top-down projection",
-            entries / 1_000_000,
-            (entries / 1_000_000).div_ceil(60),
-            MAX_DENSE_ENTRIES / 1_000_000
-        )));
-    }
-    Ok(())
-}
-
-impl SolveOptions {
-    /// The library configuration, after checking the level against memory.
-    pub fn config(&self, segments: usize) -> anyhow::Result<SolveConfig> {
-        if self.max_level > MAX_LEVEL {
-            return Err(input_error(format!(
-                "--max-level {}: at most {MAX_LEVEL} levels are supported (a tree that deep would need 2^{} elements per segment)",
-                self.max_level, self.max_level
-            )));
-        }
-        let m = self.basis.m() as u128;
-        let n = 1u128 << self.max_level;
-        let s = segments as u128;
-        // Worst case: every pair at the finest level (eps = 0), or the dense matrices.
-        let need = match self.projection {
-            Projection::Dense => (s * n * m).pow(2) * 8,
-            Projection::BottomUp => s * s.saturating_sub(1) * (n * m).pow(2) * 8 * 2,
-            Projection::TopDown if self.eps == 0.0 => {
-                let links = s * s.saturating_sub(1) * n * n;
-                let links = self.max_links.map_or(links, |c| links.min(c as u128));
-                links * (m * m * 8 + 64)
-            }
-            Projection::TopDown => 0,
-        };
-        let budget = memory_budget();
-        let pairs = s * s.saturating_sub(1);
-        match self.projection {
-            Projection::Dense => check_dense_work(
-                "--max-level",
-                self.max_level,
-                "dense projection",
-                (s * n * m).pow(2),
-            )?,
-            Projection::BottomUp => check_dense_work(
-                "--max-level",
-                self.max_level,
-                "bottom-up projection",
-                pairs * (n * m).pow(2),
-            )?,
-            Projection::TopDown if pairs > MAX_ROOT_PAIRS => {
-                return Err(input_error(format!(
-                    "--scene: {segments} segments make {pairs} segment pairs to link before any refinement, \
-                     more than the {MAX_ROOT_PAIRS} the flatland solver (which has no clustering) accepts"
-                )));
-            }
-            Projection::TopDown => {}
-        }
-        if need > budget {
-            return Err(input_error(format!(
-                "--max-level {}: the {} projection{} would need {}, more than the {} this machine allows",
-                self.max_level,
-                match self.projection {
-                    Projection::Dense => "dense",
-                    Projection::BottomUp => "bottom-up",
-                    Projection::TopDown => "top-down",
-                },
-                if self.projection == Projection::TopDown { " with eps = 0" } else { "" },
-                human_bytes(need),
-                human_bytes(budget)
-            )));
-        }
-        if self.max_links == Some(0) {
-            return Err(input_error("--max-links 0: expected at least 1"));
-        }
-        if self.max_links.is_some() && self.projection != Projection::TopDown {
-            return Err(input_error(format!(
-                "--max-links: only the top-down projection has links (got --projection {})",
-                self.projection.name()
-            )));
-        }
-        let mut c = SolveConfig::new(self.basis.clone());
-        c.max_links = self.max_links;
-        // eps > 0: the links are capped at what fits, as in 3D.
-        let worst = pairs * n * n * link_bytes(m);
-        if self.projection == Projection::TopDown
-            && self.eps > 0.0
-            && self.max_links.is_none()
-            && worst > budget
-        {
-            let cap = (budget / link_bytes(m)).min(usize::MAX as u128) as usize;
-            say(format!(
-                "note: every pair at --max-level {} would not fit in memory; refinement stops at \
-                 {cap} links if it gets there (--max-links sets the cap)",
-                self.max_level
-            ));
-            c.max_links = Some(cap);
-        }
-        c.projection = self.projection;
-        c.eps = self.eps;
-        c.max_level = self.max_level;
-        c.tol = self.tol;
-        c.seed = self.seed;
-        c.rays = self.rays;
-        c.split = match self.split {
-            SplitArg::Both => Split::Both,
-            SplitArg::Larger => Split::Larger,
-        };
-        c.oracle = match self.oracle {
-            OracleArg::Kernel => Oracle::Kernel,
-            OracleArg::Geometric => Oracle::Geometric,
-        };
-        c.sweep = match self.sweep {
-            SweepArg::GaussSeidel => Sweep::GaussSeidel,
-            SweepArg::Jacobi => Sweep::Jacobi,
-        };
-        Ok(c)
-    }
-}
-
-#[derive(Debug, ClapArgs)]
-#[command(after_help = "Examples:\n  \
-    wavrad flatland solve --scene flatland_scenes/room.json --basis m2 --eps 1e-5 --max-level 8 --out out/room-m2\n  \
-    wavrad flatland solve --scene flatland_scenes/room.json --basis haar --projection bottom-up --eps 1e-3 --max-level 6 --out out/bu")]
-pub struct SolveArgs {
-    #[command(flatten)]
-    pub opts: SolveOptions,
-    /// Output directory.
-    #[arg(long)]
-    pub out: PathBuf,
-}
-
-#[derive(Debug, ClapArgs)]
-#[command(after_help = "Example:\n  \
-    wavrad flatland compare --scene flatland_scenes/room.json --basis m2 --max-level 7 --out out/compare")]
-pub struct CompareArgs {
-    /// Flatland scene (JSON).
-    #[arg(long)]
-    pub scene: PathBuf,
-    /// Basis: haar, m2, m3, m4, f2, f3.
-    #[arg(long, value_parser = parse_basis)]
-    pub basis: Basis,
-    /// Finest level of both projections.
-    #[arg(long, default_value_t = 7)]
-    pub max_level: u8,
-    /// The eps values to sweep.
-    #[arg(long, value_delimiter = ',', default_value = "1e-1,1e-2,1e-3,1e-4,1e-5,1e-6", value_parser = parse_nonneg)]
-    pub eps: Vec<f64>,
-    /// Level of the fine dense M2 reference (n = 2^level per segment).
-    #[arg(long, default_value_t = 10)]
-    pub reference_level: u8,
-    /// Output directory.
-    #[arg(long)]
-    pub out: PathBuf,
-}
-
-fn solve(a: SolveArgs) -> anyhow::Result<()> {
-    let scene = load_scene(&a.opts.scene)?;
-    super::refuse_lossless(
-        &a.opts.scene.display().to_string(),
-        scene.lossless_enclosure(),
-    )?;
-    let config = a.opts.config(scene.segments.len())?;
-    if !scene.has_emitter() {
-        eprintln!(
-            "warning: {}: no segment emits (every emission is 0); the solution is all zero",
-            a.opts.scene.display()
-        );
-    }
-    let staged = stage(&a.out)?;
-    let out = staged.path().to_path_buf();
-    let t0 = std::time::Instant::now();
-    let bar = super::progress::RefineBar::new();
-    let result = wavrad::flatland::solve_scene_observed(&scene, &config, memory_budget(), &bar)
-        .map_err(|e| input_error(e.to_string()));
-    bar.finish();
-    let result = result?;
-    if !result.converged {
-        return Err(super::not_converged(
-            config.tol,
-            result.counters.iterations,
-            result.counters.residual,
-        ));
-    }
-    if result.budget_cut {
-        warn(format!(
-            "--max-links {}: refinement stopped at the budget ({} links); coarser than eps asks",
-            config.max_links.unwrap_or(0),
-            result.links.len()
-        ));
-    }
-    write_solve_outputs(
-        &out,
-        &a.opts.scene.display().to_string(),
-        &scene,
-        &config,
-        &result,
-    )?;
-    commit(staged)?;
-    say(format!(
-        "flatland solve: {} links, {} leaves, {} iterations, {:.3} s -> {}",
-        result.counters.links,
-        result.counters.leaves,
-        result.counters.iterations,
-        t0.elapsed().as_secs_f64(),
-        a.out.display()
-    ));
-    Ok(())
-}
-
-fn compare(a: CompareArgs) -> anyhow::Result<()> {
-    let scene = load_scene(&a.scene)?;
-    if !scene.has_emitter() {
-        return Err(input_error(format!(
-            "{}: no segment emits; nothing to compare",
-            a.scene.display()
-        )));
-    }
-    if a.max_level > MAX_LEVEL {
-        return Err(input_error(format!(
-            "--max-level {}: at most {MAX_LEVEL} levels are supported",
-            a.max_level
-        )));
-    }
-    if a.reference_level > MAX_LEVEL {
-        return Err(input_error(format!(
-            "--reference-level {}: at most {MAX_LEVEL} levels are supported",
-            a.reference_level
-        )));
-    }
-    let s = scene.segments.len() as u128;
-    let m = a.basis.m() as u128;
-    let n = 1u128 << a.max_level;
-    check_dense_work(
-        "--max-level",
-        a.max_level,
-        "dense and bottom-up solves",
-        (s * n * m).pow(2),
-    )?;
-    check_dense_work(
-        "--reference-level",
-        a.reference_level,
-        "dense M2 reference",
-        (s * (2u128 << a.reference_level)).pow(2),
-    )?;
-    let need = dense_bytes((scene.segments.len()) << a.reference_level, 2);
-    if need > memory_budget() {
-        return Err(input_error(format!(
-            "--reference-level {}: the dense reference would need {}, more than this machine allows",
-            a.reference_level,
-            human_bytes(need)
-        )));
-    }
-    let cfg = CompareConfig {
-        basis: a.basis.clone(),
-        max_level: a.max_level,
-        eps: a.eps.clone(),
-        reference_level: a.reference_level,
-    };
-    let staged = stage(&a.out)?;
-    let out = staged.path().to_path_buf();
-    let study = compare_study(&scene, &cfg, &mut |msg| eprintln!("{msg}"), None)?;
-    study.write(&out, &scene)?;
-    commit(staged)?;
-    eprintln!("wrote {}", a.out.display());
     Ok(())
 }

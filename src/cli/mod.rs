@@ -2,10 +2,13 @@
 
 mod basis;
 mod bench;
+mod bench_render;
 mod figures;
 mod flatland;
+mod flatland_solve;
 pub mod progress;
 mod project_pair;
+mod quad_args;
 mod render;
 mod scene;
 mod solve;
@@ -16,6 +19,7 @@ use std::path::Path;
 use clap::{Parser, Subcommand};
 use wavrad::basis::Basis;
 use wavrad::outdir::{StageOptions, StagedDir};
+pub use wavrad::pipeline::{human_bytes, memory_budget};
 
 /// Bad input: reported in one line, exit code 2, nothing written.
 #[derive(Debug, thiserror::Error)]
@@ -140,19 +144,6 @@ pub fn parse_pow2(s: &str) -> Result<usize, String> {
     Ok(n)
 }
 
-/// The refusal of a closed room that reflects all light and emits, named by
-/// its `--scene` (exit code 2: no solution exists to be found).
-pub fn refuse_lossless(scene: &str, channel: Option<usize>) -> anyhow::Result<()> {
-    match channel {
-        None => Ok(()),
-        Some(c) => Err(input_error(format!(
-            "--scene {scene}: a closed room with reflectance 1 on every surface{} that emits light \
-             has no steady state (its radiosity grows without bound); lower a reflectance below 1",
-            if c == 0 { String::new() } else { format!(" (channel {})", ["r", "g", "b"][c]) }
-        ))),
-    }
-}
-
 /// The failure of a solve that did not converge (exit code 1: the input was
 /// valid, the run failed).
 pub fn not_converged(tol: f64, iterations: u64, residual: f64) -> anyhow::Error {
@@ -208,31 +199,4 @@ pub fn unstage_paths(message: &str) -> String {
 /// Moves the staged outputs into place (a failure is reported like a bad `--out`).
 pub fn commit(staged: StagedDir) -> anyhow::Result<()> {
     staged.commit().map_err(|e| input_error(e.to_string()))
-}
-
-/// Bytes of memory this machine may give one dense matrix: half the physical
-/// memory, read from /proc/meminfo, or 8 GiB where that is unknown.
-pub fn memory_budget() -> u128 {
-    let total = std::fs::read_to_string("/proc/meminfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("MemTotal:"))
-                .and_then(|l| l.split_whitespace().nth(1))
-                .and_then(|kb| kb.parse::<u128>().ok())
-        })
-        .map(|kb| kb * 1024);
-    total.map(|t| t / 2).unwrap_or(8 << 30)
-}
-
-/// "1.5 GiB"-style size.
-pub fn human_bytes(b: u128) -> String {
-    let units = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
-    let mut x = b as f64;
-    let mut u = 0;
-    while x >= 1024.0 && u + 1 < units.len() {
-        x /= 1024.0;
-        u += 1;
-    }
-    format!("{x:.1} {}", units[u])
 }

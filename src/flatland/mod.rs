@@ -8,6 +8,9 @@
 //! - [`galerkin`]: the one element-pair integrator ([`pair_coefficients`])
 //!   used by the dense matrices and by top-down links at any level, and the
 //!   dense pair / whole-scene Galerkin matrices.
+//! - [`solver`]: one solve with any of the three projections
+//!   ([`solve_scene`]); [`pipeline`]: the whole `wavrad flatland solve`
+//!   ([`solve`]: its checks, memory cap and outputs, [`stats`]).
 //!
 //! Conventions are DESIGN's ("Conventions every part shares"): parameter
 //! s ∈ [0, 1] from `from` to `to`, parameter-orthonormal node functions,
@@ -19,8 +22,10 @@ pub mod kernel;
 mod locate;
 pub mod node;
 mod pair_quadrature;
+pub mod pipeline;
 pub mod scene;
 pub mod solver;
+pub mod stats;
 pub mod visibility;
 pub mod world;
 
@@ -30,7 +35,9 @@ pub use galerkin::{
 };
 pub use kernel::{exchange, form_factor, point_kernel, point_to_segment};
 pub use node::NodeRef;
+pub use pipeline::{solve, Plan, SolveError, Solved};
 pub use scene::{Scene, SceneError, Segment};
-pub use solver::{solve_scene, solve_scene_observed, FlatlandSolve, Projection, SolveConfig};
+pub use solver::{solve_scene, solve_scene_observed, FlatlandSolve, Options, Projection};
+pub use stats::{Samples, Stats};
 pub use visibility::{Visibility, VisibilityEstimate};
 pub use world::FlatlandWorld;

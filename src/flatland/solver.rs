@@ -6,7 +6,9 @@
 //! * `top-down`: ProjectKernel with the oracle (§6.2, §7.2).
 //!
 //! All three run the same solver over the [`Operator`] interface and return a
-//! [`Solution`] evaluated from the basis functions.
+//! [`Solution`] evaluated from the basis functions. [`solve_scene`] makes no
+//! checks beyond the dense matrices' memory; [`super::solve`] is the whole
+//! pipeline of `wavrad flatland solve`.
 
 use std::time::Instant;
 
@@ -15,6 +17,7 @@ use super::scene::Scene;
 use super::visibility::Visibility;
 use super::world::FlatlandWorld;
 use crate::basis::Basis;
+use crate::defaults;
 use crate::hierarchy::refine::Link;
 use crate::hierarchy::solve::{scale_blocks, solve, Operator, ScaledOperator, SolveReport, Sweep};
 use crate::hierarchy::{
@@ -23,9 +26,10 @@ use crate::hierarchy::{
 use crate::transform::BottomUpOperator;
 
 /// Which kernel projection to use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Projection {
+    #[default]
     TopDown,
     BottomUp,
     Dense,
@@ -42,9 +46,13 @@ impl Projection {
     }
 }
 
-/// Everything a flatland solve depends on (recorded in stats.json).
+/// Everything a flatland solve depends on: all but `name` and
+/// `memory_budget` are recorded in stats.json, in this order.
 #[derive(Debug, Clone, serde::Serialize)]
-pub struct SolveConfig {
+pub struct Options {
+    /// The scene as the caller names it (stats.json's `scene`).
+    #[serde(skip)]
+    pub name: String,
     #[serde(serialize_with = "basis_name")]
     pub basis: Basis,
     pub projection: Projection,
@@ -58,26 +66,36 @@ pub struct SolveConfig {
     pub sweep: Sweep,
     /// Top-down only: a cap on the links (see [`RefineParams::max_links`]).
     pub max_links: Option<usize>,
+    /// Bytes [`super::solve`] may take; None: [`crate::pipeline::memory_budget`].
+    #[serde(skip)]
+    pub memory_budget: Option<u128>,
 }
 
 fn basis_name<S: serde::Serializer>(b: &Basis, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(b.name())
 }
 
-impl SolveConfig {
-    pub fn new(basis: Basis) -> SolveConfig {
-        SolveConfig {
+impl Options {
+    /// The defaults of `wavrad flatland solve` ([`crate::defaults`]): the
+    /// top-down projection, and refinement and sweeps as
+    /// [`RefineParams::default`] and [`SolveParams::default`] (both nodes
+    /// split, the kernel oracle, Gauss–Seidel).
+    pub fn new(basis: Basis) -> Options {
+        let (refine, sweep) = (RefineParams::default(), SolveParams::default().sweep);
+        Options {
+            name: String::new(),
             basis,
-            projection: Projection::TopDown,
-            eps: 1e-4,
-            max_level: 8,
-            tol: 1e-6,
-            seed: 0,
-            rays: 16,
-            split: Split::Both,
-            oracle: Oracle::Kernel,
-            sweep: Sweep::GaussSeidel,
+            projection: Projection::default(),
+            eps: defaults::EPS,
+            max_level: defaults::FLATLAND_MAX_LEVEL,
+            tol: defaults::TOL,
+            seed: defaults::SEED,
+            rays: defaults::RAYS,
+            split: refine.split,
+            oracle: refine.oracle,
+            sweep,
             max_links: None,
+            memory_budget: None,
         }
     }
 }
@@ -113,7 +131,7 @@ pub enum FlatlandSolveError {
 /// Solves `scene` as `config` says. `memory_budget` bounds dense matrices.
 pub fn solve_scene(
     scene: &Scene,
-    config: &SolveConfig,
+    config: &Options,
     memory_budget: u128,
 ) -> Result<FlatlandSolve, FlatlandSolveError> {
     solve_scene_observed(scene, config, memory_budget, &crate::hierarchy::Silent)
@@ -122,7 +140,7 @@ pub fn solve_scene(
 /// [`solve_scene`], telling `observer` how the top-down refinement goes.
 pub fn solve_scene_observed(
     scene: &Scene,
-    config: &SolveConfig,
+    config: &Options,
     memory_budget: u128,
     observer: &dyn crate::hierarchy::Observer,
 ) -> Result<FlatlandSolve, FlatlandSolveError> {
@@ -171,8 +189,8 @@ pub fn solve_scene_observed(
                 max_level: level,
                 split: config.split,
                 oracle: config.oracle,
-                max_passes: 8,
                 max_links: config.max_links,
+                ..RefineParams::default()
             };
             let r = crate::hierarchy::project_kernel_observed(&world, basis, &rp, &sp, observer);
             Ok(FlatlandSolve {

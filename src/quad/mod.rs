@@ -9,6 +9,8 @@
 //! * [`bvh`], [`visibility`]: ray casting and the seeded jittered estimator.
 //! * [`quadrature`]: link coefficients (separated, near-ish, touching).
 //! * [`analytic`]: exact radiosity of `parallel`/`perpendicular`, L1 errors and floors.
+//! * [`pipeline`]: the whole `wavrad solve` ([`solve`]: its checks, memory
+//!   cap and outputs, [`stats`]).
 
 pub mod analytic;
 pub mod bvh;
@@ -16,11 +18,15 @@ pub mod geom;
 pub mod kernel;
 pub mod obj;
 pub mod office;
+pub mod pipeline;
 pub mod quadrature;
 pub mod scene;
+pub mod stats;
 pub mod visibility;
 
+pub use pipeline::{full_matrix_bytes, solve, Options, Plan, SolveError, Solved};
 pub use scene::{Quad, Scene, SceneError};
+pub use stats::{Samples, Stats};
 
 use geom::{polygon_diameter, polygon_polygon, QuadGeom, V3};
 use kernel::g_kernel;

@@ -3,27 +3,25 @@
 //! that writes the notebook, as the median of repeats with no I/O.
 //!
 //! The measurements are the same as `wavrad bench`'s (src/cli/bench.rs):
-//! the 3D cases call [`super::quad_bench`] directly; the transform, assembly
-//! and flatland cases, whose logic lives in the binary, are repeated here.
-//! `quick` uses reduced sizes; a reduced case reports its time but no
-//! verdict against the full-size target.
+//! the 3D cases call [`super::quad_bench`], the office ones
+//! [`super::office`]. `quick` uses reduced sizes; a reduced case reports
+//! its time but no verdict against the full-size target. The suite's table
+//! and CSV are [`super::bench_table`]'s.
 
 use std::time::Instant;
 
 use ndarray::Array2;
 
 use super::flatland_solve::{reference_solution, scene_l1};
+use super::office::{office_size, office_solve};
 use super::quad_bench;
+use super::scenes::{PARALLEL_JSON, ROOM_JSON};
 use crate::basis::Basis;
-use crate::flatland::{solve_scene, Scene, SolveConfig, Visibility};
-use crate::hierarchy::{
-    project_kernel, HierarchicalSolve, Oracle, RefineParams, Solution, SolveParams, Split,
-};
-use crate::quad::{QuadWorld, Scene as QuadScene};
+use crate::flatland::{solve_scene, Options, Scene, Visibility};
+use crate::hierarchy::{HierarchicalSolve, Solution, Split};
+use crate::quad::Scene as QuadScene;
 use crate::render::{default_camera, render, tone, RenderParams, Tracer};
 use crate::transform::{nonstandard_up, CoeffKind};
-
-const ROOM: &str = include_str!("../../flatland_scenes/room.json");
 
 /// One measured case.
 #[derive(Debug, Clone, Default)]
@@ -103,10 +101,7 @@ pub fn transform(n: usize, basis: &Basis, repeat: usize) -> f64 {
 /// `wavrad bench assembly`: median seconds of the dense Galerkin assembly of
 /// the parallel-segments pair plus its transform.
 pub fn assembly(n: usize, basis: &Basis, repeat: usize) -> anyhow::Result<f64> {
-    let scene = Scene::from_json_str(
-        super::figures::PARALLEL_JSON,
-        "flatland_scenes/parallel.json",
-    )?;
+    let scene = Scene::from_json_str(PARALLEL_JSON, "flatland_scenes/parallel.json")?;
     let vis = Visibility::default();
     Ok(median_seconds(repeat, || {
         let pm = super::sparsity::pair_matrices(&scene, basis, 0, 1, n, &vis);
@@ -129,7 +124,7 @@ pub struct FlatlandBench {
 /// solution at `reference.1`), if given.
 pub fn flatland(
     scene: &Scene,
-    config: &SolveConfig,
+    config: &Options,
     repeat: usize,
     reference: Option<(&crate::hierarchy::Solution, u8)>,
 ) -> anyhow::Result<(FlatlandBench, Option<f64>)> {
@@ -153,7 +148,7 @@ pub fn flatland(
     ))
 }
 
-fn fmt_eps(e: f64) -> String {
+pub fn fmt_eps(e: f64) -> String {
     crate::io::fmt_f64(e)
 }
 
@@ -213,7 +208,7 @@ pub fn run_suite(
     });
 
     // Flatland: the closed room against a dense M2 reference.
-    let scene = Scene::from_json_str(ROOM, "flatland_scenes/room.json")?;
+    let scene = Scene::from_json_str(ROOM_JSON, "flatland_scenes/room.json")?;
     let ref_level: u8 = if quick { 8 } else { 10 };
     progress(format!(
         "dense M2 reference, n = {} per wall (untimed)",
@@ -254,7 +249,7 @@ pub fn run_suite(
     ] {
         let eps = 1e-6;
         progress(format!("flatland room {} L = {}", f.basis, f.level));
-        let mut c = SolveConfig::new(Basis::from_name(f.basis)?);
+        let mut c = Options::new(Basis::from_name(f.basis)?);
         c.eps = eps;
         c.max_level = f.level;
         c.split = f.split;
@@ -472,145 +467,6 @@ fn office_cases(
         ..BenchRow::default()
     });
     Ok(())
-}
-
-/// The office's refinement (level, eps): the office's defaults, or under
-/// `quick` L = 1 and eps = 1e-3 (about 6 s of refine + solve on 2 cores).
-pub fn office_size(quick: bool) -> (u8, f64) {
-    use crate::quad::office::{OFFICE_DEFAULT_EPS, OFFICE_DEFAULT_LEVEL};
-    if quick {
-        (1, 1e-3)
-    } else {
-        (OFFICE_DEFAULT_LEVEL, OFFICE_DEFAULT_EPS)
-    }
-}
-
-/// `benchmarks.csv`: header and rows.
-pub fn csv_rows(suite: &BenchSuite) -> (Vec<&'static str>, Vec<Vec<String>>) {
-    let header = vec![
-        "name",
-        "case",
-        "basis",
-        "n",
-        "eps",
-        "max_level",
-        "links",
-        "repeats",
-        "threads",
-        "cores",
-        "seconds",
-        "relative_l1_error",
-        "floor_l1_error",
-        "target",
-        "met",
-        "command",
-    ];
-    let opt = |x: Option<String>| x.unwrap_or_default();
-    let rows = suite
-        .rows
-        .iter()
-        .map(|r| {
-            vec![
-                r.name.clone(),
-                r.case.clone(),
-                r.basis.clone(),
-                opt(r.n.map(|n| n.to_string())),
-                opt(r.eps.map(fmt_eps)),
-                opt(r.max_level.map(|l| l.to_string())),
-                opt(r.links.map(|l| l.to_string())),
-                r.repeats.to_string(),
-                suite.threads.to_string(),
-                suite.cores.to_string(),
-                format!("{:.6}", r.seconds),
-                opt(r.relative_l1_error.map(crate::io::fmt_f64)),
-                opt(r.floor_l1_error.map(crate::io::fmt_f64)),
-                r.target.clone(),
-                match r.met {
-                    Some(true) => "yes",
-                    Some(false) => "no",
-                    None => "",
-                }
-                .into(),
-                r.command.clone(),
-            ]
-        })
-        .collect();
-    (header, rows)
-}
-
-/// The office (Fig 14) refined and solved with `basis` at `eps`, `level`, as
-/// `wavrad render` solves it: seconds and the solve. `threads`: None runs on
-/// rayon's global pool, `Some(n)` on a pool of `n` threads.
-pub fn office_solve(
-    basis: &Basis,
-    eps: f64,
-    level: u8,
-    threads: Option<usize>,
-) -> anyhow::Result<(f64, HierarchicalSolve)> {
-    let scene = QuadScene::builtin("office")?;
-    let world = QuadWorld::new(scene, 0);
-    let params = RefineParams {
-        eps,
-        max_level: level,
-        split: Split::Both,
-        oracle: Oracle::Kernel,
-        max_passes: 8,
-        ..RefineParams::default()
-    };
-    let run = || {
-        let t = Instant::now();
-        let hs = project_kernel(&world, basis, &params, &SolveParams::default());
-        (t.elapsed().as_secs_f64(), hs)
-    };
-    Ok(match threads {
-        None => run(),
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()?
-            .install(run),
-    })
-}
-
-/// A picture rendered from the basis functions.
-pub struct Picture {
-    pub png: Vec<u8>,
-    /// The default camera of the scene, as `--camera` takes it.
-    pub camera: String,
-    /// The automatic exposure.
-    pub exposure: f64,
-    /// Seconds of ray casting, evaluation and tone mapping (no PNG encoding).
-    pub seconds: f64,
-}
-
-/// Renders `scene` solved as `channels` from its default camera, as
-/// `wavrad render` does with `--exposure auto` and seed 0.
-pub fn render_png(
-    scene: &QuadScene,
-    channels: &[Solution],
-    width: usize,
-    height: usize,
-    spp: usize,
-) -> anyhow::Result<Picture> {
-    let tracer = Tracer::new(scene);
-    let camera = default_camera(tracer.geoms(), tracer.bvh());
-    let frame = camera.frame()?;
-    let params = RenderParams {
-        width,
-        height,
-        spp,
-        seed: 0,
-    };
-    let t = Instant::now();
-    let img = render(&tracer, &frame, channels, &params);
-    let exposure = tone::auto_exposure(&img);
-    let rgb8 = tone::to_rgb8(&img, exposure);
-    let seconds = t.elapsed().as_secs_f64();
-    Ok(Picture {
-        png: tone::png_bytes(width, height, &rgb8)?,
-        camera: camera.to_arg(),
-        exposure,
-        seconds,
-    })
 }
 
 /// `wavrad bench render`: median seconds of rendering and tone mapping

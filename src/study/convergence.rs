@@ -12,12 +12,12 @@
 //!
 //! **Budget.** eps = 0 at level 5 with M3/M4 is the full matrix of
 //! 4⁵·4⁵ = 1 M links of M⁴ coefficients each (2 GiB for M4, and the stored
-//! refinement holds it four times over). Where the configuration is one
-//! bounce (`parallel`, `perpendicular`: the emitter does not reflect), the
-//! full matrix is gathered link by link and never stored
-//! ([`crate::hierarchy::stream`]), with the same solution and counters.
-//! Otherwise a point is skipped when its full-matrix bound exceeds
-//! [`Budget::bytes`]. The sweep of a (basis, level) stops once one point
+//! refinement holds it five times over: [`crate::quad::full_matrix_bytes`]).
+//! Where the configuration is one bounce (`parallel`, `perpendicular`: the
+//! emitter does not reflect), the full matrix is gathered link by link and
+//! never stored ([`crate::hierarchy::stream`]), with the same solution and
+//! counters. Otherwise a point is skipped when its full matrix needs more
+//! than [`Budget::bytes`]. The sweep of a (basis, level) stops once one point
 //! took longer than [`Budget::seconds`]; the CSV's `note` column and the
 //! figure notes say so.
 
@@ -25,11 +25,11 @@ use std::time::Instant;
 
 use crate::basis::Basis;
 use crate::hierarchy::{
-    can_stream, project_kernel_streaming, HierarchicalSolve, Oracle, RefineParams, Silent,
-    SolveParams, Split,
+    can_stream, project_kernel_streaming, HierarchicalSolve, RefineParams, Silent, SolveParams,
 };
+use crate::pipeline::human_bytes;
 use crate::quad::analytic::{exact_receiver, floor_l1_error, relative_l1_error};
-use crate::quad::{QuadWorld, Scene};
+use crate::quad::{full_matrix_bytes, QuadWorld, Scene};
 
 mod outputs;
 pub use outputs::{bases_label, display_name, points_text, write_outputs, Summary};
@@ -45,7 +45,7 @@ pub const DEFAULT_EPS: [f64; 11] = [
 /// Limits of one sweep.
 #[derive(Debug, Clone, Copy)]
 pub struct Budget {
-    /// Largest full-matrix link storage (bytes) a point may need.
+    /// Largest full matrix ([`full_matrix_bytes`]) a point may need.
     pub bytes: u128,
     /// A point slower than this ends the sweep of its (basis, level).
     pub seconds: f64,
@@ -83,15 +83,14 @@ pub struct Skipped {
     pub reason: String,
 }
 
-/// The refinement parameters every study uses.
+/// The refinement parameters every study uses: no link cap, the other
+/// settings as `wavrad solve`'s.
 pub fn refine_params(eps: f64, level: u8) -> RefineParams {
     RefineParams {
         eps,
         max_level: level,
-        split: Split::Both,
-        oracle: Oracle::Kernel,
-        max_passes: 8,
         max_links: None,
+        ..RefineParams::default()
     }
 }
 
@@ -111,19 +110,6 @@ pub fn solve(world: &QuadWorld, basis: &Basis, level: u8, eps: f64) -> Hierarchi
 /// storage for the full matrix.
 pub fn full_matrix_streams(world: &QuadWorld, level: u8) -> bool {
     can_stream(world, &refine_params(0.0, level)).is_ok()
-}
-
-/// Upper bound of the full matrix's link storage: every interacting pair of
-/// surfaces whose receiver reflects, 4^L × 4^L links of M⁴ doubles.
-pub fn full_matrix_bytes(world: &QuadWorld, basis: &Basis, level: u8) -> u128 {
-    use crate::hierarchy::World;
-    let n = world.surface_count();
-    let pairs = (0..n)
-        .flat_map(|r| (0..n).map(move |s| (r, s)))
-        .filter(|&(r, s)| world.reflectance(r) > 0.0 && world.can_interact(r, s))
-        .count() as u128;
-    let per = 1u128 << (2 * level as u32);
-    pairs * per * per * (basis.m() as u128).pow(4) * 8
 }
 
 /// The floor of a basis at a level for an analytic configuration.
@@ -235,8 +221,8 @@ pub fn sweep_with(
                         eps: e,
                         reason: format!(
                             "full matrix needs {} of links (> budget {})",
-                            human(full),
-                            human(budget.bytes)
+                            human_bytes(full),
+                            human_bytes(budget.bytes)
                         ),
                     });
                     continue;
@@ -259,17 +245,6 @@ pub fn sweep_with(
         }
     }
     (points, skipped)
-}
-
-fn human(b: u128) -> String {
-    let mut x = b as f64;
-    let mut u = 0;
-    let units = ["B", "KiB", "MiB", "GiB", "TiB"];
-    while x >= 1024.0 && u + 1 < units.len() {
-        x /= 1024.0;
-        u += 1;
-    }
-    format!("{x:.1} {}", units[u])
 }
 
 /// The points of one (basis, level), coarsest eps first.

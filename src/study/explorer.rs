@@ -20,8 +20,8 @@ use std::path::Path;
 
 use ndarray::Array2;
 
-use super::figures::PARALLEL_JSON;
 use super::notebook::PageLink;
+use super::scenes::PARALLEL_JSON;
 use super::sparsity::pair_matrices;
 use crate::basis::Basis;
 use crate::flatland::{Scene, Visibility};
@@ -29,7 +29,7 @@ use crate::io::{fmt_f64, write_atomic, write_csv_atomic};
 use crate::transform::{nonstandard_down, significant_count, CoeffKind};
 
 /// The room of the corner pair (also `flatland_scenes/room.json`).
-pub const ROOM_JSON: &str = include_str!("../../flatland_scenes/room.json");
+pub use super::scenes::ROOM_JSON;
 
 /// The page, copied verbatim beside its data.
 pub const EXPLORER_HTML: &str = include_str!("explorer.html");

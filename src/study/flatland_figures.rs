@@ -10,7 +10,7 @@ use super::flatland_solve::{
 };
 use super::notebook::Entry;
 use crate::basis::Basis;
-use crate::flatland::{solve_scene, FlatlandSolve, Projection, Scene, SolveConfig};
+use crate::flatland::{solve_scene, FlatlandSolve, Options, Projection, Scene};
 use crate::io::{fmt_f64, write_csv_atomic};
 use crate::plot::{line_plot, links_plot, LinePlot, LinkRect, LinksPlot, Series};
 
@@ -20,7 +20,7 @@ pub type Claim = (String, String, String, Option<bool>);
 const ROOM: &str = include_str!("../../flatland_scenes/room.json");
 
 fn top_down(scene: &Scene, basis: &str, eps: f64, level: u8) -> anyhow::Result<FlatlandSolve> {
-    let mut c = SolveConfig::new(Basis::from_name(basis)?);
+    let mut c = Options::new(Basis::from_name(basis)?);
     c.eps = eps;
     c.max_level = level;
     Ok(solve_scene(scene, &c, u128::MAX)?)

@@ -1,224 +1,18 @@
-//! Flatland solve outputs and the bottom-up against top-down comparison.
-//!
-//! `solution.csv` samples the radiosity reconstructed from the basis
-//! functions at 64 points per leaf element; `stats.json` records the
-//! configuration and the work counters; `links.png` draws every top-down link
-//! as a rectangle in the (s, t) square of its surface pair (Fig 8).
+//! The bottom-up against top-down comparison of `flatland compare`, and the
+//! fine dense reference flatland errors are measured against. A solve's own
+//! outputs are the library's ([`crate::flatland::stats`]).
 
 use std::path::Path;
 use std::time::Instant;
 
-use crate::colour::{radiosity_columns, radiosity_header};
-use crate::flatland::{solve_scene, FlatlandSolve, Projection, Scene, SolveConfig};
-use crate::hierarchy::{NodeKey, Solution};
-use crate::io::{fmt_f64, write_atomic, write_csv_atomic};
-use crate::plot::{line_plot, links_plot, LinePlot, LinkRect, LinksPlot, Series};
+use crate::flatland::{solve_scene, FlatlandSolve, Options, Projection, Scene};
+use crate::hierarchy::Solution;
+use crate::io::{fmt_f64, write_csv_atomic};
+use crate::plot::{line_plot, LinePlot, Series};
 
-/// Points per leaf element in `solution.csv`.
-pub const POINTS_PER_LEAF: usize = 64;
-
-/// The leaves of `surface`, ordered along the parameter.
-pub fn leaves_in_order(sol: &Solution, surface: usize) -> Vec<NodeKey> {
-    let t = &sol.tree;
-    let mut keys: Vec<NodeKey> = t
-        .surface_nodes(surface)
-        .into_iter()
-        .filter(|&id| t.nodes[id as usize].first_child.is_none())
-        .map(|id| t.nodes[id as usize].key)
-        .collect();
-    keys.sort_by(|a, b| a.param_box(1).0[0].total_cmp(&b.param_box(1).0[0]));
-    keys
-}
-
-/// `(segment, s, x, y, radiosity)` samples of a solution.
-pub fn samples(scene: &Scene, sol: &Solution) -> Vec<(usize, f64, [f64; 2], f64)> {
-    let mut out = Vec::new();
-    for (i, seg) in scene.segments.iter().enumerate() {
-        for key in leaves_in_order(sol, i) {
-            let (lo, w) = key.param_box(1);
-            for k in 0..POINTS_PER_LEAF {
-                let s = lo[0] + w * (k as f64 + 0.5) / POINTS_PER_LEAF as f64;
-                out.push((i, s, seg.point(s), sol.eval(i, [s, 0.0])));
-            }
-        }
-    }
-    out
-}
-
-/// The radiosity of each segment as one plot series, named after it: every
-/// leaf element's piece is sampled at [`POINTS_PER_LEAF`] points from just
-/// inside its left end to just inside its right end, and the pieces are
-/// separated by a NaN point, which breaks the drawn curve. The bases are
-/// discontinuous between elements, so a jump there shows as a step between
-/// two pieces, never as a line drawn across it.
-pub fn solution_series(scene: &Scene, sol: &Solution) -> Vec<Series> {
-    scene
-        .segments
-        .iter()
-        .enumerate()
-        .map(|(i, seg)| {
-            let mut pts = Vec::new();
-            for key in leaves_in_order(sol, i) {
-                if !pts.is_empty() {
-                    pts.push((f64::NAN, f64::NAN));
-                }
-                let (lo, w) = key.param_box(1);
-                let inset = 1e-9;
-                for k in 0..POINTS_PER_LEAF {
-                    let f = k as f64 / (POINTS_PER_LEAF - 1) as f64;
-                    let s = lo[0] + w * (inset + (1.0 - 2.0 * inset) * f);
-                    pts.push((s, sol.eval(i, [s, 0.0])));
-                }
-            }
-            Series::new(seg.name.clone(), pts, false)
-        })
-        .collect()
-}
-
-/// Writes [`samples`] as `segment,s,x,y,radiosity`, or for colour solves
-/// (one solution per channel, sharing one tree) as
-/// `segment,s,x,y,radiosity,r,g,b` with `radiosity` the Rec. 709 luminance.
-pub fn write_samples_csv(path: &Path, scene: &Scene, channels: &[Solution]) -> std::io::Result<()> {
-    let pts: Vec<_> = channels.iter().map(|sol| samples(scene, sol)).collect();
-    let mut header = vec!["segment", "s", "x", "y"];
-    header.extend(radiosity_header(channels.len()));
-    write_csv_atomic(
-        path,
-        Some(&header),
-        (0..pts[0].len()).map(|k| {
-            let (i, s, p, _) = pts[0][k];
-            let mut row = vec![
-                scene.segments[i].name.clone(),
-                fmt_f64(s),
-                fmt_f64(p[0]),
-                fmt_f64(p[1]),
-            ];
-            let values: Vec<f64> = pts.iter().map(|c| c[k].3).collect();
-            row.extend(radiosity_columns(&values).into_iter().map(fmt_f64));
-            row
-        }),
-    )
-}
-
-/// stats.json (DESIGN's fields, plus the configuration).
-#[derive(Debug, serde::Serialize)]
-pub struct Stats<'a> {
-    pub scene: String,
-    #[serde(flatten)]
-    pub config: &'a SolveConfig,
-    pub links: u64,
-    pub kernel_evaluations: u64,
-    pub visibility_rays: u64,
-    pub leaves: u64,
-    pub iterations: u64,
-    pub refine_passes: u64,
-    pub refine_seconds: f64,
-    pub solve_seconds: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub coefficients: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub total_coefficients: Option<usize>,
-    pub converged: bool,
-}
-
-/// Link rectangles of a top-down solve, and the surface pairs to show
-/// (at most 16, those with the most links, in (receiver, source) order).
-pub fn link_rects(r: &FlatlandSolve) -> (Vec<LinkRect>, Vec<(usize, usize)>) {
-    let rects: Vec<LinkRect> = r
-        .links
-        .iter()
-        .map(|l| {
-            let (a, w) = l.recv.param_box(1);
-            let (b, v) = l.src.param_box(1);
-            LinkRect {
-                recv: l.recv.surface as usize,
-                src: l.src.surface as usize,
-                s0: a[0],
-                s1: a[0] + w,
-                t0: b[0],
-                t1: b[0] + v,
-            }
-        })
-        .collect();
-    let mut counts: std::collections::BTreeMap<(usize, usize), usize> = Default::default();
-    for l in &rects {
-        *counts.entry((l.recv, l.src)).or_default() += 1;
-    }
-    let mut pairs: Vec<((usize, usize), usize)> = counts.into_iter().collect();
-    pairs.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-    let mut chosen: Vec<(usize, usize)> = pairs.into_iter().take(16).map(|p| p.0).collect();
-    chosen.sort();
-    (rects, chosen)
-}
-
-/// Writes solution.csv, stats.json, solution.png and (top-down) links.png.
-pub fn write_solve_outputs(
-    out: &Path,
-    scene_name: &str,
-    scene: &Scene,
-    config: &SolveConfig,
-    r: &FlatlandSolve,
-) -> anyhow::Result<()> {
-    write_samples_csv(&out.join("solution.csv"), scene, &r.channels)?;
-    let c = &r.counters;
-    let stats = Stats {
-        scene: scene_name.to_string(),
-        config,
-        links: c.links,
-        kernel_evaluations: c.kernel_evaluations,
-        visibility_rays: c.visibility_rays,
-        leaves: c.leaves,
-        iterations: c.iterations,
-        refine_passes: c.refine_passes,
-        refine_seconds: c.refine_seconds,
-        solve_seconds: c.solve_seconds,
-        coefficients: r.coefficients.map(|x| x.0),
-        total_coefficients: r.coefficients.map(|x| x.1),
-        converged: r.converged,
-    };
-    write_atomic(
-        &out.join("stats.json"),
-        (serde_json::to_string_pretty(&stats)? + "\n").as_bytes(),
-    )?;
-    let series = solution_series(scene, &r.solution);
-    line_plot(
-        &out.join("solution.png"),
-        &LinePlot {
-            title: format!(
-                "Radiosity along each segment ({}, {}, eps = {:e}, L = {})",
-                config.basis.name(),
-                config.projection.name(),
-                config.eps,
-                config.max_level
-            ),
-            x_label: "segment parameter s".into(),
-            y_label: "radiosity B".into(),
-            series,
-            notes: vec![format!("{} links, {} leaves", c.links, c.leaves)],
-            ..LinePlot::default()
-        },
-    )?;
-    if config.projection == Projection::TopDown && !r.links.is_empty() {
-        let (links, pairs) = link_rects(r);
-        links_plot(
-            &out.join("links.png"),
-            &LinksPlot {
-                title: format!(
-                    "Top-down links ({}, eps = {:e})",
-                    config.basis.name(),
-                    config.eps
-                ),
-                subtitle:
-                    "each link is a rectangle in the (s, t) square of its receiver ← source pair"
-                        .into(),
-                surfaces: scene.segments.iter().map(|s| s.name.clone()).collect(),
-                pairs,
-                links,
-            },
-        )?;
-    }
-    Ok(())
-}
+pub use crate::flatland::stats::{
+    leaves_in_order, link_rects, solution_series, write_samples_csv, POINTS_PER_LEAF,
+};
 
 /// What `flatland compare` sweeps.
 #[derive(Debug, Clone)]
@@ -253,7 +47,7 @@ pub struct CompareStudy {
 
 /// The fine dense M2 reference at `level`.
 pub fn reference_solution(scene: &Scene, level: u8) -> Solution {
-    let mut c = SolveConfig::new(crate::basis::Basis::from_name("m2").expect("m2 exists"));
+    let mut c = Options::new(crate::basis::Basis::from_name("m2").expect("m2 exists"));
     c.projection = Projection::Dense;
     c.max_level = level;
     c.tol = 1e-10;
@@ -290,7 +84,7 @@ pub fn compare_study(
     };
     let measure_level = cfg.reference_level.max(cfg.max_level);
     let run = |projection: Projection, eps: f64| -> anyhow::Result<(FlatlandSolve, f64)> {
-        let mut c = SolveConfig::new(cfg.basis.clone());
+        let mut c = Options::new(cfg.basis.clone());
         c.projection = projection;
         c.eps = eps;
         c.max_level = cfg.max_level;
@@ -421,4 +215,97 @@ impl CompareStudy {
         )?;
         Ok(())
     }
+}
+
+/// The §6 claim row of the bottom-up/top-down comparison (claim, paper,
+/// measured, holds), read back from `flatland_compare_m2.csv` in `out` as
+/// the notebook's flatland part wrote it.
+pub fn compare_claim(out: &Path) -> (String, String, String, Option<bool>) {
+    let file = "flatland_compare_m2.csv";
+    let row = match read_compare(&out.join(file)) {
+        Ok(rows) if !rows.is_empty() => {
+            let of = |m: &str| -> Vec<&ReadRow> { rows.iter().filter(|r| r.method == m).collect() };
+            let (bu, td) = (of("bottom-up"), of("top-down"));
+            let bu_max = bu.iter().map(|r| r.kernel_evaluations).max().unwrap_or(0);
+            let td_min = td.iter().map(|r| r.kernel_evaluations).min().unwrap_or(0);
+            let td_max = td.iter().map(|r| r.kernel_evaluations).max().unwrap_or(0);
+            let finest = |v: &[&ReadRow]| {
+                v.iter()
+                    .min_by(|a, b| a.eps.total_cmp(&b.eps))
+                    .map(|r| {
+                        format!(
+                            "{} coefficients, error {:.2e}, {:.3} s",
+                            r.coefficients, r.error, r.seconds
+                        )
+                    })
+                    .unwrap_or_default()
+            };
+            let eps_min = td.iter().map(|r| r.eps).fold(f64::INFINITY, f64::min);
+            (
+                format!(
+                    "M2, closed room: bottom-up evaluates the kernel {bu_max} times at every eps; top-down \
+                     {td_min} (loosest eps) to {td_max} (eps = {}), {:.0}× to {:.0}× fewer. At eps = {}: \
+                     bottom-up {}; top-down {} ({file})",
+                    fmt_f64(eps_min),
+                    bu_max as f64 / td_min.max(1) as f64,
+                    bu_max as f64 / td_max.max(1) as f64,
+                    fmt_f64(eps_min),
+                    finest(&bu),
+                    finest(&td)
+                ),
+                Some(!bu.is_empty() && !td.is_empty() && td_max < bu_max),
+            )
+        }
+        Ok(_) => (format!("{file} has no rows"), None),
+        Err(e) => (format!("{file} not read: {e}"), None),
+    };
+    (
+        "§6: the top-down oracle avoids the bottom-up projection's quadratic cost".into(),
+        "bottom-up needs every kernel entry (O(n²)); the oracle predicts the significant terms"
+            .into(),
+        row.0,
+        row.1,
+    )
+}
+
+/// A row of compare.csv as [`compare_claim`] reads it back.
+struct ReadRow {
+    method: String,
+    eps: f64,
+    coefficients: u64,
+    kernel_evaluations: u64,
+    seconds: f64,
+    error: f64,
+}
+
+fn read_compare(path: &Path) -> anyhow::Result<Vec<ReadRow>> {
+    let mut r = csv::Reader::from_path(path)?;
+    let h = r.headers()?.clone();
+    let col = |name: &str| {
+        h.iter()
+            .position(|c| c == name)
+            .ok_or_else(|| anyhow::anyhow!("no column {name}"))
+    };
+    let (m, e, c, k, s, err) = (
+        col("method")?,
+        col("eps")?,
+        col("coefficients")?,
+        col("kernel_evaluations")?,
+        col("seconds")?,
+        col("relative_l1_vs_reference")?,
+    );
+    let mut rows = Vec::new();
+    for rec in r.records() {
+        let rec = rec?;
+        let get = |i: usize| rec.get(i).unwrap_or_default();
+        rows.push(ReadRow {
+            method: get(m).to_string(),
+            eps: get(e).parse()?,
+            coefficients: get(c).parse()?,
+            kernel_evaluations: get(k).parse()?,
+            seconds: get(s).parse()?,
+            error: get(err).parse()?,
+        });
+    }
+    Ok(rows)
 }

@@ -2,7 +2,9 @@
 //! `figures` write them as CSV and plots.
 
 pub mod basis;
+pub mod basis_figures;
 pub mod bench_suite;
+pub mod bench_table;
 pub mod convergence;
 pub mod explorer;
 pub mod figures;
@@ -10,6 +12,7 @@ pub mod flatland_figures;
 pub mod flatland_solve;
 pub mod heightfield;
 pub mod notebook;
+pub mod office;
 pub mod on_growth;
 pub mod on_growth_figures;
 pub mod projection;
@@ -18,5 +21,6 @@ pub mod pyramid_figures;
 pub mod pyramid_steps;
 pub mod quad_bench;
 pub mod quad_figures;
+pub mod scenes;
 pub mod sparsity;
 pub mod sparsity_figures;

@@ -24,7 +24,7 @@
 //! significant coefficients live, to check this rather than assume it.
 
 use crate::basis::Basis;
-use crate::flatland::{dense_galerkin, solve_scene, Scene, SolveConfig, Visibility};
+use crate::flatland::{dense_galerkin, solve_scene, Options, Scene, Visibility};
 use crate::transform::{nonstandard_up_slice, CoeffKind};
 
 /// The fixed tolerances of the study.
@@ -119,7 +119,7 @@ pub fn top_down_counts(
     level: u8,
     pair: (usize, usize),
 ) -> anyhow::Result<TopDownCounts> {
-    let mut c = SolveConfig::new(basis.clone());
+    let mut c = Options::new(basis.clone());
     c.eps = eps;
     c.max_level = level;
     let r = solve_scene(scene, &c, u128::MAX)?;

@@ -38,7 +38,7 @@
 use ndarray::Array2;
 
 use crate::basis::Basis;
-use crate::flatland::{dense_galerkin, phi_means, solve_scene, Scene, SolveConfig, Visibility};
+use crate::flatland::{dense_galerkin, phi_means, solve_scene, Options, Scene, Visibility};
 use crate::hierarchy::refine::Link;
 use crate::hierarchy::Split;
 use crate::transform::{nonstandard_down_slice, nonstandard_up_slice, pyramid_down, CoeffKind};
@@ -55,7 +55,7 @@ pub fn segment_index(scene: &Scene, name: &str) -> Option<usize> {
 /// The visibility estimator of a default solve (16 rays, seed 0), shared by
 /// K and the links so that both see the same fractions.
 pub fn default_visibility() -> Visibility {
-    let c = SolveConfig::new(Basis::from_name("haar").expect("haar exists"));
+    let c = Options::new(Basis::from_name("haar").expect("haar exists"));
     Visibility::new(c.rays, c.seed)
 }
 
@@ -93,7 +93,7 @@ pub fn pair_links(
     recv: usize,
     src: usize,
 ) -> anyhow::Result<PairLinks> {
-    let mut c = SolveConfig::new(basis.clone());
+    let mut c = Options::new(basis.clone());
     c.eps = eps;
     c.max_level = level;
     c.split = Split::Both;

@@ -1,8 +1,9 @@
-//! 3D bench cases for `wavrad bench`: refine plus solve, no I/O.
+//! 3D bench cases for `wavrad bench`: refine plus solve, no I/O, as the
+//! studies solve (the full matrix of a one-bounce scene streamed).
 //!
-//! * [`parallel_m2`]: `parallel` with M2 (issue target: at L = 5, relative
-//!   L1 ≤ 1.5× the floor in under 0.3 s on 2 cores).
-//! * [`cube_haar`]: `cube` with Haar (target: L = 6, eps = 1e-5, under 2 s).
+//! * [`parallel_m2`]: `parallel` with M2, its error and floor (its target,
+//!   in the benchmark table: at L = 5, relative L1 ≤ 1.5× the floor).
+//! * [`cube_haar`]: `cube` with Haar (at L = 6, eps = 1e-5).
 
 use std::time::Instant;
 
@@ -12,8 +13,7 @@ use crate::quad::analytic::{exact_receiver, relative_l1_error};
 use crate::quad::{QuadWorld, Scene};
 
 /// The largest round eps at which `parallel` with M2 at L = 5 reaches
-/// ≤ 1.5× its floor (measured: 1.18× the floor at 1e-6, 1.27× at 2e-6,
-/// 1.61× at 3e-6, 2.6× at 1e-5).
+/// ≤ 1.5× its floor (3e-6 does not).
 pub const PARALLEL_M2_EPS: f64 = 2e-6;
 
 /// Seconds of refine plus solve of `parallel` with M2 at `level`, `eps`,

@@ -7,8 +7,8 @@
 
 use std::path::Path;
 
-use super::figures::PARALLEL_JSON;
 use super::notebook::{Entry, Section};
+use super::scenes::PARALLEL_JSON;
 use super::sparsity::{pair_matrices, PairMatrices, SparsityRow};
 use crate::basis::Basis;
 use crate::flatland::{Scene, Visibility};

@@ -1,0 +1,149 @@
+//! What the two solve pipelines ([`crate::flatland::solve`] and
+//! [`crate::quad::solve`]) share: the memory a solve may take, the bytes a
+//! link holds while refinement runs, the link cap in force, and the work
+//! counters of `stats.json`.
+
+use crate::hierarchy::{Counters, World};
+
+/// Bytes of memory this machine may give one solve (or one dense matrix):
+/// half the physical memory, read from /proc/meminfo, or 8 GiB where that
+/// is unknown.
+pub fn memory_budget() -> u128 {
+    let total = std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("MemTotal:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<u128>().ok())
+        })
+        .map(|kb| kb * 1024);
+    total.map(|t| t / 2).unwrap_or(8 << 30)
+}
+
+/// "1.5 GiB"-style size.
+pub fn human_bytes(b: u128) -> String {
+    let units = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+    let mut x = b as f64;
+    let mut u = 0;
+    while x >= 1024.0 && u + 1 < units.len() {
+        x /= 1024.0;
+        u += 1;
+    }
+    format!("{x:.1} {}", units[u])
+}
+
+/// Copies of a link refinement holds at once: the coefficient cache, the
+/// last pass's links kept for reuse, the pass's links, the operator's copy
+/// and the result.
+pub const LINK_COPIES: u128 = 5;
+
+/// Bytes of bookkeeping per copy of a link, on average: its two node keys
+/// and the vector header (56 bytes), the hash entries of the caches and
+/// their spare capacity.
+pub const LINK_OVERHEAD_BYTES: u128 = 96;
+
+/// Bytes one link of `coefficients` doubles (M^(2D): M⁴ in 3D, M² in
+/// flatland) takes while refinement runs. tests/full_matrix_bytes.rs
+/// measures the heap of full-matrix solves against it.
+pub fn link_bytes(coefficients: usize) -> u128 {
+    LINK_COPIES * (coefficients as u128 * 8 + LINK_OVERHEAD_BYTES)
+}
+
+/// Surface pairs the full matrix (eps = 0) links: every receiver that
+/// reflects, with every other surface it can see.
+pub fn full_matrix_pairs<W: World + ?Sized>(world: &W) -> u128 {
+    let n = world.surface_count();
+    (0..n)
+        .filter(|&r| world.reflectance(r) > 0.0)
+        .map(|r| (0..n).filter(|&s| world.can_interact(r, s)).count() as u128)
+        .sum()
+}
+
+/// Bytes refinement holds for the full matrix of `world` with the stored
+/// links: `node_pairs` links (4^L × 4^L in 3D, 2^L × 2^L in flatland) per
+/// linked surface pair ([`full_matrix_pairs`]), each of [`link_bytes`] with
+/// `coefficients` doubles.
+pub fn full_matrix_bytes<W: World + ?Sized>(
+    world: &W,
+    node_pairs: u128,
+    coefficients: usize,
+) -> u128 {
+    full_matrix_pairs(world) * node_pairs * link_bytes(coefficients)
+}
+
+/// The cap on the links of a top-down solve, and where it came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinkCap {
+    /// No cap: every link refinement may make fits in memory.
+    Unlimited,
+    /// The caller's `max_links`.
+    Given(usize),
+    /// The links that fit in memory: the full matrix would not, so
+    /// refinement stops there (with `budget_cut`) if it gets that far.
+    Memory(usize),
+}
+
+impl LinkCap {
+    /// The cap in force (`RefineParams::max_links`, stats.json's `max_links`).
+    pub fn links(self) -> Option<usize> {
+        match self {
+            LinkCap::Unlimited => None,
+            LinkCap::Given(n) | LinkCap::Memory(n) => Some(n),
+        }
+    }
+
+    /// The links of `link_bytes` each that fit in `budget`.
+    pub fn memory(budget: u128, link_bytes: u128) -> LinkCap {
+        LinkCap::Memory((budget / link_bytes).min(usize::MAX as u128) as usize)
+    }
+}
+
+/// A closed room that reflects all light (on colour channel `channel`, 0
+/// for grey scenes or the red channel) and emits: `B = E + KB` has no
+/// solution, its radiosity grows without bound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "a closed room with reflectance 1 on every surface{} that emits light has no steady state \
+     (its radiosity grows without bound); lower a reflectance below 1",
+    channel_text(*channel)
+)]
+pub struct Lossless {
+    pub channel: usize,
+}
+
+fn channel_text(channel: usize) -> String {
+    if channel == 0 {
+        String::new()
+    } else {
+        format!(" (channel {})", ["r", "g", "b"][channel.min(2)])
+    }
+}
+
+/// The work counters of `stats.json`, in its order (both worlds).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Work {
+    pub links: u64,
+    pub kernel_evaluations: u64,
+    pub visibility_rays: u64,
+    pub leaves: u64,
+    pub iterations: u64,
+    pub refine_passes: u64,
+    pub refine_seconds: f64,
+    pub solve_seconds: f64,
+}
+
+impl From<&Counters> for Work {
+    fn from(c: &Counters) -> Work {
+        Work {
+            links: c.links,
+            kernel_evaluations: c.kernel_evaluations,
+            visibility_rays: c.visibility_rays,
+            leaves: c.leaves,
+            iterations: c.iterations,
+            refine_passes: c.refine_passes,
+            refine_seconds: c.refine_seconds,
+            solve_seconds: c.solve_seconds,
+        }
+    }
+}

@@ -1,0 +1,326 @@
+//! One 3D solve of a quad scene, as `wavrad solve` runs it: the checks a
+//! solve needs before it starts (level, samples, memory), the link cap in
+//! force, refine + solve, and what it reports ([`super::stats`]:
+//! `stats.json`, `samples.csv`, `render.png`).
+//!
+//! ```text
+//! let scene = Scene::builtin("parallel")?;
+//! let solved = quad::solve(&scene, &quad::Options::new("parallel", Basis::from_name("m2")?))?;
+//! println!("{} links, error {:?}", solved.stats.work.links, solved.stats.relative_l1_error);
+//! solved.write(Path::new("out/parallel"))?; // stats.json, samples.csv, render.png
+//! ```
+//!
+//! [`Plan::new`] makes every check and fixes the link cap; [`Plan::run`]
+//! solves. The command line stages its output directory in between.
+
+use crate::basis::Basis;
+use crate::defaults;
+use crate::hierarchy::{
+    project_kernel_observed, HierarchicalSolve, Observer, RefineParams, Silent, SolveParams,
+};
+use crate::pipeline::{self, full_matrix_pairs, link_bytes, memory_budget, LinkCap, Lossless};
+
+use super::analytic::{exact_receiver, floor_l1_error, relative_l1_error};
+use super::stats::{write_outputs, Samples, Stats, WriteError};
+use super::{QuadWorld, Scene};
+
+/// Deepest accepted level (node indices and memory, even for eps > 0).
+pub const MAX_LEVEL: u8 = 12;
+
+/// Largest accepted samples per axis.
+pub const MAX_SAMPLES: usize = 4096;
+
+/// Most rows `samples.csv` may have (surfaces × samples²): about 1 GiB of
+/// rows held as text while they are written.
+pub const MAX_SAMPLE_ROWS: u128 = 1 << 22;
+
+/// Bytes a row of `samples.csv` takes in memory while it is written.
+pub const SAMPLE_ROW_BYTES: u128 = 256;
+
+/// Everything a 3D solve depends on. [`Options::new`] starts from
+/// [`crate::defaults`].
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The scene's name as given (`stats.json`'s `scene`): `parallel` and
+    /// `perpendicular` add the receiver's error against their exact radiosity.
+    pub name: String,
+    pub basis: Basis,
+    /// Refinement threshold; 0 links every pair at the finest level (the full matrix).
+    pub eps: f64,
+    /// Finest level L (elements of parameter size 2^-L).
+    pub max_level: u8,
+    /// Relative tolerance of the iterative solver.
+    pub tol: f64,
+    /// Seed of the visibility rays.
+    pub seed: u64,
+    /// A cap on the links; None lets memory decide ([`Plan::link_cap`]).
+    pub max_links: Option<usize>,
+    /// Samples per axis and surface of [`Solved::samples`]; None:
+    /// [`defaults::samples`].
+    pub samples: Option<usize>,
+    /// Bytes the solve may take; None: [`memory_budget`].
+    pub memory_budget: Option<u128>,
+}
+
+impl Options {
+    /// `wavrad solve`'s defaults (the same eps and L for every scene).
+    pub fn new(name: impl Into<String>, basis: Basis) -> Options {
+        Options {
+            name: name.into(),
+            basis,
+            eps: defaults::EPS,
+            max_level: defaults::QUAD_MAX_LEVEL,
+            tol: defaults::TOL,
+            seed: defaults::SEED,
+            max_links: None,
+            samples: None,
+            memory_budget: None,
+        }
+    }
+
+    /// `wavrad render`'s defaults: [`Options::new`] with the scene's own eps
+    /// and L where it has them (the office's).
+    pub fn for_scene(name: impl Into<String>, basis: Basis) -> Options {
+        let name = name.into();
+        Options {
+            eps: defaults::scene_eps(&name),
+            max_level: defaults::scene_max_level(&name),
+            ..Options::new(name, basis)
+        }
+    }
+
+    /// The refinement parameters with the link cap `cap`.
+    pub fn refine_params(&self, cap: LinkCap) -> RefineParams {
+        RefineParams {
+            eps: self.eps,
+            max_level: self.max_level,
+            max_links: cap.links(),
+            ..RefineParams::default()
+        }
+    }
+
+    /// The iterative solver's parameters.
+    pub fn solve_params(&self) -> SolveParams {
+        SolveParams {
+            tol: self.tol,
+            ..SolveParams::default()
+        }
+    }
+}
+
+/// Why a 3D solve cannot start.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    #[error(transparent)]
+    Lossless(#[from] Lossless),
+    #[error("max_level {level}: at most {MAX_LEVEL} is supported")]
+    LevelTooDeep { level: u8 },
+    #[error("{samples} samples per axis: expected 1..={MAX_SAMPLES}")]
+    SamplesOutOfRange { samples: usize },
+    #[error(
+        "{samples} samples per axis on {surfaces} surfaces make {rows} rows, more than {MAX_SAMPLE_ROWS}"
+    )]
+    TooManySampleRows {
+        samples: usize,
+        surfaces: usize,
+        rows: u128,
+    },
+    #[error("max_links 0: expected at least 1")]
+    NoLinks,
+    #[error("{links} links of {basis} need {need} bytes, more than the budget of {budget}")]
+    LinksTooLarge {
+        links: usize,
+        basis: String,
+        need: u128,
+        budget: u128,
+    },
+    #[error(
+        "the full matrix (eps = 0) of {basis} at level {level} needs {need} bytes, more than \
+         the budget of {budget}"
+    )]
+    FullMatrixTooLarge {
+        level: u8,
+        basis: String,
+        surfaces: usize,
+        /// Linked surface pairs of the full matrix
+        /// ([`crate::pipeline::full_matrix_pairs`]).
+        pairs: u128,
+        need: u128,
+        budget: u128,
+    },
+}
+
+/// Bytes refinement holds for the full matrix at `level` (eps = 0, stored
+/// links): 4^L × 4^L links per linked surface pair, each of M⁴ coefficients
+/// ([`crate::pipeline::full_matrix_bytes`]). The streamed full matrix of a
+/// one-bounce scene ([`crate::hierarchy::stream`]) stores no coefficients.
+pub fn full_matrix_bytes(world: &QuadWorld, basis: &Basis, level: u8) -> u128 {
+    pipeline::full_matrix_bytes(world, 1u128 << (4 * level as u32), basis.m().pow(4))
+}
+
+/// The cap on the links of a solve. `max_links` is the cap when that many
+/// links fit in `budget`. Without it: no cap when the full matrix at level
+/// L fits; an error when it does not and eps = 0 (the full matrix is then
+/// certain); otherwise, eps > 0, the links that fit.
+pub fn link_cap(
+    world: &QuadWorld,
+    basis: &Basis,
+    level: u8,
+    eps: f64,
+    max_links: Option<usize>,
+    budget: u128,
+) -> Result<LinkCap, SolveError> {
+    let per_link = link_bytes(basis.m().pow(4));
+    if let Some(n) = max_links {
+        let need = n as u128 * per_link;
+        if need > budget {
+            return Err(SolveError::LinksTooLarge {
+                links: n,
+                basis: basis.name().to_string(),
+                need,
+                budget,
+            });
+        }
+        return Ok(LinkCap::Given(n));
+    }
+    let need = full_matrix_bytes(world, basis, level);
+    if need <= budget {
+        return Ok(LinkCap::Unlimited);
+    }
+    if eps == 0.0 {
+        return Err(SolveError::FullMatrixTooLarge {
+            level,
+            basis: basis.name().to_string(),
+            surfaces: world.scene.quads.len(),
+            pairs: full_matrix_pairs(world),
+            need,
+            budget,
+        });
+    }
+    Ok(LinkCap::memory(budget, per_link))
+}
+
+/// A 3D solve that passed every check: its world and the link cap in force.
+pub struct Plan {
+    pub world: QuadWorld,
+    pub options: Options,
+    pub link_cap: LinkCap,
+    /// Samples per axis of [`Solved::samples`].
+    pub samples: usize,
+}
+
+impl Plan {
+    /// Checks `options` against `scene` (in this order: the scene has a
+    /// steady state, the level, the samples, the link cap) and fixes the cap.
+    pub fn new(scene: &Scene, options: &Options) -> Result<Plan, SolveError> {
+        if let Some(channel) = scene.lossless_enclosure() {
+            return Err(Lossless { channel }.into());
+        }
+        if options.max_level > MAX_LEVEL {
+            return Err(SolveError::LevelTooDeep {
+                level: options.max_level,
+            });
+        }
+        let surfaces = scene.quads.len();
+        let samples = options
+            .samples
+            .unwrap_or_else(|| defaults::samples(surfaces));
+        if samples == 0 || samples > MAX_SAMPLES {
+            return Err(SolveError::SamplesOutOfRange { samples });
+        }
+        let rows = surfaces as u128 * (samples as u128).pow(2);
+        if rows > MAX_SAMPLE_ROWS {
+            return Err(SolveError::TooManySampleRows {
+                samples,
+                surfaces,
+                rows,
+            });
+        }
+        if options.max_links == Some(0) {
+            return Err(SolveError::NoLinks);
+        }
+        let world = QuadWorld::new(scene.clone(), options.seed);
+        let budget = options.memory_budget.unwrap_or_else(memory_budget);
+        let link_cap = link_cap(
+            &world,
+            &options.basis,
+            options.max_level,
+            options.eps,
+            options.max_links,
+            budget,
+        )?;
+        Ok(Plan {
+            world,
+            options: options.clone(),
+            link_cap,
+            samples,
+        })
+    }
+
+    /// Refine and solve.
+    pub fn run(self) -> Solved {
+        self.run_observed(&Silent)
+    }
+
+    /// [`Plan::run`], telling `observer` how refinement goes.
+    pub fn run_observed(self, observer: &dyn Observer) -> Solved {
+        let o = &self.options;
+        let params = o.refine_params(self.link_cap);
+        let result =
+            project_kernel_observed(&self.world, &o.basis, &params, &o.solve_params(), observer);
+        let mut stats = Stats::new(&o.name, &o.basis, &params, o.tol, o.seed, &result);
+        let scene = &self.world.scene;
+        if let Some(exact) = exact_receiver(&o.name, scene) {
+            stats.relative_l1_error = Some(relative_l1_error(
+                |u| result.solution.eval(0, u),
+                &exact,
+                o.max_level,
+            ));
+            stats.floor_l1_error = Some(floor_l1_error(&o.basis, &exact, o.max_level));
+        }
+        Solved {
+            world: self.world,
+            options: self.options,
+            link_cap: self.link_cap,
+            samples: self.samples,
+            result,
+            stats,
+        }
+    }
+}
+
+/// Checks, refines and solves: [`Plan::new`] then [`Plan::run`].
+pub fn solve(scene: &Scene, options: &Options) -> Result<Solved, SolveError> {
+    Ok(Plan::new(scene, options)?.run())
+}
+
+/// A finished 3D solve.
+pub struct Solved {
+    pub world: QuadWorld,
+    pub options: Options,
+    pub link_cap: LinkCap,
+    /// Samples per axis of [`Solved::samples`].
+    pub samples: usize,
+    pub result: HierarchicalSolve,
+    /// `stats.json`.
+    pub stats: Stats,
+}
+
+impl Solved {
+    /// The radiosity at the cell centres of every surface ([`Plan::samples`]
+    /// per axis).
+    pub fn samples(&self) -> Samples {
+        Samples::new(&self.world, &self.result.channels, self.samples)
+    }
+
+    /// Writes `samples.csv`, `render.png` (every surface's radiosity at the
+    /// sample points) and `stats.json` into `dir`: the files of `wavrad solve`.
+    pub fn write(&self, dir: &std::path::Path) -> Result<(), WriteError> {
+        write_outputs(dir, &self.world.scene, &self.stats, &self.samples())
+    }
+
+    /// The links a cap cut refinement short at, or None when it did not.
+    pub fn budget_cut(&self) -> Option<usize> {
+        self.result.budget_cut.then_some(self.result.links.len())
+    }
+}
