@@ -124,7 +124,7 @@ pub fn run(cmd: Command) -> anyhow::Result<()> {
 }
 
 fn flat_bench(a: FlatBenchArgs) -> anyhow::Result<()> {
-    let scene = super::flatland::load_scene(&a.opts.scene)?;
+    let scene = super::flatland_scene::load_scene(&a.opts.scene)?;
     let config = a.opts.plan(&scene)?.solve_options();
     let mut runs = Vec::new();
     for _ in 0..a.repeat.max(1) {

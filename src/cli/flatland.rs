@@ -2,11 +2,11 @@
 //! subcommands, and the pair matrix and its PyramidUp steps
 //! (`solve` and `compare` are in `flatland_solve.rs`).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{Args as ClapArgs, Subcommand};
 use wavrad::basis::Basis;
-use wavrad::flatland::{dense_bytes, Scene, Visibility};
+use wavrad::flatland::{dense_bytes, Visibility};
 use wavrad::io::{fmt_f64, write_csv_atomic, write_matrix_csv_atomic};
 use wavrad::pipeline::{human_bytes, memory_budget};
 use wavrad::plot::{dot_plot_with, DotPlotOptions, DotScale};
@@ -14,6 +14,7 @@ use wavrad::study::pyramid_steps::write_steps;
 use wavrad::study::sparsity::pair_matrices;
 use wavrad::transform::significant_count;
 
+use super::flatland_scene::{load_scene, parse_pair};
 use super::progress::say;
 use super::{commit, input_error, parse_basis, parse_nonneg, parse_pow2, stage};
 
@@ -92,37 +93,6 @@ pub fn run(cmd: Command) -> anyhow::Result<()> {
         Command::Compare(a) => super::flatland_solve::compare(a),
         Command::ProjectPair(a) => super::project_pair::run(a),
     }
-}
-
-/// Loads a scene, turning every scene error into an input error.
-pub fn load_scene(path: &Path) -> anyhow::Result<Scene> {
-    Scene::load(path).map_err(|e| input_error(e.to_string()))
-}
-
-/// Parses `--pair I,J` against a scene of `count` segments.
-pub fn parse_pair(s: &str, count: usize) -> anyhow::Result<(usize, usize)> {
-    let bad = || {
-        input_error(format!(
-            "--pair `{s}`: expected two 0-based segment indices `I,J`"
-        ))
-    };
-    let (i, j) = s.split_once(',').ok_or_else(bad)?;
-    let i: usize = i.trim().parse().map_err(|_| bad())?;
-    let j: usize = j.trim().parse().map_err(|_| bad())?;
-    for k in [i, j] {
-        if k >= count {
-            return Err(input_error(format!(
-                "--pair {s}: segment index {k} is out of range (the scene has {count} segments, 0..{})",
-                count - 1
-            )));
-        }
-    }
-    if i == j {
-        return Err(input_error(format!(
-            "--pair {s}: receiver and source must be different segments"
-        )));
-    }
-    Ok((i, j))
 }
 
 fn matrix(a: MatrixArgs) -> anyhow::Result<()> {

@@ -13,7 +13,7 @@ use wavrad::hierarchy::{Oracle, RefineParams, SolveParams, Split};
 use wavrad::pipeline::{human_bytes, memory_budget, LinkCap};
 use wavrad::study::flatland_solve::{compare_study, CompareConfig};
 
-use super::flatland::load_scene;
+use super::flatland_scene::load_scene;
 use super::progress::{say, warn};
 use super::{commit, input_error, parse_basis, parse_nonneg, parse_positive, stage};
 

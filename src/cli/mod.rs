@@ -5,6 +5,7 @@ mod bench;
 mod bench_render;
 mod figures;
 mod flatland;
+mod flatland_scene;
 mod flatland_solve;
 pub mod progress;
 mod project_pair;

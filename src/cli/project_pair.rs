@@ -10,7 +10,7 @@ use wavrad::flatland::{dense_bytes, FlatlandWorld, Visibility};
 use wavrad::hierarchy::World;
 use wavrad::study::projection_figures::{write_projection_figures, ProjectionFigures};
 
-use super::flatland::{load_scene, parse_pair};
+use super::flatland_scene::{load_scene, parse_pair};
 use super::progress::say;
 use super::{
     commit, human_bytes, input_error, memory_budget, parse_basis, parse_nonneg, parse_pow2,

@@ -220,7 +220,7 @@ impl CompareStudy {
 /// The §6 claim row of the bottom-up/top-down comparison (claim, paper,
 /// measured, holds), read back from `flatland_compare_m2.csv` in `out` as
 /// the notebook's flatland part wrote it.
-pub fn compare_claim(out: &Path) -> (String, String, String, Option<bool>) {
+pub fn compare_claim(out: &Path) -> super::notebook::Claim {
     let file = "flatland_compare_m2.csv";
     let row = match read_compare(&out.join(file)) {
         Ok(rows) if !rows.is_empty() => {

@@ -29,9 +29,11 @@ pub type Table = (String, Vec<String>, Vec<Vec<String>>);
 /// A table of the paper's claims against measured numbers.
 #[derive(Debug, Clone, Default)]
 pub struct ClaimTable {
-    /// (claim, paper, measured, holds?)
-    pub rows: Vec<(String, String, String, Option<bool>)>,
+    pub rows: Vec<Claim>,
 }
+
+/// A row of the claims table: (claim, paper, measured, holds?).
+pub type Claim = (String, String, String, Option<bool>);
 
 /// A titled table with an anchor, a note under it and links to its data.
 #[derive(Debug, Clone, Default)]
