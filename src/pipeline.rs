@@ -1,9 +1,10 @@
 //! What the two solve pipelines ([`crate::flatland::solve`] and
 //! [`crate::quad::solve`]) share: the memory a solve may take, the bytes a
-//! link holds while refinement runs, the link cap in force, and the work
-//! counters of `stats.json`.
+//! link holds while refinement runs, the full matrix's bytes, and the link
+//! cap in force.
 
-use crate::hierarchy::{Counters, World};
+use crate::hierarchy::World;
+use crate::plot::PlotError;
 
 /// Bytes of memory this machine may give one solve (or one dense matrix):
 /// half the physical memory, read from /proc/meminfo, or 8 GiB where that
@@ -120,30 +121,11 @@ fn channel_text(channel: usize) -> String {
     }
 }
 
-/// The work counters of `stats.json`, in its order (both worlds).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Work {
-    pub links: u64,
-    pub kernel_evaluations: u64,
-    pub visibility_rays: u64,
-    pub leaves: u64,
-    pub iterations: u64,
-    pub refine_passes: u64,
-    pub refine_seconds: f64,
-    pub solve_seconds: f64,
-}
-
-impl From<&Counters> for Work {
-    fn from(c: &Counters) -> Work {
-        Work {
-            links: c.links,
-            kernel_evaluations: c.kernel_evaluations,
-            visibility_rays: c.visibility_rays,
-            leaves: c.leaves,
-            iterations: c.iterations,
-            refine_passes: c.refine_passes,
-            refine_seconds: c.refine_seconds,
-            solve_seconds: c.solve_seconds,
-        }
-    }
+/// Why the outputs of a solve (`Solved::write`) could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum WriteError {
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    #[error(transparent)]
+    Plot(#[from] PlotError),
 }

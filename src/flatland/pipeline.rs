@@ -15,10 +15,10 @@
 //! solves. The command line stages its output directory in between.
 
 use super::solver::{solve_scene_observed, FlatlandSolve, Options, Projection};
-use super::stats::{write_outputs, Samples, Stats, WriteError};
+use super::stats::{write_outputs, Samples, Stats};
 use super::{FlatlandWorld, Scene, Visibility};
 use crate::hierarchy::{Observer, Silent};
-use crate::pipeline::{self, link_bytes, memory_budget, LinkCap, Lossless};
+use crate::pipeline::{self, link_bytes, memory_budget, LinkCap, Lossless, WriteError};
 
 /// Deepest level a tree may reach: node indices are 64-bit.
 pub const MAX_LEVEL: u8 = 40;

@@ -9,10 +9,10 @@ use std::path::Path;
 use super::solver::{FlatlandSolve, Options, Projection};
 use super::Scene;
 use crate::colour::{radiosity_columns, radiosity_header};
-use crate::hierarchy::{NodeKey, Solution};
+use crate::hierarchy::{Counters, NodeKey, Solution};
 use crate::io::{fmt_f64, write_atomic, write_csv_atomic};
-use crate::pipeline::Work;
-use crate::plot::{line_plot, links_plot, LinePlot, LinkRect, LinksPlot, PlotError, Series};
+use crate::pipeline::WriteError;
+use crate::plot::{line_plot, links_plot, LinePlot, LinkRect, LinksPlot, Series};
 
 /// Points per leaf element in `solution.csv`.
 pub const POINTS_PER_LEAF: usize = 64;
@@ -25,7 +25,7 @@ pub struct Stats {
     #[serde(flatten)]
     pub options: Options,
     #[serde(flatten)]
-    pub work: Work,
+    pub work: Counters,
     /// Retained coefficients of the bottom-up operator.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub coefficients: Option<usize>,
@@ -40,7 +40,7 @@ impl Stats {
         Stats {
             scene: options.name.clone(),
             options: options.clone(),
-            work: Work::from(&result.counters),
+            work: result.counters,
             coefficients: result.coefficients.map(|x| x.0),
             total_coefficients: result.coefficients.map(|x| x.1),
             converged: result.converged,
@@ -201,15 +201,6 @@ pub fn link_rects(r: &FlatlandSolve) -> (Vec<LinkRect>, Vec<(usize, usize)>) {
     let mut chosen: Vec<(usize, usize)> = pairs.into_iter().take(16).map(|p| p.0).collect();
     chosen.sort();
     (rects, chosen)
-}
-
-/// Why the outputs of a solve could not be written.
-#[derive(Debug, thiserror::Error)]
-pub enum WriteError {
-    #[error(transparent)]
-    Io(#[from] std::io::Error),
-    #[error(transparent)]
-    Plot(#[from] PlotError),
 }
 
 /// Writes `solution.csv` (the [`Samples`] of `result`), `stats.json`,

@@ -149,6 +149,8 @@ pub struct Counters {
     pub solve_seconds: f64,
     /// The relative change of B in the last sweep of the last solve (the
     /// largest over the colour channels): below `tol` when it converged.
+    /// Not in stats.json (`converged` is).
+    #[serde(skip)]
     pub residual: f64,
 }
 

@@ -18,10 +18,12 @@ use crate::defaults;
 use crate::hierarchy::{
     project_kernel_observed, HierarchicalSolve, Observer, RefineParams, Silent, SolveParams,
 };
-use crate::pipeline::{self, full_matrix_pairs, link_bytes, memory_budget, LinkCap, Lossless};
+use crate::pipeline::{
+    self, full_matrix_pairs, link_bytes, memory_budget, LinkCap, Lossless, WriteError,
+};
 
 use super::analytic::{exact_receiver, floor_l1_error, relative_l1_error};
-use super::stats::{write_outputs, Samples, Stats, WriteError};
+use super::stats::{write_outputs, Samples, Stats};
 use super::{QuadWorld, Scene};
 
 /// Deepest accepted level (node indices and memory, even for eps > 0).

@@ -6,11 +6,10 @@ use std::path::Path;
 
 use crate::basis::Basis;
 use crate::colour::{radiosity_columns, radiosity_header};
-use crate::hierarchy::Solution;
-use crate::hierarchy::{HierarchicalSolve, RefineParams};
+use crate::hierarchy::{Counters, HierarchicalSolve, RefineParams, Solution};
 use crate::io::{fmt_f64, peak_resident_bytes, write_atomic, write_csv_atomic};
-use crate::pipeline::Work;
-use crate::plot::{image_plot, ImagePanel, ImagePlot, PlotError};
+use crate::pipeline::WriteError;
+use crate::plot::{image_plot, ImagePanel, ImagePlot};
 
 use super::{QuadWorld, Scene};
 
@@ -29,7 +28,7 @@ pub struct Stats {
     pub seed: u64,
     pub tol: f64,
     #[serde(flatten)]
-    pub work: Work,
+    pub work: Counters,
     pub converged: bool,
     pub channels: usize,
     pub max_links: Option<usize>,
@@ -65,7 +64,7 @@ impl Stats {
             max_level: params.max_level,
             seed,
             tol,
-            work: Work::from(&result.counters),
+            work: result.counters,
             converged: result.converged,
             channels: result.channels.len(),
             max_links: params.max_links,
@@ -209,15 +208,6 @@ impl Samples {
             }),
         )
     }
-}
-
-/// Why the outputs of a solve could not be written.
-#[derive(Debug, thiserror::Error)]
-pub enum WriteError {
-    #[error(transparent)]
-    Io(#[from] std::io::Error),
-    #[error(transparent)]
-    Plot(#[from] PlotError),
 }
 
 /// `render.png` of `wavrad solve`: one image panel per surface of
