@@ -6,7 +6,6 @@ use std::sync::LazyLock;
 
 use clap::Args as ClapArgs;
 use wavrad::defaults;
-use wavrad::io::fmt_f64;
 use wavrad::pipeline::{human_bytes, LinkCap};
 use wavrad::quad::pipeline::{MAX_LEVEL, MAX_SAMPLES, MAX_SAMPLE_ROWS, SAMPLE_ROW_BYTES};
 use wavrad::quad::{Options, Plan, Scene, SolveError};
@@ -15,7 +14,7 @@ use super::progress::{say, warn};
 use super::{input_error, parse_basis, parse_nonneg, parse_positive};
 
 /// `--eps` and `--max-level` as `wavrad solve` shows their defaults.
-pub static EPS_TEXT: LazyLock<String> = LazyLock::new(|| fmt_f64(defaults::EPS));
+pub static EPS_TEXT: LazyLock<String> = LazyLock::new(|| format!("{:e}", defaults::EPS));
 pub static LEVEL_TEXT: LazyLock<String> = LazyLock::new(|| defaults::QUAD_MAX_LEVEL.to_string());
 
 /// The options of one 3D solve.
@@ -34,7 +33,7 @@ pub struct QuadArgs {
     #[arg(long)]
     pub max_level: Option<u8>,
     /// Relative tolerance of the iterative solver.
-    #[arg(long, default_value_t = fmt_f64(defaults::TOL), allow_hyphen_values = true)]
+    #[arg(long, default_value_t = format!("{:e}", defaults::TOL), allow_hyphen_values = true)]
     pub tol: String,
     /// Cap on the links (memory): refinement stops cleanly, with a warning.
     #[arg(long)]
@@ -138,9 +137,10 @@ pub fn refusal(scene: &str, e: SolveError) -> anyhow::Error {
             budget,
         } => format!(
             "--max-level {level} with {basis} on {surfaces} surfaces: the full matrix (eps = 0) \
-             needs up to {} ({pairs} surface pairs · 4^{} links of {} bytes while refining), \
+             needs up to {} ({pairs} surface pair{} · 4^{} links of {} bytes while refining), \
              more than the {} this machine allows",
             human_bytes(need),
+            if pairs == 1 { "" } else { "s" },
             2 * level as u32,
             need / (pairs.max(1) << (4 * level as u32)),
             human_bytes(budget)

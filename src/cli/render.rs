@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use clap::Args as ClapArgs;
 use wavrad::defaults;
-use wavrad::io::{fmt_f64, write_atomic};
+use wavrad::io::write_atomic;
 use wavrad::pipeline::{human_bytes, memory_budget};
 use wavrad::quad::stats::{PlyStats, RenderStats};
 use wavrad::quad::{Plan, Solved};
@@ -29,9 +29,9 @@ const BYTES_PER_PIXEL: u128 = 24 + 1 + 3 + 4;
 /// `--eps` of `render` and `bench render`: the defaults per scene.
 pub fn eps_help() -> String {
     format!(
-        "Refinement threshold; 0 links every pair at the finest level (default: {} for the office, {} otherwise)",
-        fmt_f64(defaults::OFFICE_EPS),
-        fmt_f64(defaults::EPS)
+        "Refinement threshold; 0 links every pair at the finest level (default: {:e} for the office, {:e} otherwise)",
+        defaults::OFFICE_EPS,
+        defaults::EPS
     )
 }
 
