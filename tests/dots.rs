@@ -214,8 +214,7 @@ fn strong_and_faint() {
 
 #[test]
 fn flatland_matrix_dots_and_eps() {
-    let dir = std::env::temp_dir().join(format!("wavrad-dots-cli-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = common::fresh("dots", "cli");
     let out = dir.to_str().unwrap();
     let base = [
         "flatland",

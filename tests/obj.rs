@@ -186,8 +186,7 @@ fn bad_faces_and_materials_name_line_and_face() {
     let e = parse("mtllib nosuch.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n").unwrap_err();
     assert!(e.to_string().contains("nosuch.mtl: cannot read"), "{e}");
     // A reflectance above 1 in the MTL is a material error at the face.
-    let tmp = std::env::temp_dir().join(format!("wavrad-obj-{}", std::process::id()));
-    std::fs::create_dir_all(&tmp).unwrap();
+    let tmp = common::scratch("obj", "files");
     std::fs::write(
         tmp.join("m.mtl"),
         "newmtl hot\nKd 1.5 0.2 0.2\nnewmtl short\nKd 0.5\n",
@@ -207,7 +206,7 @@ fn bad_faces_and_materials_name_line_and_face() {
 
 #[test]
 fn cli_reports_a_bad_obj_in_one_line_with_exit_code_2() {
-    let out = std::env::temp_dir().join(format!("wavrad-obj-cli-{}", std::process::id()));
+    let out = common::fresh("obj", "cli");
     let r = common::bin()
         .args([
             "solve",
@@ -233,8 +232,7 @@ fn the_shipped_sample_obj_is_the_cube_room_and_solves_from_the_cli() {
     let sample = format!("{}/docs/scenes/cube_room.obj", env!("CARGO_MANIFEST_DIR"));
     let imported = Scene::by_name_or_path(&sample).unwrap();
     assert_eq!(imported, Scene::builtin("cube").unwrap());
-    let out = std::env::temp_dir().join(format!("wavrad-obj-sample-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
+    let out = common::fresh("obj", "sample");
     let r = common::bin()
         .args([
             "--quiet",
@@ -251,8 +249,7 @@ fn the_shipped_sample_obj_is_the_cube_room_and_solves_from_the_cli() {
         .output()
         .unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let stats: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("stats.json")).unwrap()).unwrap();
+    let stats = common::read_stats(&out);
     assert!(stats["links"].as_u64().unwrap() > 0, "{stats}");
     assert!(out.join("samples.csv").exists());
     let _ = std::fs::remove_dir_all(&out);

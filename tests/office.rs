@@ -183,7 +183,7 @@ fn office_json_round_trips() {
 
 #[test]
 fn scene_export_writes_the_builtin_as_json() {
-    let dir = std::env::temp_dir().join(format!("wavrad-export-{}", std::process::id()));
+    let dir = common::fresh("office", "export");
     let file = dir.join("office.json");
     let r = wavrad(&["scene", "export", "office", "--out", file.to_str().unwrap()]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));

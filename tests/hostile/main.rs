@@ -160,9 +160,7 @@ fn two_solves_on_one_out_leave_it_whole_from_one_of_them() {
                 assert!(err.contains("another wavrad"), "{err}");
             }
         }
-        let stats: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(dir.join("out/stats.json")).unwrap())
-                .unwrap();
+        let stats = common::read_stats(&dir.join("out"));
         let samples = std::fs::read_to_string(dir.join("out/samples.csv")).unwrap();
         let scene = stats["scene"].as_str().unwrap();
         // The sample rows name the surfaces of the scene that wrote stats.json.
