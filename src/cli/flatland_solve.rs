@@ -15,7 +15,9 @@ use wavrad::study::flatland_solve::{compare_study, CompareConfig};
 
 use super::flatland_scene::load_scene;
 use super::progress::{say, warn};
-use super::{commit, input_error, parse_basis, parse_nonneg, parse_positive, stage};
+use super::{
+    commit, input_error, parse_basis, parse_nonneg, parse_positive, stage, EPS_TEXT, TOL_TEXT,
+};
 
 /// Arguments shared by `solve` and the benches.
 #[derive(Debug, Clone, ClapArgs)]
@@ -28,7 +30,7 @@ pub struct SolveOptions {
     pub basis: Basis,
     /// Oracle tolerance: a pair is linked when ρ·max|B|·∫∫|G−Ĝ| ≤ eps·Φ
     /// (top-down), or a coefficient kept when |c| > eps·max|c| (bottom-up).
-    #[arg(long, default_value_t = defaults::EPS, value_parser = parse_nonneg, allow_negative_numbers = true)]
+    #[arg(long, default_value = EPS_TEXT.as_str(), value_parser = parse_nonneg, allow_negative_numbers = true)]
     pub eps: f64,
     /// Finest level L: elements of parameter size 2^-L.
     #[arg(long, default_value_t = defaults::FLATLAND_MAX_LEVEL)]
@@ -37,7 +39,7 @@ pub struct SolveOptions {
     #[arg(long, value_enum, default_value_t = Projection::default().into())]
     pub projection: ProjectionArg,
     /// Stop when the relative L1 change of B falls under tol.
-    #[arg(long, default_value_t = defaults::TOL, value_parser = parse_positive)]
+    #[arg(long, default_value = TOL_TEXT.as_str(), value_parser = parse_positive)]
     pub tol: f64,
     /// Seed of the jittered visibility rays.
     #[arg(long, default_value_t = defaults::SEED)]

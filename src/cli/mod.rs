@@ -22,6 +22,12 @@ use wavrad::basis::Basis;
 use wavrad::outdir::{StageOptions, StagedDir};
 pub use wavrad::pipeline::{human_bytes, memory_budget};
 
+/// `--eps` and `--tol` defaults as the help shows them (`1e-4`, `1e-6`).
+pub static EPS_TEXT: std::sync::LazyLock<String> =
+    std::sync::LazyLock::new(|| format!("{:e}", wavrad::defaults::EPS));
+pub static TOL_TEXT: std::sync::LazyLock<String> =
+    std::sync::LazyLock::new(|| format!("{:e}", wavrad::defaults::TOL));
+
 /// Bad input: reported in one line, exit code 2, nothing written.
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]

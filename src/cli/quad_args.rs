@@ -11,10 +11,9 @@ use wavrad::quad::pipeline::{MAX_LEVEL, MAX_SAMPLES, MAX_SAMPLE_ROWS, SAMPLE_ROW
 use wavrad::quad::{Options, Plan, Scene, SolveError};
 
 use super::progress::{say, warn};
-use super::{input_error, parse_basis, parse_nonneg, parse_positive};
+use super::{input_error, parse_basis, parse_nonneg, parse_positive, TOL_TEXT};
 
-/// `--eps` and `--max-level` as `wavrad solve` shows their defaults.
-pub static EPS_TEXT: LazyLock<String> = LazyLock::new(|| format!("{:e}", defaults::EPS));
+/// `--max-level` as `wavrad solve` shows its default.
 pub static LEVEL_TEXT: LazyLock<String> = LazyLock::new(|| defaults::QUAD_MAX_LEVEL.to_string());
 
 /// The options of one 3D solve.
@@ -33,7 +32,7 @@ pub struct QuadArgs {
     #[arg(long)]
     pub max_level: Option<u8>,
     /// Relative tolerance of the iterative solver.
-    #[arg(long, default_value_t = format!("{:e}", defaults::TOL), allow_hyphen_values = true)]
+    #[arg(long, default_value = TOL_TEXT.as_str(), allow_hyphen_values = true)]
     pub tol: String,
     /// Cap on the links (memory): refinement stops cleanly, with a warning.
     #[arg(long)]

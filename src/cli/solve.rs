@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use clap::Args as ClapArgs;
 
 use super::progress::{say, RefineBar};
-use super::quad_args::{warn_budget_cut, Defaults, QuadArgs, EPS_TEXT, LEVEL_TEXT};
-use super::{commit, stage};
+use super::quad_args::{warn_budget_cut, Defaults, QuadArgs, LEVEL_TEXT};
+use super::{commit, stage, EPS_TEXT};
 
 #[derive(Debug, ClapArgs)]
 #[command(
