@@ -3,7 +3,9 @@
 //! link holds while refinement runs, the full matrix's bytes, and the link
 //! cap in force.
 
+use crate::colour::{radiosity_columns, radiosity_header};
 use crate::hierarchy::World;
+use crate::io::{fmt_f64, write_csv_atomic};
 use crate::plot::PlotError;
 
 /// Bytes of memory this machine may give one solve (or one dense matrix):
@@ -128,4 +130,28 @@ pub enum WriteError {
     Io(#[from] std::io::Error),
     #[error(transparent)]
     Plot(#[from] PlotError),
+}
+
+/// Writes sample rows as CSV (`samples.csv`, `solution.csv`): the `place`
+/// columns (the surface's name, then its coordinates), then the radiosity
+/// of the row's `channels` channel values ([`radiosity_columns`]: the value,
+/// or the Rec. 709 luminance then r, g, b).
+pub fn write_sample_rows<'a>(
+    path: &std::path::Path,
+    place: &[&str],
+    channels: usize,
+    rows: impl Iterator<Item = (&'a str, Vec<f64>, &'a [f64])>,
+) -> std::io::Result<()> {
+    let mut header = place.to_vec();
+    header.extend(radiosity_header(channels));
+    write_csv_atomic(
+        path,
+        Some(&header),
+        rows.map(|(name, coordinates, values)| {
+            let mut row = vec![name.to_string()];
+            row.extend(coordinates.into_iter().map(fmt_f64));
+            row.extend(radiosity_columns(values).into_iter().map(fmt_f64));
+            row
+        }),
+    )
 }

@@ -1,7 +1,7 @@
 //! `wavrad bench render`: the render phase of `wavrad render` alone.
 
 use clap::Args as ClapArgs;
-use wavrad::render::{self, tone, RenderParams, Tracer};
+use wavrad::render::{self, tone, Tracer};
 
 use super::quad_args::{QuadArgs, ViewArgs};
 use super::render::{eps_help, image_size, level_help, parse_camera, plan, solve, view_frame};
@@ -53,12 +53,7 @@ pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
     let o = &solved.options;
     let tracer = Tracer::new(&solved.world.scene);
     let (_, frame) = view_frame(camera, &tracer)?;
-    let params = RenderParams {
-        width: a.view.width,
-        height: a.view.height,
-        spp: a.view.spp,
-        seed: o.seed,
-    };
+    let params = a.view.render_params(o.seed);
     let channels = &solved.result.channels;
     let cpu0 = process_cpu_seconds();
     let secs = wavrad::study::bench_suite::median_seconds(a.repeat, || {

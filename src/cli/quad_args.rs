@@ -183,3 +183,15 @@ pub struct ViewArgs {
     #[arg(long, default_value_t = defaults::SPP)]
     pub spp: usize,
 }
+
+impl ViewArgs {
+    /// The renderer's parameters, its jitter seeded by `seed`.
+    pub fn render_params(&self, seed: u64) -> wavrad::render::RenderParams {
+        wavrad::render::RenderParams {
+            width: self.width,
+            height: self.height,
+            spp: self.spp,
+            seed,
+        }
+    }
+}

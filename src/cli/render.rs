@@ -12,7 +12,7 @@ use wavrad::pipeline::{human_bytes, memory_budget};
 use wavrad::quad::stats::{PlyStats, RenderStats};
 use wavrad::quad::{Plan, Solved};
 use wavrad::render::camera::Frame;
-use wavrad::render::{self, ply, tone, Camera, RenderParams, Tracer};
+use wavrad::render::{self, ply, tone, Camera, Tracer};
 
 use super::progress::{bar, say, RefineBar};
 use super::quad_args::{warn_budget_cut, Defaults, QuadArgs, ViewArgs};
@@ -174,12 +174,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let tracer = Tracer::new(&solved.world.scene);
     let (camera, frame) = view_frame(camera, &tracer)?;
-    let params = RenderParams {
-        width: a.view.width,
-        height: a.view.height,
-        spp: a.view.spp,
-        seed: o.seed,
-    };
+    let params = a.view.render_params(o.seed);
     let t0 = Instant::now();
     let rows = bar(params.height as u64, "render rows");
     let img = render::render_observed(&tracer, &frame, &hs.channels, &params, &|| rows.inc(1));

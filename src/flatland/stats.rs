@@ -8,10 +8,9 @@ use std::path::Path;
 
 use super::solver::{FlatlandSolve, Options, Projection};
 use super::Scene;
-use crate::colour::{radiosity_columns, radiosity_header};
 use crate::hierarchy::{Counters, NodeKey, Solution};
-use crate::io::{fmt_f64, write_atomic, write_csv_atomic};
-use crate::pipeline::WriteError;
+use crate::io::write_atomic;
+use crate::pipeline::{write_sample_rows, WriteError};
 use crate::plot::{line_plot, links_plot, LinePlot, LinkRect, LinksPlot, Series};
 
 /// Points per leaf element in `solution.csv`.
@@ -118,21 +117,13 @@ impl Samples {
     /// Writes `segment,s,x,y,radiosity`, or for colour solves
     /// `segment,s,x,y,radiosity,r,g,b` with `radiosity` the Rec. 709 luminance.
     pub fn write_csv(&self, path: &Path, scene: &Scene) -> std::io::Result<()> {
-        let mut header = vec!["segment", "s", "x", "y"];
-        header.extend(radiosity_header(self.channels));
-        write_csv_atomic(
+        write_sample_rows(
             path,
-            Some(&header),
+            &["segment", "s", "x", "y"],
+            self.channels,
             self.rows.iter().map(|r| {
-                let mut row = vec![
-                    scene.segments[r.segment].name.clone(),
-                    fmt_f64(r.s),
-                    fmt_f64(r.x[0]),
-                    fmt_f64(r.x[1]),
-                ];
-                let values = radiosity_columns(&r.values[..self.channels]);
-                row.extend(values.into_iter().map(fmt_f64));
-                row
+                let name = scene.segments[r.segment].name.as_str();
+                (name, vec![r.s, r.x[0], r.x[1]], &r.values[..self.channels])
             }),
         )
     }

@@ -5,10 +5,10 @@
 use std::path::Path;
 
 use crate::basis::Basis;
-use crate::colour::{radiosity_columns, radiosity_header};
+use crate::colour::radiosity_columns;
 use crate::hierarchy::{Counters, HierarchicalSolve, RefineParams, Solution};
-use crate::io::{fmt_f64, peak_resident_bytes, write_atomic, write_csv_atomic};
-use crate::pipeline::WriteError;
+use crate::io::{fmt_f64, peak_resident_bytes, write_atomic};
+use crate::pipeline::{write_sample_rows, WriteError};
 use crate::plot::{image_plot, ImagePanel, ImagePlot};
 
 use super::{QuadWorld, Scene};
@@ -189,22 +189,14 @@ impl Samples {
     /// Writes `samples.csv`: `surface,u,v,x,y,z,radiosity` (colour scenes
     /// add `r,g,b`), surfaces named as in `names`.
     pub fn write_csv(&self, path: &Path, names: &[String]) -> std::io::Result<()> {
-        let mut header = vec!["surface", "u", "v", "x", "y", "z"];
-        header.extend(radiosity_header(self.channels));
-        write_csv_atomic(
+        write_sample_rows(
             path,
-            Some(&header),
+            &["surface", "u", "v", "x", "y", "z"],
+            self.channels,
             self.rows.iter().map(|r| {
-                let mut row = vec![
-                    names[r.surface].clone(),
-                    fmt_f64(r.uv[0]),
-                    fmt_f64(r.uv[1]),
-                    fmt_f64(r.x[0]),
-                    fmt_f64(r.x[1]),
-                    fmt_f64(r.x[2]),
-                ];
-                row.extend(self.columns(r).into_iter().map(fmt_f64));
-                row
+                let [u, v] = r.uv;
+                let place = vec![u, v, r.x[0], r.x[1], r.x[2]];
+                (names[r.surface].as_str(), place, &r.values[..self.channels])
             }),
         )
     }
