@@ -4,7 +4,7 @@
 //! at eps = 0), and the flatland furnace through every projection.
 
 use wavrad::basis::Basis;
-use wavrad::flatland::{point_to_segment, solve_scene, FlatlandSolve, Projection, SolveConfig};
+use wavrad::flatland::{point_to_segment, solve_scene, FlatlandSolve, Options, Projection};
 use wavrad::hierarchy::{project_kernel, NodeKey, RefineParams, SolveParams, World};
 use wavrad::quad::analytic::{exact_receiver, floor_l1_error, relative_l1_error};
 use wavrad::quad::{QuadWorld, Scene};
@@ -97,7 +97,7 @@ fn flatland_run(
     eps: f64,
     level: u8,
 ) -> FlatlandSolve {
-    let mut c = SolveConfig::new(basis(name));
+    let mut c = Options::new(basis(name));
     c.projection = projection;
     c.eps = eps;
     c.max_level = level;

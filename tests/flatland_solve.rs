@@ -3,8 +3,8 @@
 //! finest-level Galerkin solution; the furnace; energy balance.
 
 use wavrad::basis::Basis;
-use wavrad::flatland::{solve_scene, FlatlandSolve, Projection, Scene, SolveConfig};
-use wavrad::hierarchy::{Interval, Solution};
+use wavrad::flatland::{solve_scene, FlatlandSolve, Options, Projection, Scene};
+use wavrad::hierarchy::Solution;
 
 fn scene(name: &str) -> Scene {
     Scene::load(std::path::Path::new(&format!(
@@ -14,7 +14,7 @@ fn scene(name: &str) -> Scene {
 }
 
 fn run(scene: &Scene, basis: &str, projection: Projection, eps: f64, level: u8) -> FlatlandSolve {
-    let mut c = SolveConfig::new(Basis::from_name(basis).unwrap());
+    let mut c = Options::new(Basis::from_name(basis).unwrap());
     c.projection = projection;
     c.eps = eps;
     c.max_level = level;
@@ -23,7 +23,12 @@ fn run(scene: &Scene, basis: &str, projection: Projection, eps: f64, level: u8) 
 }
 
 /// max |a − b| / max |b| over 64 points per finest element of every segment.
-fn max_rel_diff(a: &Solution<Interval>, b: &Solution<Interval>, segments: usize, level: u8) -> f64 {
+fn max_rel_diff(
+    a: &Solution<wavrad::hierarchy::Interval>,
+    b: &Solution<wavrad::hierarchy::Interval>,
+    segments: usize,
+    level: u8,
+) -> f64 {
     let pts = 64usize << level;
     let (mut d, mut m) = (0.0f64, 0.0f64);
     for s in 0..segments {
