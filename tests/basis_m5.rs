@@ -1,7 +1,8 @@
 //! M5 end to end, as the other bases are tested: a 3D parallel solve and a
 //! flatland parallel solve against their exact one-bounce radiosity (more
 //! accurate than M4 at the same level, and equal to the best approximation
-//! at eps = 0), and the flatland furnace through every projection.
+//! at eps = 0), and a touching pair against M4. The flatland furnace of M5
+//! is in tests/flatland_solve.rs with the other bases'.
 
 use wavrad::basis::Basis;
 use wavrad::flatland::{point_to_segment, solve_scene, FlatlandSolve, Projection, SolveConfig};
@@ -141,33 +142,4 @@ fn m5_flatland_parallel_is_more_accurate_than_m4() {
     let e4 = flatland_parallel_error("m4", 1e-4, 8);
     let e5 = flatland_parallel_error("m5", 1e-4, 8);
     assert!(e5 < 0.5 * e4, "eps 1e-4: m5 {e5} against m4 {e4}");
-}
-
-/// A closed convex room with uniform E and ρ: B = E/(1−ρ) everywhere, to
-/// `tol` relative.
-fn furnace(projection: Projection, eps: f64, tol: f64) {
-    let mut sc = flatland_scene("room");
-    for s in &mut sc.segments {
-        s.emission = 1.0.into();
-        s.reflectance = 0.5.into();
-    }
-    let r = flatland_run(&sc, "m5", projection, eps, 4);
-    for s in 0..sc.segments.len() {
-        for i in 0..200 {
-            let u = [(i as f64 + 0.5) / 200.0, 0.0];
-            let b = r.solution.eval(s, u);
-            assert!(
-                (b - 2.0).abs() < tol * 2.0,
-                "m5 {projection:?} eps {eps}: B({s}, {u:?}) = {b}"
-            );
-        }
-    }
-}
-
-#[test]
-fn m5_flatland_furnace() {
-    furnace(Projection::Dense, 0.0, 1e-6);
-    furnace(Projection::TopDown, 0.0, 1e-6);
-    furnace(Projection::BottomUp, 0.0, 1e-6);
-    furnace(Projection::TopDown, 1e-6, 1e-3);
 }

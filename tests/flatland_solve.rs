@@ -108,7 +108,7 @@ macro_rules! furnace_tests {
 }
 
 furnace_tests! {
-    furnace_haar: "haar"; furnace_m2: "m2"; furnace_m3: "m3"; furnace_m4: "m4"; furnace_f2: "f2"; furnace_f3: "f3";
+    furnace_haar: "haar"; furnace_m2: "m2"; furnace_m3: "m3"; furnace_m4: "m4"; furnace_m5: "m5"; furnace_f2: "f2"; furnace_f3: "f3";
 }
 
 /// Power balance of a closed room: emitted = absorbed,
