@@ -2,9 +2,9 @@
 //! number or an `[r, g, b]` triple, in flatland and 3D scenes alike.
 //!
 //! The links and kernel coefficients do not depend on colour; only gather,
-//! push and pull run per channel (issue 5). A scene whose every quantity is
-//! grey is solved with one channel, exactly as before colour existed; a
-//! scene with any triple is solved with three.
+//! push and pull run per channel. A scene whose every quantity is grey is
+//! solved with one channel; a scene with any triple is solved with three,
+//! each channel with the same links.
 
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
@@ -89,19 +89,40 @@ impl Colour {
         }
     }
 
-    /// `Err(message)` unless every component is finite and lies in `lo..=hi`.
-    pub fn check(self, lo: f64, hi: f64) -> Result<(), String> {
-        for v in self.components() {
-            if !v.is_finite() || v < lo || v > hi {
-                let range = if hi.is_infinite() {
-                    format!("be finite and ≥ {lo}")
-                } else {
-                    format!("lie in [{lo}, {hi}]")
-                };
-                return Err(format!("must {range}, got {self}"));
-            }
+    /// An error unless every component is finite and lies in `lo..=hi`.
+    pub fn check(self, lo: f64, hi: f64) -> Result<(), RangeError> {
+        if self
+            .components()
+            .into_iter()
+            .all(|v| v.is_finite() && v >= lo && v <= hi)
+        {
+            Ok(())
+        } else {
+            Err(RangeError {
+                value: self,
+                lo,
+                hi,
+            })
         }
-        Ok(())
+    }
+}
+
+/// A colour with a component outside its range (or not finite):
+/// "must lie in [0, 1], got 1.5"; the range is "finite and ≥ lo" when `hi`
+/// is infinite.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("must {}, got {value}", range_text(*.lo, *.hi))]
+pub struct RangeError {
+    pub value: Colour,
+    pub lo: f64,
+    pub hi: f64,
+}
+
+fn range_text(lo: f64, hi: f64) -> String {
+    if hi.is_infinite() {
+        format!("be finite and ≥ {lo}")
+    } else {
+        format!("lie in [{lo}, {hi}]")
     }
 }
 
@@ -209,6 +230,9 @@ mod tests {
         assert_eq!(serde_json::to_string(&g).unwrap(), "0.5");
         assert_eq!(channel_count([g, g]), 1);
         assert_eq!(channel_count([g, c]), 3);
-        assert!(Colour::Rgb([0.1, 1.2, 0.0]).check(0.0, 1.0).is_err());
+        let e = Colour::Rgb([0.1, 1.2, 0.0]).check(0.0, 1.0).unwrap_err();
+        assert_eq!(e.to_string(), "must lie in [0, 1], got [0.1, 1.2, 0]");
+        let e = Colour::Grey(-1.0).check(0.0, f64::INFINITY).unwrap_err();
+        assert_eq!(e.to_string(), "must be finite and ≥ 0, got -1");
     }
 }

@@ -1,57 +1,13 @@
 //! Small plane-geometry helpers shared by the flatland kernel, visibility and
-//! Galerkin integrator: vector arithmetic, clipping a segment to a half-plane,
-//! closest points of two segments, and proper segment–segment crossing.
+//! Galerkin integrator: clipping a segment to a half-plane, closest points of
+//! two segments, and proper segment–segment crossing. The vector arithmetic
+//! is [`crate::vector`]'s, re-exported here for the flatland modules.
 //!
 //! Conventions (DESIGN, "Kernel and normals"): a segment runs from `from`
 //! (s = 0) to `to` (s = 1); its front is the left side of `to − from`, i.e.
 //! the unit tangent rotated by +90°: `n = (−t_y, t_x)`.
 
-/// A point or vector of the plane.
-pub type P2 = [f64; 2];
-
-#[inline]
-pub fn sub(a: P2, b: P2) -> P2 {
-    [a[0] - b[0], a[1] - b[1]]
-}
-
-#[inline]
-pub fn add(a: P2, b: P2) -> P2 {
-    [a[0] + b[0], a[1] + b[1]]
-}
-
-#[inline]
-pub fn scale(a: P2, k: f64) -> P2 {
-    [a[0] * k, a[1] * k]
-}
-
-#[inline]
-pub fn dot(a: P2, b: P2) -> f64 {
-    a[0] * b[0] + a[1] * b[1]
-}
-
-/// The z component of the 3D cross product `a × b`.
-#[inline]
-pub fn cross(a: P2, b: P2) -> f64 {
-    a[0] * b[1] - a[1] * b[0]
-}
-
-#[inline]
-pub fn norm(a: P2) -> f64 {
-    // sqrt of the dot product: much faster than hypot, and the scene's
-    // coordinates are far from overflow.
-    (a[0] * a[0] + a[1] * a[1]).sqrt()
-}
-
-#[inline]
-pub fn dist(a: P2, b: P2) -> f64 {
-    norm(sub(a, b))
-}
-
-/// `a + u (b − a)`.
-#[inline]
-pub fn lerp(a: P2, b: P2, u: f64) -> P2 {
-    [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]
-}
+pub use crate::vector::{add, cross, dist, dot, lerp, norm, scale, sub, P2};
 
 /// The front normal of the directed segment `a → b` (tangent rotated +90°).
 /// Zero for a degenerate segment.

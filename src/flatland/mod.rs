@@ -16,7 +16,6 @@
 pub mod galerkin;
 pub mod geom;
 pub mod kernel;
-mod locate;
 pub mod node;
 mod pair_quadrature;
 pub mod scene;

@@ -14,11 +14,11 @@
 //! field is required; reflectance ∈ [0, 1]; emission ≥ 0; every number
 //! finite (JSON has no NaN/Infinity literal, and serde_json rejects them: we
 //! say so plainly); no zero-length segment; at least one segment. Every error
-//! is one line, `file:line:column: message`, naming the segment and field.
+//! is one line, `file:line:column: message`, naming the segment and field
+//! ([`SceneError`], shared with the 3D scenes).
 //!
-//! `emission` and `reflectance` are read through [`Channel`], a number today;
-//! an `[r, g, b]` triple can be added there (issue 5) without touching the
-//! rest of the file format.
+//! `emission` and `reflectance` are each a number (grey) or an `[r, g, b]`
+//! triple ([`Colour`]).
 
 use std::path::Path;
 
@@ -27,45 +27,8 @@ use serde::Deserialize;
 use crate::colour::Colour;
 
 use super::geom::{dist, front_normal, lerp, P2};
-use super::locate::{line_col, offset_of, scan, SceneSpans};
-
-/// A scene that cannot be used, with its place in the file.
-#[derive(Debug, thiserror::Error)]
-pub enum SceneError {
-    /// The file could not be read.
-    #[error("{file}: cannot read scene: {source}")]
-    Io {
-        file: String,
-        #[source]
-        source: std::io::Error,
-    },
-    /// Malformed JSON, an unknown or missing field, a wrong type.
-    #[error("{file}:{line}:{column}: {}", crate::io::one_line(.message))]
-    Parse {
-        file: String,
-        line: usize,
-        column: usize,
-        message: String,
-    },
-    /// Well-formed JSON describing an invalid scene.
-    #[error("{file}:{line}:{column}: {}", crate::io::one_line(.message))]
-    Invalid {
-        file: String,
-        line: usize,
-        column: usize,
-        message: String,
-    },
-}
-
-impl SceneError {
-    /// The 1-based line of the error, if it has one.
-    pub fn line(&self) -> Option<usize> {
-        match self {
-            SceneError::Io { .. } => None,
-            SceneError::Parse { line, .. } | SceneError::Invalid { line, .. } => Some(*line),
-        }
-    }
-}
+pub use crate::scene_error::SceneError;
+use crate::scene_error::{parse_error, Invalid, List, Located, SegmentProblem, SegmentRef};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -134,67 +97,55 @@ impl Scene {
 
     /// Parses and validates scene JSON; `file` is the name errors report.
     pub fn from_json_str(text: &str, file: &str) -> Result<Scene, SceneError> {
-        let raw: RawScene = serde_json::from_str(text).map_err(|e| parse_error(text, file, &e))?;
-        let spans = scan(text);
-        let invalid = |offset: usize, message: String| {
-            let (line, column) = line_col(text, offset);
-            SceneError::Invalid {
-                file: file.to_string(),
-                line,
-                column,
-                message,
-            }
-        };
+        let raw: RawScene =
+            serde_json::from_str(text).map_err(|e| parse_error(text, file, &e, List::Segments))?;
+        let located = Located::new(text, file, List::Segments);
         if raw.segments.is_empty() {
-            return Err(invalid(
-                spans.segments_key.unwrap_or(0),
-                "the scene has no segments (at least one is required)".into(),
-            ));
+            return Err(located.invalid(None, Invalid::NoSegments));
         }
         let mut segments = Vec::with_capacity(raw.segments.len());
         for (i, r) in raw.segments.into_iter().enumerate() {
-            let span = spans.segments.get(i);
-            let at = |key: &str| span.map_or(0, |s| s.key_offset(key));
-            let who = format!("segment {i} ({:?})", r.name);
-            for (key, p) in [("from", r.from), ("to", r.to)] {
-                if !p.iter().all(|v| v.is_finite()) {
-                    return Err(invalid(at(key), format!("{who}: {key} must be finite")));
+            let check = |r: &RawSegment| -> Result<(), SegmentProblem> {
+                for (key, p) in [("from", r.from), ("to", r.to)] {
+                    if !p.iter().all(|v| v.is_finite()) {
+                        return Err(SegmentProblem::NotFinite(key));
+                    }
                 }
-            }
-            let (emission, reflectance) = (r.emission, r.reflectance);
-            if let Err(m) = emission.check(0.0, f64::INFINITY) {
-                return Err(invalid(at("emission"), format!("{who}: emission {m}")));
-            }
-            if let Err(m) = reflectance.check(0.0, 1.0) {
-                return Err(invalid(
-                    at("reflectance"),
-                    format!("{who}: reflectance {m}"),
-                ));
-            }
-            let len = dist(r.from, r.to);
-            let scale = r
-                .from
-                .iter()
-                .chain(&r.to)
-                .fold(0.0f64, |m, v| m.max(v.abs()));
-            if let Err(m) = crate::geometry_scale::check(scale, len, "segment", "long") {
-                return Err(invalid(at("from"), format!("{who}: {m}")));
-            }
-            if len <= 1e-12 * scale.max(1e-300) || len == 0.0 {
-                return Err(invalid(
-                    at("to"),
-                    format!(
-                        "{who}: zero-length segment (from {:?} equals to {:?})",
-                        r.from, r.to
-                    ),
-                ));
+                r.emission
+                    .check(0.0, f64::INFINITY)
+                    .map_err(SegmentProblem::Emission)?;
+                r.reflectance
+                    .check(0.0, 1.0)
+                    .map_err(SegmentProblem::Reflectance)?;
+                let len = dist(r.from, r.to);
+                let scale = r
+                    .from
+                    .iter()
+                    .chain(&r.to)
+                    .fold(0.0f64, |m, v| m.max(v.abs()));
+                crate::geometry_scale::check(scale, len, crate::geometry_scale::Surface::Segment)
+                    .map_err(SegmentProblem::Scale)?;
+                if len <= 1e-12 * scale.max(1e-300) || len == 0.0 {
+                    return Err(SegmentProblem::ZeroLength {
+                        from: r.from,
+                        to: r.to,
+                    });
+                }
+                Ok(())
+            };
+            if let Err(problem) = check(&r) {
+                let segment = SegmentRef {
+                    index: i,
+                    name: Some(r.name),
+                };
+                return Err(located.invalid(Some(i), Invalid::Segment { segment, problem }));
             }
             segments.push(Segment {
                 name: r.name,
                 from: r.from,
                 to: r.to,
-                emission,
-                reflectance,
+                emission: r.emission,
+                reflectance: r.reflectance,
             });
         }
         Ok(Scene { segments })
@@ -247,62 +198,4 @@ impl Scene {
     pub(crate) fn ends(&self, i: usize) -> (P2, P2) {
         (self.segments[i].from, self.segments[i].to)
     }
-}
-
-/// Turns a serde_json error into a one-line message at its position, naming
-/// the segment when the error lies inside one.
-fn parse_error(text: &str, file: &str, e: &serde_json::Error) -> SceneError {
-    let (mut line, mut column) = (e.line(), e.column());
-    let full = e.to_string();
-    let suffix = format!(" at line {line} column {column}");
-    let mut message = full.strip_suffix(&suffix).unwrap_or(&full).to_string();
-    let offset = offset_of(text, line, column);
-    if e.is_syntax() {
-        if let Some((tok, at)) = non_finite_token(text, offset) {
-            (line, column) = line_col(text, at);
-            message = format!(
-                "`{tok}` is not a number JSON allows: every number in a scene must be finite"
-            );
-        }
-    } else if e.is_data() {
-        let spans: SceneSpans = scan(text);
-        if let Some((i, s)) = spans
-            .segments
-            .iter()
-            .enumerate()
-            .find(|(_, s)| s.start <= offset && offset <= s.end)
-        {
-            let who = match &s.name {
-                Some(n) => format!("segment {i} ({n:?})"),
-                None => format!("segment {i}"),
-            };
-            message = format!("{who}: {message}");
-        }
-    }
-    SceneError::Parse {
-        file: file.to_string(),
-        line,
-        column,
-        message,
-    }
-}
-
-/// A `NaN`/`Infinity`-like token near `offset` (serde_json points at or just
-/// after the character it could not read).
-fn non_finite_token(text: &str, offset: usize) -> Option<(&'static str, usize)> {
-    const TOKENS: [&str; 6] = ["-Infinity", "Infinity", "-inf", "inf", "NaN", "nan"];
-    let lo = offset.saturating_sub(10);
-    let hi = (offset + 2).min(text.len());
-    for start in lo..hi {
-        if !text.is_char_boundary(start) {
-            continue;
-        }
-        for tok in TOKENS {
-            let after_value_start = text[..start].trim_end().ends_with([':', ',', '[']);
-            if after_value_start && text[start..].starts_with(tok) {
-                return Some((tok, start));
-            }
-        }
-    }
-    None
 }

@@ -1,4 +1,6 @@
-//! 3D vectors, the bilinear quad parameterisation and convex-polygon distances.
+//! The bilinear quad parameterisation and convex-polygon distances. The
+//! vector arithmetic is [`crate::vector`]'s, re-exported here for the 3D
+//! modules.
 //!
 //! A quad with corners c0 c1 c2 c3 maps the parameter square bilinearly,
 //! `x(u,v) = (1−u)(1−v) c0 + u(1−v) c1 + uv c2 + (1−u)v c3`, so c0 is at
@@ -10,50 +12,7 @@
 //! x(u0,v1)`: straight edges, so the exact point-to-polygon form factor
 //! applies to it.
 
-/// A point or vector in world space.
-pub type V3 = [f64; 3];
-
-#[inline]
-pub fn add(a: V3, b: V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-#[inline]
-pub fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline]
-pub fn scale(a: V3, s: f64) -> V3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-#[inline]
-pub fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-#[inline]
-pub fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-#[inline]
-pub fn norm(a: V3) -> f64 {
-    dot(a, a).sqrt()
-}
-#[inline]
-pub fn normalize(a: V3) -> V3 {
-    let n = norm(a);
-    if n > 0.0 {
-        scale(a, 1.0 / n)
-    } else {
-        a
-    }
-}
-#[inline]
-pub fn lerp(a: V3, b: V3, t: f64) -> V3 {
-    add(a, scale(sub(b, a), t))
-}
+pub use crate::vector::{add, cross, dot, lerp, norm, normalize, scale, sub, V3};
 
 /// The bilinear geometry of one planar quad.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -3,7 +3,9 @@
 //! [`crate::hierarchy::World`].
 //!
 //! * [`geom`]: vectors, the bilinear map `x(u,v)` with Jacobian, distances.
-//! * [`scene`]: JSON scenes and the built-in `parallel`, `perpendicular`, `cube`.
+//! * [`scene`]: quads and JSON scenes; [`Scene::builtin`] and
+//!   [`Scene::by_name_or_path`]: the built-in `parallel`, `perpendicular`,
+//!   `cube` and [`office`], and scenes by name or path.
 //! * [`kernel`]: `G = cosθx cosθy/(π r²)`, Lambert's point-to-polygon form
 //!   factor, Howell's closed forms.
 //! * [`bvh`], [`visibility`]: ray casting and the seeded jittered estimator.
@@ -11,6 +13,7 @@
 //! * [`analytic`]: exact radiosity of `parallel`/`perpendicular`, L1 errors and floors.
 
 pub mod analytic;
+mod builtin;
 pub mod bvh;
 pub mod geom;
 pub mod kernel;

@@ -41,32 +41,8 @@ use crate::colour::Colour;
 
 use super::geom::{add, cross, norm, polygon_diameter, scale, sub, V3};
 use super::scene::{Quad, Scene};
-
-/// An OBJ or MTL file that cannot be imported.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ObjError {
-    #[error("{file}: cannot read: {}", crate::io::one_line(.message))]
-    Io { file: String, message: String },
-    /// A problem at one line of the OBJ (a face) or MTL file.
-    #[error("{file}:{line}: {}", crate::io::one_line(.message))]
-    Line {
-        file: String,
-        line: usize,
-        message: String,
-    },
-    #[error("{file}: {}", crate::io::one_line(.message))]
-    File { file: String, message: String },
-}
-
-impl ObjError {
-    /// The 1-based line of the problem, where there is one.
-    pub fn line(&self) -> Option<usize> {
-        match self {
-            ObjError::Line { line, .. } => Some(*line),
-            _ => None,
-        }
-    }
-}
+pub use crate::scene_error::ObjError;
+use crate::scene_error::QuadField;
 
 /// One `f` line (or an `l` line with ≥ 3 vertices, which tobj reads as a
 /// face too): where it is and what it refers to.
@@ -430,16 +406,18 @@ pub fn parse(text: &str, file: &str, dir: &Path) -> Result<Scene, ObjError> {
                 .emissive
                 .or_else(|| mat.unknown_param.get("Ke").and_then(|s| parse3(s)))
                 .unwrap_or([0.0; 3]);
-            let quad = Quad::new(&name, corners, colour(ke), colour(kd)).map_err(|msg| {
+            let quad = Quad::new(&name, corners, colour(ke), colour(kd)).map_err(|e| {
                 // Quad::new names the JSON field; say what it is in OBJ terms.
-                let msg = msg
-                    .replace("field `corners`", "vertices")
-                    .replace(
-                        "field `reflectance`",
-                        &format!("material `{}` Kd", mat.name),
-                    )
-                    .replace("field `emission`", &format!("material `{}` Ke", mat.name));
-                face_error(file, f, msg)
+                let field = match e.field {
+                    QuadField::Corners => "vertices".to_string(),
+                    QuadField::Reflectance => format!("material `{}` Kd", mat.name),
+                    QuadField::Emission => format!("material `{}` Ke", mat.name),
+                };
+                face_error(
+                    file,
+                    f,
+                    format!("quad `{}`: {field}: {}", e.name, e.problem),
+                )
             })?;
             quads.push(quad);
         }
