@@ -5,7 +5,7 @@
 //! renamed over the destination. A reader therefore sees either the old file,
 //! the complete new file, or no file, never a half-written one.
 //!
-//! CSV is assembled in memory ([`csv_bytes`]) and written the same way
+//! CSV is assembled in memory by the `csv` crate and written the same way
 //! ([`write_csv_atomic`]). Floats are formatted with [`fmt_f64`], Rust's
 //! shortest round-trip representation, so the same numbers give the same
 //! bytes on every platform and parse back to the identical `f64`.
@@ -137,73 +137,54 @@ pub fn fmt_short(x: f64) -> String {
     }
 }
 
-/// Quotes a CSV field when it contains a comma, quote, or line break (RFC 4180).
-pub fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-/// Assembles a CSV document in memory: an optional header line, then one line
-/// per row, fields joined by commas and quoted only where needed, each line
-/// ended by `\n`.
-pub fn csv_bytes<I>(header: Option<&[&str]>, rows: I) -> Vec<u8>
-where
-    I: IntoIterator<Item = Vec<String>>,
-{
-    let mut out = String::new();
-    let mut push_line = |fields: &mut dyn Iterator<Item = String>| {
-        let mut first = true;
-        for f in fields {
-            if !first {
-                out.push(',');
-            }
-            first = false;
-            out.push_str(&csv_field(&f));
-        }
-        out.push('\n');
-    };
-    if let Some(h) = header {
-        push_line(&mut h.iter().map(|s| s.to_string()));
-    }
-    for row in rows {
-        push_line(&mut row.into_iter());
-    }
-    out.into_bytes()
-}
-
-/// Writes a CSV file whole or not at all (see [`csv_bytes`] and [`write_atomic`]).
+/// Writes a CSV file whole or not at all (see [`write_atomic`]): an
+/// optional header line, then one line per row, through a [`csv::Writer`]
+/// (fields joined by commas and quoted only where needed, RFC 4180; each
+/// line ended by `\n`; rows may differ in length).
 ///
-/// A field that is a non-finite number (`NaN`, `inf`, `-inf`, as [`fmt_f64`]
-/// writes them) is refused: no output file of wavrad holds one.
-pub fn write_csv_atomic<I>(path: &Path, header: Option<&[&str]>, rows: I) -> io::Result<()>
+/// Fields are text: numbers come formatted by [`fmt_f64`], so that the bytes
+/// do not depend on the writer. A field that is a non-finite number (`NaN`,
+/// `inf`, `-inf`, as [`fmt_f64`] writes them) is refused: no output file of
+/// wavrad holds one, and nothing is written.
+pub fn write_csv_atomic<I, R, F>(path: &Path, header: Option<&[&str]>, rows: I) -> io::Result<()>
 where
-    I: IntoIterator<Item = Vec<String>>,
+    I: IntoIterator<Item = R>,
+    R: IntoIterator<Item = F>,
+    F: AsRef<str>,
 {
-    let rows: Vec<Vec<String>> = rows.into_iter().collect();
-    for (r, row) in rows.iter().enumerate() {
-        if let Some(c) = row
-            .iter()
-            .position(|f| matches!(f.as_str(), "NaN" | "inf" | "-inf"))
-        {
-            let column = header
-                .and_then(|h| h.get(c))
-                .map(|h| format!("`{h}`"))
-                .unwrap_or_else(|| format!("{}", c + 1));
-            return Err(io::Error::new(
-                io::ErrorKind::InvalidData,
-                format!(
-                    "refusing to write {}: row {}, column {column} is {} (not a finite number)",
-                    path.display(),
-                    r + 1,
-                    row[c]
-                ),
-            ));
-        }
+    let mut w = csv::WriterBuilder::new()
+        .flexible(true)
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    if let Some(h) = header {
+        w.write_record(h).map_err(io::Error::other)?;
     }
-    write_atomic(path, &csv_bytes(header, rows))
+    for (r, row) in rows.into_iter().enumerate() {
+        for (c, field) in row.into_iter().enumerate() {
+            let field = field.as_ref();
+            if matches!(field, "NaN" | "inf" | "-inf") {
+                let column = header
+                    .and_then(|h| h.get(c))
+                    .map(|h| format!("`{h}`"))
+                    .unwrap_or_else(|| format!("{}", c + 1));
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidData,
+                    format!(
+                        "refusing to write {}: row {}, column {column} is {field} (not a finite number)",
+                        path.display(),
+                        r + 1,
+                    ),
+                ));
+            }
+            w.write_field(field).map_err(io::Error::other)?;
+        }
+        w.write_record(std::iter::empty::<&[u8]>())
+            .map_err(io::Error::other)?;
+    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| io::Error::other(e.to_string()))?;
+    write_atomic(path, &bytes)
 }
 
 /// Writes a dense matrix as a bare CSV (no header), one matrix row per line,
@@ -212,8 +193,21 @@ pub fn write_matrix_csv_atomic(path: &Path, matrix: &ndarray::Array2<f64>) -> io
     let rows = matrix
         .rows()
         .into_iter()
-        .map(|r| r.iter().map(|&x| fmt_f64(x)).collect::<Vec<_>>());
+        .map(|r| r.into_iter().map(|&x| fmt_f64(x)));
     write_csv_atomic(path, None, rows)
+}
+
+/// A size in bytes for people to read, in binary units with one decimal:
+/// `512.0 B`, `1.5 GiB`.
+pub fn human_bytes(b: u128) -> String {
+    const UNITS: [&str; 7] = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+    let mut x = b as f64;
+    let mut u = 0;
+    while x >= 1024.0 && u + 1 < UNITS.len() {
+        x /= 1024.0;
+        u += 1;
+    }
+    format!("{x:.1} {}", UNITS[u])
 }
 
 /// Peak resident memory of this process in bytes (Linux `VmHWM`), if known.
@@ -241,6 +235,12 @@ mod tests {
         assert_eq!(fmt_short(0.0), "0");
         assert_eq!(fmt_short(f64::NAN), "NaN");
         assert!(round_sig(f64::INFINITY, 3).is_infinite());
+        assert_eq!(human_bytes(512), "512.0 B");
+        assert_eq!(human_bytes(3 << 29), "1.5 GiB");
+        assert_eq!(
+            human_bytes(u128::MAX),
+            format!("{:.1} EiB", u128::MAX as f64 / 2f64.powi(60))
+        );
     }
 
     fn scratch(name: &str) -> PathBuf {

@@ -225,14 +225,4 @@ pub fn memory_budget() -> u128 {
     total.map(|t| t / 2).unwrap_or(8 << 30)
 }
 
-/// "1.5 GiB"-style size.
-pub fn human_bytes(b: u128) -> String {
-    let units = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
-    let mut x = b as f64;
-    let mut u = 0;
-    while x >= 1024.0 && u + 1 < units.len() {
-        x /= 1024.0;
-        u += 1;
-    }
-    format!("{x:.1} {}", units[u])
-}
+pub use wavrad::io::human_bytes;

@@ -153,10 +153,13 @@ impl ValueFormatter<f64> for Axis {
     }
 }
 
-/// A round step ≥ `raw`: 1, 2, 2.5 or 5 × 10^k.
-fn nice_step(raw: f64) -> f64 {
-    let e = raw.log10().floor();
-    let base = 10f64.powf(e);
+/// A round step ≥ `raw`: 1, 2, 2.5 or 5 × 10^k (1 for a `raw` that is not
+/// a positive number).
+pub(crate) fn nice_step(raw: f64) -> f64 {
+    if !(raw.is_finite() && raw > 0.0) {
+        return 1.0;
+    }
+    let base = 10f64.powf(raw.log10().floor());
     for k in [1.0, 2.0, 2.5, 5.0] {
         if k * base >= raw * (1.0 - 1e-9) {
             return k * base;

@@ -1,8 +1,11 @@
 //! Small helpers shared by the panel plots ([`super::links`],
-//! [`super::image`], [`super::heightfield`]): grid layouts, round tick
-//! values, the sRGB grey map and the colour maps.
+//! [`super::picture`], [`super::heightfield`], [`super::squares`]): grid
+//! layouts, round tick values (with [`super::axis::nice_step`]), the sRGB
+//! grey map and the colour maps.
 
 use plotters::prelude::*;
+
+use super::axis::nice_step;
 
 /// (columns, rows) of a grid holding `n` panels: one row for up to three,
 /// otherwise as square as possible (2×2 for four, 3×3 for nine, …).
@@ -12,20 +15,6 @@ pub(crate) fn grid_shape(n: usize) -> (usize, usize) {
     }
     let cols = (n as f64).sqrt().ceil() as usize;
     (cols, n.div_ceil(cols))
-}
-
-/// A round step (1, 2, 2.5, 5 × 10ᵏ) of at least `raw`.
-pub(crate) fn nice_step(raw: f64) -> f64 {
-    if !(raw.is_finite() && raw > 0.0) {
-        return 1.0;
-    }
-    let base = 10f64.powf(raw.log10().floor());
-    for k in [1.0, 2.0, 2.5, 5.0] {
-        if k * base >= raw * (1.0 - 1e-9) {
-            return k * base;
-        }
-    }
-    10.0 * base
 }
 
 /// About `n` round tick values covering [lo, hi] (only those inside).

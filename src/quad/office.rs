@@ -19,9 +19,9 @@
 //! * **Lights**: six rectangular panels `light1`…`light6`, 1 m × 0.5 m, in
 //!   two rows of three, set flush into the ceiling (they replace ceiling
 //!   tiles) and facing down, emitting [`LIGHT_EMISSION`] (reflectance 0).
-//!   Flush rather than hanging below: a panel 2 cm below the ceiling hides
-//!   a strip of ceiling from all light, and the elements straddling its
-//!   border showed as dark bands beside every light (M2 and Haar, L = 2).
+//!   Flush rather than hanging below: a panel below the ceiling would hide
+//!   a strip of ceiling from all light, and the elements straddling the
+//!   strip's border would show as dark bands beside every light.
 //! * **Partition** `partition` (a 6 cm panel, 1.6 m high) at x ∈ [3.2, 3.26]
 //!   from y = 1.6 to the north wall, splitting the room into a west and an
 //!   east zone.
@@ -52,31 +52,30 @@
 //! other. Every quad is a planar rectangle, wound counter-clockwise seen from
 //! its front ([`super::geom::QuadGeom`]: front normal (c1−c0)×(c3−c0)).
 //!
+//! The coordinates are the sums and products the layout computes (1.2 +
+//! 0.15 is 1.3499999999999999): the JSON export writes each as the shortest
+//! decimal that reads back to the same double, and serde_json (with
+//! `float_roundtrip`) reads it back exactly, so `wavrad scene export office`
+//! solves as the built-in scene does.
+//!
 //! # Defaults
 //!
 //! [`OFFICE_DEFAULT_EPS`] and [`OFFICE_DEFAULT_LEVEL`] are the refinement
 //! settings the renderer and the figures use for this scene.
 //!
-//! **Cost and look** (`wavrad bench quad --case office-m2 --eps E`, refine
-//! and solve on the idle 2-core machine, L = 3): eps = 5e-5, the default:
-//! 17.9 s on 2 threads, 34.0 s on 1, 268 961 links, 7825 leaves. Before
-//! partly visible links sampled visibility per kernel sample
-//! (`quad::quadrature`), neighbouring wall elements along the bookcase's
-//! and the partition's penumbrae differed by up to 22% and the picture
-//! showed steps at every eps tried (1e-3: 7.5 s, 2e-4: 12.8 s, 5e-5, 2e-5:
-//! 22.2 s); with it the same line across a wall tile edge steps by 3.5%.
-//! For M2 every touching pair whose light could exceed the budget
-//! (ρ B_q min(A_p, A_q) > eps Φ) is split down to L; the touching links'
-//! quadrature follows the oracle's tolerance (`SingularRule`), which took
-//! eps = 1e-3, L = 0 from 69 s to 7 s.
+//! Partly visible links sample visibility per kernel sample
+//! (`quad::quadrature`), so that neighbouring wall elements along the
+//! penumbrae of the bookcase and the partition agree. For M2 every touching
+//! pair whose light could exceed the budget (ρ B_q min(A_p, A_q) > eps Φ) is
+//! split down to L, and the touching links' quadrature follows the oracle's
+//! tolerance (`SingularRule`).
 
 use crate::colour::Colour;
 
 use super::geom::V3;
 use super::scene::{Quad, Scene};
 
-/// Default refinement threshold for the office with M2 (cost and look in
-/// the module documentation).
+/// Default refinement threshold for the office with M2.
 pub const OFFICE_DEFAULT_EPS: f64 = 5e-5;
 /// Default finest level for the office with M2: elements of 6 cm on the
 /// 0.5 m floor and ceiling tiles and 12.5 cm on the 1 m wall tiles (at
@@ -204,11 +203,6 @@ struct Builder {
 
 impl Builder {
     fn push(&mut self, name: String, c: [V3; 4], e: impl Into<Colour>, r: impl Into<Colour>) {
-        // Snap to a micrometre grid: every coordinate is then the double
-        // nearest a short decimal, which the JSON export writes and reads
-        // back exactly (sums like 1.2 + 0.15 otherwise print as
-        // 1.3499999999999999, which serde_json may parse one ulp off).
-        let c = c.map(|p| p.map(|x| (x * 1e6).round() / 1e6));
         // Fixed data; tests/office.rs checks that every quad is valid.
         let q = Quad::new(&name, c, e, r).expect("office quads are valid");
         self.quads.push(q);

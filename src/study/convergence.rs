@@ -235,8 +235,8 @@ pub fn sweep_with(
                         eps: e,
                         reason: format!(
                             "full matrix needs {} of links (> budget {})",
-                            human(full),
-                            human(budget.bytes)
+                            crate::io::human_bytes(full),
+                            crate::io::human_bytes(budget.bytes)
                         ),
                     });
                     continue;
@@ -259,17 +259,6 @@ pub fn sweep_with(
         }
     }
     (points, skipped)
-}
-
-fn human(b: u128) -> String {
-    let mut x = b as f64;
-    let mut u = 0;
-    let units = ["B", "KiB", "MiB", "GiB", "TiB"];
-    while x >= 1024.0 && u + 1 < units.len() {
-        x /= 1024.0;
-        u += 1;
-    }
-    format!("{x:.1} {}", units[u])
 }
 
 /// The points of one (basis, level), coarsest eps first.
