@@ -1,6 +1,7 @@
-//! Plot axes for [`super::line_plot`]: one small [`Axis`] type implementing
-//! plotters' `Ranged`, a linear or base-10 logarithmic map with its own tick
-//! choice and labels.
+//! Plot axes for [`super::line_plot`] and [`super::panel_grid_plot`]: one
+//! small [`Axis`] type that maps values with plotters' own coordinates
+//! (`RangedCoordf64`, or `LogCoord` for a base-10 logarithmic axis) and
+//! chooses its own ticks and labels.
 //!
 //! On a log axis spanning three or more whole decades the major ticks are
 //! the decades (every k-th when there are many), with light minor grid lines
@@ -10,20 +11,33 @@
 //! nearest k × 10ⁿ when that costs little: every log axis carries at least
 //! three labels across its data. Labels read `10ⁿ` / `2×10ⁿ` when any tick
 //! lies outside [0.01, 1000] and plain numbers otherwise. A linear axis gets
-//! about seven round (1, 2, 2.5, 5 × 10ᵏ) steps.
+//! about seven round (1, 2, 2.5, 5 × 10ᵏ) steps. (plotters' own key points
+//! for a log axis are the decades alone, and one label on a range under a
+//! decade; hence the choice here.)
 
 use std::ops::Range;
 
+use plotters::coord::combinators::{IntoLogRange, LogCoord};
 use plotters::coord::ranged1d::{
     KeyPointHint, KeyPointWeight, NoDefaultFormatting, Ranged, ValueFormatter,
 };
+use plotters::coord::types::RangedCoordf64;
+
+/// How far outside its range a value may map, in axis lengths: far-off
+/// points stay finite pixels for the backend.
+const REACH: f64 = 10.0;
+
+/// The resolution of [`Axis::frac`]: positions on a virtual axis of this
+/// many pixels, so that strokes get sub-pixel positions from plotters' map.
+const FINE: i32 = 1 << 20;
 
 /// One plot axis: a linear or log10 map of [lo, hi] with chosen ticks.
-#[derive(Debug, Clone)]
 pub(crate) struct Axis {
     lo: f64,
     hi: f64,
     log: bool,
+    /// plotters' map of [lo, hi]: linear, or logarithmic when `log`.
+    map: Map,
     major: Vec<f64>,
     minor: Vec<f64>,
     /// Log axis labels all as powers of ten (`10⁻⁴`, `10⁰`, `10³`) rather
@@ -31,27 +45,63 @@ pub(crate) struct Axis {
     sci: bool,
 }
 
-impl Axis {
-    fn t(&self, v: f64) -> f64 {
-        if self.log {
-            v.log10()
+enum Map {
+    Linear(RangedCoordf64),
+    Log(LogCoord<f64>),
+}
+
+impl Map {
+    fn new(lo: f64, hi: f64, log: bool) -> Map {
+        if log {
+            Map::Log((lo..hi).log_scale().into())
         } else {
-            v
+            Map::Linear((lo..hi).into())
+        }
+    }
+}
+
+impl Clone for Axis {
+    fn clone(&self) -> Axis {
+        Axis {
+            map: Map::new(self.lo, self.hi, self.log),
+            major: self.major.clone(),
+            minor: self.minor.clone(),
+            ..*self
+        }
+    }
+}
+
+impl std::fmt::Debug for Axis {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Axis")
+            .field("lo", &self.lo)
+            .field("hi", &self.hi)
+            .field("log", &self.log)
+            .field("major", &self.major)
+            .field("minor", &self.minor)
+            .field("sci", &self.sci)
+            .finish()
+    }
+}
+
+impl Axis {
+    fn new(lo: f64, hi: f64, log: bool, (major, minor): (Vec<f64>, Vec<f64>), sci: bool) -> Axis {
+        Axis {
+            lo,
+            hi,
+            log,
+            map: Map::new(lo, hi, log),
+            major,
+            minor,
+            sci,
         }
     }
 
-    /// Where `v` falls on the axis: 0 at `lo`, 1 at `hi` (linear in log10 v
-    /// on a log axis), clamped to [−10, 10] as the pixel map is.
+    /// Where `v` falls on the axis: 0 at `lo`, 1 at `hi` (linear in log v
+    /// on a log axis), within [−10, 10]; plotters' map to a fine virtual
+    /// axis (NaN and values a log axis cannot show go to an end).
     pub(crate) fn frac(&self, v: f64) -> f64 {
-        let (a, b) = (self.t(self.lo), self.t(self.hi));
-        let f = (self.t(v) - a) / (b - a);
-        if f.is_finite() {
-            f.clamp(-10.0, 10.0)
-        } else if v > self.lo {
-            10.0
-        } else {
-            -10.0
-        }
+        self.map(&v, (0, FINE)) as f64 / FINE as f64
     }
 
     /// An axis covering `values` (already filtered to be valid for it).
@@ -71,16 +121,9 @@ impl Axis {
             let (la, lb) = (mid - 0.5 * span, mid + 0.5 * span);
             let pad = 0.04 * span;
             let (la, lb) = snap_log(la - pad, lb + pad);
-            let (major, minor) = log_ticks(la, lb);
-            let sci = major.iter().any(|&v| !(0.00999..=1000.1).contains(&v));
-            Axis {
-                lo: 10f64.powf(la),
-                hi: 10f64.powf(lb),
-                log: true,
-                major,
-                minor,
-                sci,
-            }
+            let ticks = log_ticks(la, lb);
+            let sci = ticks.0.iter().any(|&v| !(0.00999..=1000.1).contains(&v));
+            Axis::new(10f64.powf(la), 10f64.powf(lb), true, ticks, sci)
         } else {
             if b - a < 1e-12 * a.abs().max(1e-300) || b == a {
                 let d = if a == 0.0 { 1.0 } else { 0.1 * a.abs() };
@@ -89,16 +132,8 @@ impl Axis {
             let pad = 0.04 * (b - a);
             let (lo, hi) = (a - pad, b + pad);
             let step = nice_step((hi - lo) / 7.0);
-            let major = multiples(lo, hi, step);
-            let minor = multiples(lo, hi, step / 2.0);
-            Axis {
-                lo,
-                hi,
-                log: false,
-                major,
-                minor,
-                sci: false,
-            }
+            let ticks = (multiples(lo, hi, step), multiples(lo, hi, step / 2.0));
+            Axis::new(lo, hi, false, ticks, false)
         }
     }
 
@@ -121,14 +156,15 @@ impl Ranged for Axis {
     type ValueType = f64;
 
     fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
-        let (a, b) = (self.t(self.lo), self.t(self.hi));
-        let mut f = (self.t(*v) - a) / (b - a);
-        if !f.is_finite() {
-            f = if *v > self.lo { 2.0 } else { -1.0 };
-        }
-        // Keep far-off points finite for the backend.
-        let f = f.clamp(-10.0, 10.0);
-        limit.0 + ((limit.1 - limit.0) as f64 * f).round() as i32
+        let p = match &self.map {
+            Map::Linear(m) => m.map(v, limit),
+            // ln of a value ≤ 0 is NaN or −∞: the low end.
+            Map::Log(m) if v.is_nan() || *v <= 0.0 => m.map(&self.lo, limit),
+            Map::Log(m) => m.map(v, limit),
+        };
+        let reach = (REACH * (limit.1 - limit.0).abs() as f64) as i32;
+        let (a, b) = (limit.0.min(limit.1), limit.0.max(limit.1));
+        p.clamp(a.saturating_sub(reach), b.saturating_add(reach))
     }
 
     fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {

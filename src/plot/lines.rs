@@ -326,7 +326,7 @@ fn draw_chart<'a>(
         for stroke_px in strokes(&sub) {
             stroke(&area, &stroke_px, color, 3.0)?;
         }
-        for (run, run_px) in runs.iter().zip(&sub) {
+        for run_px in &sub {
             let pixels: Vec<(i32, i32)> = run_px
                 .iter()
                 .map(|p| (p.0.round() as i32, p.1.round() as i32))
@@ -338,22 +338,12 @@ fn draw_chart<'a>(
                 occ.square(*p, 1);
             }
             if series.marker {
+                // At the strokes' own (rounded) positions, so that a marker
+                // sits centred on its line.
                 for &p in &pixels {
                     occ.square(p, MARKER_SIZE + 1);
+                    draw_marker(&area, i, p, color)?;
                 }
-                let style = color.filled();
-                let s = MARKER_SIZE;
-                match i % 4 {
-                    0 => chart.draw_series(run.iter().map(|&p| Circle::new(p, s, style)))?,
-                    1 => chart.draw_series(run.iter().map(|&p| {
-                        EmptyElement::at(p) + Rectangle::new([(-s, -s), (s, s)], style)
-                    }))?,
-                    2 => chart
-                        .draw_series(run.iter().map(|&p| TriangleMarker::new(p, s + 1, style)))?,
-                    _ => chart.draw_series(run.iter().map(|&p| {
-                        EmptyElement::at(p) + Polygon::new(diamond((0, 0), s + 1), style)
-                    }))?,
-                };
             }
         }
     }
