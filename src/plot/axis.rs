@@ -23,6 +23,8 @@ use plotters::coord::ranged1d::{
 };
 use plotters::coord::types::RangedCoordf64;
 
+use super::canvas::pow10;
+
 /// How far outside its range a value may map, in axis lengths: far-off
 /// points stay finite pixels for the backend.
 const REACH: f64 = 10.0;
@@ -320,7 +322,6 @@ fn shortest(v: f64) -> String {
 /// A log-axis tick label: plain (`0.01`, `1`, `200`, `0.06`) unless `sci`,
 /// then a power of ten (`10⁻³`, `10⁰`, `2×10⁻³`).
 fn log_label(v: f64, sci: bool) -> String {
-    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
     if !sci {
         // Plain numbers read better near 1.
         return shortest(v);
@@ -338,13 +339,7 @@ fn log_label(v: f64, sci: bool) -> String {
         s.push_str(&shortest((mant * 1e6).round() / 1e6));
         s.push('×');
     }
-    s.push_str("10");
-    if e < 0 {
-        s.push('⁻');
-    }
-    for c in e.unsigned_abs().to_string().chars() {
-        s.push(SUP[c.to_digit(10).unwrap_or(0) as usize]);
-    }
+    s.push_str(&pow10(e));
     s
 }
 

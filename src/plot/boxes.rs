@@ -12,8 +12,8 @@
 
 use plotters::prelude::*;
 
-use super::lines::{draw_marker, series_color, Corner};
-use super::{PlotError, FONT};
+use super::canvas::{PlotError, FONT};
+use super::line_spec::{draw_marker, series_color, Corner};
 
 /// One line of a legend or notes box: text, and for a legend entry the
 /// series index and whether it has markers.

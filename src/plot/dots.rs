@@ -38,83 +38,13 @@ use std::path::Path;
 use ndarray::Array2;
 use plotters::prelude::*;
 
+use super::canvas::{bold, centered_text, render_png_bytes, write_png, PlotError, FONT};
 use super::dots_decor::{self, LegendDot};
 use super::raster::Canvas;
-use super::{bold, centered_text, render_png_bytes, write_png, PlotError, FONT};
 use crate::transform::tableau_blocks;
 
 pub use super::dots_layout::{dot_plot_size, dot_plot_size_for, DotLayout, PixelRect};
-
-/// How a dot's size encodes |c| / max|c|.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum DotScale {
-    /// Area ∝ |c| / max|c| (the paper's figures).
-    Area,
-    /// Diameter ∝ decades + log₁₀(|c| / max|c|); nothing below 10^−decades·max.
-    Log { decades: u32 },
-}
-
-impl Default for DotScale {
-    fn default() -> Self {
-        DotScale::Log { decades: 6 }
-    }
-}
-
-impl DotScale {
-    /// The dot's area as a fraction of the largest dot's, for r = |c| / max|c|
-    /// in (0, 1]; 0 when it is not drawn.
-    pub fn area_fraction(self, r: f64) -> f64 {
-        if r <= 0.0 || r.is_nan() {
-            return 0.0;
-        }
-        let r = r.min(1.0);
-        match self {
-            DotScale::Area => r,
-            DotScale::Log { decades } => (1.0 + r.log10() / decades.max(1) as f64).max(0.0).powi(2),
-        }
-    }
-
-    /// The smallest r that gets a dot of positive area.
-    pub fn floor(self) -> f64 {
-        match self {
-            DotScale::Area => 0.0,
-            DotScale::Log { decades } => 10f64.powi(-(decades as i32)),
-        }
-    }
-
-    /// One phrase stating the mapping, for captions.
-    pub fn describe(self) -> String {
-        match self {
-            DotScale::Area => "dot area ∝ |c|/max|c| (the paper's mapping)".into(),
-            DotScale::Log { decades } => format!(
-                "dot diameter ∝ {decades} + log₁₀(|c|/max|c|): each decade down takes 1/{decades} off the diameter, no dot below {}·max",
-                pow10(-(decades as i32))
-            ),
-        }
-    }
-
-    /// The reference values r of the legend.
-    pub(crate) fn legend_values(self) -> Vec<f64> {
-        match self {
-            DotScale::Area => vec![1.0, 0.5, 0.25, 0.1, 1e-2, 1e-3],
-            DotScale::Log { decades } => {
-                let step = decades.div_ceil(6).max(1);
-                (0..decades)
-                    .step_by(step as usize)
-                    .map(|k| 10f64.powi(-(k as i32)))
-                    .collect()
-            }
-        }
-    }
-}
-
-/// Dot colours: dark for c > 0 and c < 0, light for the faint ones under
-/// `strong`. Rec. 709 luminances 41, 41 (ink: under half of white) and
-/// 174, 177 (not ink).
-pub const POSITIVE: RGBColor = RGBColor(10, 40, 140);
-pub const NEGATIVE: RGBColor = RGBColor(150, 12, 12);
-pub const POSITIVE_FAINT: RGBColor = RGBColor(150, 175, 235);
-pub const NEGATIVE_FAINT: RGBColor = RGBColor(240, 160, 160);
+pub use super::dots_scale::{DotScale, NEGATIVE, NEGATIVE_FAINT, POSITIVE, POSITIVE_FAINT};
 
 /// Options for [`dot_plot_with`].
 #[derive(Debug, Clone, PartialEq)]
@@ -260,7 +190,7 @@ pub fn dot_plot_png(
     };
     let rmax = 0.5 * options.max_dot * layout.cell;
 
-    let draw = |root: &super::Area| -> Result<Vec<LegendDot>, PlotError> {
+    let draw = |root: &super::canvas::Area| -> Result<Vec<LegendDot>, PlotError> {
         centered_text(root, title, 12, &bold(26.0).color(&BLACK))?;
         centered_text(root, subtitle, 48, &(FONT, 18).into_font().color(&BLACK))?;
         centered_text(
@@ -381,18 +311,6 @@ fn even_ticks(size: usize) -> Vec<usize> {
     t
 }
 
-/// `10⁻⁴`: a power of ten with a superscript exponent.
-pub(crate) fn pow10(k: i32) -> String {
-    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
-    let digits: String = k
-        .unsigned_abs()
-        .to_string()
-        .chars()
-        .map(|c| SUP[c.to_digit(10).unwrap_or(0) as usize])
-        .collect();
-    format!("10{}{digits}", if k < 0 { "⁻" } else { "" })
-}
-
 /// A magnitude with four significant digits, exponent form when far from 1.
 fn short(x: f64) -> String {
     if x == 0.0 {
@@ -409,7 +327,7 @@ fn short(x: f64) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_util::{check_png, scratch};
+    use super::super::canvas::test_util::{check_png, scratch};
     use super::*;
 
     /// A smooth kernel-like matrix with a strong diagonal, like Fig 5.
@@ -511,7 +429,7 @@ mod tests {
         assert!((s.area_fraction(1e-4) - 1.0 / 9.0).abs() < 1e-15);
         assert_eq!(s.area_fraction(1e-7), 0.0);
         assert_eq!(DotScale::Area.area_fraction(0.25), 0.25);
-        assert_eq!(pow10(-6), "10⁻⁶");
+        assert_eq!(super::super::canvas::pow10(-6), "10⁻⁶");
     }
 
     /// The ink of the dot in the cell at (row, col): Σ (1 − luminance).

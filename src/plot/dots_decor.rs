@@ -6,9 +6,9 @@
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::dots::{pow10, DotScale, NEGATIVE, NEGATIVE_FAINT, POSITIVE, POSITIVE_FAINT};
+use super::canvas::{bold, pow10, Area, PlotError, FONT};
 use super::dots_layout::{DotLayout, PANEL};
-use super::{bold, Area, PlotError, FONT};
+use super::dots_scale::{DotScale, NEGATIVE, NEGATIVE_FAINT, POSITIVE, POSITIVE_FAINT};
 use crate::transform::{BlockKind, TableauBlock};
 
 /// Light grey block outlines (luminance 200) and the dark frame.

@@ -15,8 +15,8 @@ use std::path::Path;
 use plotters::element::PointCollection;
 use plotters::prelude::*;
 
+use super::canvas::{bold, centered_text, draw_header, render_png, Area, PlotError, FONT};
 use super::field::{diverging, grid_shape, shade, short, tick_label, ticks, viridis};
-use super::{bold, centered_text, draw_header, render_png, Area, PlotError, FONT};
 
 /// One surface of a [`HeightfieldPlot`].
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -309,7 +309,7 @@ type Face = (i32, Vec<(f64, f64, f64)>, RGBColor);
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_util::{check_png, scratch};
+    use super::super::canvas::test_util::{check_png, scratch};
     use super::*;
 
     /// A stand-in for the radiosity on a receiver perpendicular to an

@@ -22,8 +22,8 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
+use super::canvas::{bold, draw_header, render_png, Area, PlotError, FONT};
 use super::field::{grid_shape, lighten, viridis};
-use super::{bold, draw_header, render_png, Area, PlotError, FONT};
 
 /// One link: the receiver node `[s0, s1]` on surface `recv` gathers from the
 /// source node `[t0, t1]` on surface `src` (parameter intervals in [0, 1]).
@@ -323,7 +323,7 @@ fn legend(root: &Area, (lo, hi): (usize, usize), y: i32) -> Result<(), PlotError
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_util::{check_png, scratch};
+    use super::super::canvas::test_util::{check_png, scratch};
     use super::*;
 
     /// Links of a hierarchical refinement of the kernel between two

@@ -14,7 +14,8 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::axis::Axis;
-use super::{bold, draw_header, render_png, Area, Corner, PlotError, FONT};
+use super::canvas::{bold, draw_header, render_png, Area, PlotError, FONT};
+use super::line_spec::Corner;
 
 /// How a curve is stroked.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -277,7 +278,7 @@ fn panel(area: &Area, p: &Panel) -> Result<(), PlotError> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_util::{check_png, scratch};
+    use super::super::canvas::test_util::{check_png, scratch};
     use super::*;
 
     #[test]

@@ -14,8 +14,8 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
+use super::canvas::{bold, draw_header, render_png, Area, PlotError, FONT};
 use super::field::{short, srgb_byte, tick_label, ticks};
-use super::{bold, draw_header, render_png, Area, PlotError, FONT};
 
 /// One image of an [`ImagePlot`].
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -285,7 +285,7 @@ fn frame(root: &Area, pl: &Placement) -> Result<(), PlotError> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_util::{check_png, scratch};
+    use super::super::canvas::test_util::{check_png, scratch};
     use super::*;
 
     /// Point-to-polygon form factor-ish field on a receiver perpendicular to

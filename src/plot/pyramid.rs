@@ -6,7 +6,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{bold, centered_text, render_png, Area, PlotError, FONT};
+use super::canvas::{bold, centered_text, render_png, Area, PlotError, FONT};
 
 /// Gap between panels, in pixels.
 const GAP: u32 = 10;
@@ -258,7 +258,7 @@ pub fn retitle(
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_util::{check_png, scratch};
+    use super::super::canvas::test_util::{check_png, scratch};
     use super::*;
 
     #[test]

@@ -6,8 +6,8 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
+use super::canvas::{bold, centered_text, render_png, subscript, Area, PlotError, FONT};
 use super::raster::{Canvas, PixelMap, Stroke};
-use super::{bold, centered_text, render_png, subscript, Area, PlotError, FONT};
 use crate::basis::{Basis, Family};
 
 /// Samples per function in [`basis_plot`]: at the midpoints (i + ½)/N, so a
@@ -385,7 +385,7 @@ fn step_panel(
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_util::{check_png, scratch};
+    use super::super::canvas::test_util::{check_png, scratch};
     use super::*;
 
     #[test]

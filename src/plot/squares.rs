@@ -15,8 +15,8 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
+use super::canvas::{bold, draw_header, render_png, Area, PlotError, FONT};
 use super::field::viridis;
-use super::{bold, draw_header, render_png, Area, PlotError, FONT};
 
 /// One filled square `[s0, s1] × [t0, t1]` of the unit square.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -278,7 +278,7 @@ fn colour_bar(area: &Area, (lo, hi): (f64, f64), caption: &str) -> Result<(), Pl
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_util::{check_png, scratch};
+    use super::super::canvas::test_util::{check_png, scratch};
     use super::*;
 
     /// A quadtree refined towards the corner s = 1, t = 0, valued 1/distance.

@@ -13,7 +13,7 @@
 
 use plotters::prelude::*;
 
-use super::PlotError;
+use super::canvas::PlotError;
 
 /// How far, in pixels, the thinned polyline may pass from its points.
 pub(crate) const TOLERANCE: f64 = 0.25;

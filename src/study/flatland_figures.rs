@@ -15,7 +15,7 @@ use crate::io::{fmt_f64, write_csv_atomic};
 use crate::plot::{line_plot, links_plot, LinePlot, LinkRect, LinksPlot, Series};
 
 /// Claim rows: (claim, paper, measured, holds).
-pub type Claim = (String, String, String, Option<bool>);
+pub use super::notebook::Claim;
 
 const ROOM: &str = include_str!("../../flatland_scenes/room.json");
 

@@ -26,6 +26,9 @@ pub struct Entry {
 /// An extra table: (caption, header, rows).
 pub type Table = (String, Vec<String>, Vec<Vec<String>>);
 
+/// A row of claims.csv: (claim, paper, measured, holds).
+pub type Claim = (String, String, String, Option<bool>);
+
 /// A table of the paper's claims against measured numbers.
 #[derive(Debug, Clone, Default)]
 pub struct ClaimTable {

@@ -9,7 +9,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use super::flatland_figures::Claim;
+use super::notebook::Claim;
 use super::notebook::Entry;
 use super::on_growth::{bottom_up_counts, fit_all, top_down_counts, Fit, GrowthRow, GROWTH_EPS};
 use super::projection::{segment_index, CORNER_PAIR};

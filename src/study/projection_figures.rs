@@ -10,7 +10,7 @@
 
 use std::path::Path;
 
-use super::flatland_figures::Claim;
+use super::notebook::Claim;
 use super::notebook::Entry;
 use super::projection::{error_study, panels, ErrorConfig, ErrorPoint, Method, Panels};
 use crate::basis::Basis;

@@ -10,7 +10,7 @@ use super::notebook::Entry;
 use crate::basis::Basis;
 
 /// A claim row: (claim, paper, measured, holds?).
-pub type Claim = (String, String, String, Option<bool>);
+pub use super::notebook::Claim;
 
 fn bases(names: &[&str]) -> Vec<Basis> {
     names

@@ -20,7 +20,7 @@ use crate::transform::{tableau_blocks, BlockKind};
 const BASES: [&str; 6] = ["haar", "m2", "m3", "f2", "f3", "m4"];
 
 /// A row of the claims table: (claim, paper, measured, holds?).
-pub type ClaimRow = (String, String, String, Option<bool>);
+pub use super::notebook::Claim as ClaimRow;
 
 /// What the sparsity part adds to the notebook.
 #[derive(Debug, Clone)]
