@@ -397,7 +397,8 @@ mod tests {
     }
 
     /// Fig 9's y data (the h = 1/32 curve at 0.055, the h = 1/4 one at
-    /// 0.36): before, only 0.1 and 0.2 were labelled.
+    /// 0.36): four labels from 0.05 to 0.3, the axis ends snapped to 0.05
+    /// and 0.4, rather than only the 0.1 and 0.2 inside the data.
     #[test]
     fn short_log_range_has_labels_below_the_data() {
         let a = Axis::covering(&[0.055, 0.06, 0.2, 0.36], true);

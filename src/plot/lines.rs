@@ -421,7 +421,7 @@ mod tests {
 
     /// A densely sampled gentle curve (about 25 points per pixel column)
     /// is drawn as an even band: the ink per column varies by at most one
-    /// pixel. (plotters' mitred wide lines gave it a saw-tooth edge.)
+    /// pixel. (plotters' mitred wide lines would give it a saw-tooth edge.)
     #[test]
     fn dense_curve_has_even_width() {
         let dir = scratch("lines-dense");

@@ -532,8 +532,9 @@ mod tests {
     }
 
     /// The levels are told apart: neighbouring fills of the nine levels
-    /// 2..=10 are at least ΔE = 15 apart in CIELAB. (The old half-lightened
-    /// ramp had levels 5–10 only 10–11 apart: hard to tell from each other.)
+    /// 2..=10 are at least ΔE = 15 apart in CIELAB. (A viridis ramp lightened
+    /// by half, the obvious choice, puts levels 5–10 only 10–11 apart: hard
+    /// to tell from each other; the test checks that it fails.)
     #[test]
     fn level_fills_are_distinct() {
         let fills: Vec<[f64; 3]> = (2..=10).map(|l| lab(level_fill(l, (2, 10)))).collect();
@@ -544,15 +545,15 @@ mod tests {
                 .sqrt();
             assert!(de >= 15.0, "levels {} and {}: ΔE {de:.1}", i + 2, i + 3);
         }
-        // The old ramp fails this.
-        let old = |l: usize| {
+        // The half-lightened ramp fails this.
+        let half_lightened = |l: usize| {
             lab(lighten(
                 viridis(0.05 + 0.9 * (1.0 - (l - 2) as f64 / 8.0)),
                 0.5,
             ))
         };
         assert!((2..10).any(|l| {
-            let (a, b) = (old(l), old(l + 1));
+            let (a, b) = (half_lightened(l), half_lightened(l + 1));
             (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt() < 15.0
         }));
     }
