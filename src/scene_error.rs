@@ -272,7 +272,7 @@ pub(crate) struct Located<'a> {
 }
 
 impl<'a> Located<'a> {
-    pub(crate) fn new(text: &'a str, file: &'a str, list: List) -> Located<'a> {
+    fn new(text: &'a str, file: &'a str, list: List) -> Located<'a> {
         Located {
             text,
             file,
@@ -292,8 +292,38 @@ impl<'a> Located<'a> {
     }
 }
 
+/// The text of the scene file at `path`, and the name its errors give it.
+pub(crate) fn read_scene_file(path: &std::path::Path) -> Result<(String, String), SceneError> {
+    let file = path.display().to_string();
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok((file, text)),
+        Err(source) => Err(SceneError::Io { file, source }),
+    }
+}
+
+/// Scene `text` parsed into `T` (serde_json's errors located), with the
+/// positions of its `list` for the errors found after parsing; an error if
+/// the list, of `len(&T)` elements, is empty.
+pub(crate) fn parse_json<'a, T: serde::de::DeserializeOwned>(
+    text: &'a str,
+    file: &'a str,
+    list: List,
+    len: impl FnOnce(&T) -> usize,
+) -> Result<(T, Located<'a>), SceneError> {
+    let raw = serde_json::from_str(text).map_err(|e| parse_error(text, file, &e, list))?;
+    let located = Located::new(text, file, list);
+    if len(&raw) == 0 {
+        let empty = match list {
+            List::Segments => Invalid::NoSegments,
+            List::Quads => Invalid::NoQuads,
+        };
+        return Err(located.invalid(None, empty));
+    }
+    Ok((raw, located))
+}
+
 /// A serde_json error in scene `text` as a located [`SceneError`].
-pub(crate) fn parse_error(text: &str, file: &str, e: &serde_json::Error, list: List) -> SceneError {
+fn parse_error(text: &str, file: &str, e: &serde_json::Error, list: List) -> SceneError {
     let at = Location {
         file: file.to_string(),
         line: e.line(),

@@ -28,7 +28,7 @@ use crate::colour::Colour;
 
 use super::geom::{dist, front_normal, lerp, P2};
 pub use crate::scene_error::SceneError;
-use crate::scene_error::{parse_error, Invalid, List, Located, SegmentProblem, SegmentRef};
+use crate::scene_error::{parse_json, read_scene_file, Invalid, List, SegmentProblem, SegmentRef};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -87,22 +87,14 @@ pub struct Scene {
 impl Scene {
     /// Reads and validates a scene file; errors name `path`.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let (file, text) = read_scene_file(path)?;
         Self::from_json_str(&text, &file)
     }
 
     /// Parses and validates scene JSON; `file` is the name errors report.
     pub fn from_json_str(text: &str, file: &str) -> Result<Scene, SceneError> {
-        let raw: RawScene =
-            serde_json::from_str(text).map_err(|e| parse_error(text, file, &e, List::Segments))?;
-        let located = Located::new(text, file, List::Segments);
-        if raw.segments.is_empty() {
-            return Err(located.invalid(None, Invalid::NoSegments));
-        }
+        let (raw, located) =
+            parse_json(text, file, List::Segments, |r: &RawScene| r.segments.len())?;
         let mut segments = Vec::with_capacity(raw.segments.len());
         for (i, r) in raw.segments.into_iter().enumerate() {
             let check = |r: &RawSegment| -> Result<(), SegmentProblem> {
@@ -172,16 +164,15 @@ impl Scene {
     /// that reflects all light and emits: it has no solution
     /// ([`crate::enclosure`]).
     pub fn lossless_enclosure(&self) -> Option<usize> {
-        let ends: Vec<[[f64; 2]; 2]> = self.segments.iter().map(|s| [s.from, s.to]).collect();
-        if !crate::enclosure::segments_closed(&ends) {
-            return None;
-        }
-        let rho_e: Vec<_> = self
+        let ends: Vec<[P2; 2]> = self.segments.iter().map(|s| [s.from, s.to]).collect();
+        let surfaces: Vec<_> = self
             .segments
             .iter()
             .map(|s| (s.reflectance, s.emission))
             .collect();
-        crate::enclosure::lossless_channel(&rho_e, 3)
+        crate::enclosure::segments_closed(&ends)
+            .then(|| crate::enclosure::lossless_channel(&surfaces, 3))
+            .flatten()
     }
 
     /// Whether any segment emits.

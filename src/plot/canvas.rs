@@ -219,6 +219,29 @@ pub(crate) mod test_util {
         }
         img
     }
+
+    /// A square `[s0, s1] × [t0, t1]` of the unit square at `level`.
+    pub type Cell = (f64, f64, f64, f64, u32);
+
+    /// The leaves of the quadtree over the unit square that splits a cell
+    /// until `leaf(cell)` holds or it reaches `max_level`.
+    pub fn quadtree(max_level: u32, leaf: impl Fn(Cell) -> bool) -> Vec<Cell> {
+        let mut out = Vec::new();
+        let mut stack = vec![(0.0f64, 1.0f64, 0.0f64, 1.0f64, 0u32)];
+        while let Some(cell @ (s0, s1, t0, t1, lv)) = stack.pop() {
+            if lv == max_level || leaf(cell) {
+                out.push(cell);
+            } else {
+                let (sm, tm) = (0.5 * (s0 + s1), 0.5 * (t0 + t1));
+                for (a, b) in [(s0, sm), (sm, s1)] {
+                    for (c, e) in [(t0, tm), (tm, t1)] {
+                        stack.push((a, b, c, e, lv + 1));
+                    }
+                }
+            }
+        }
+        out
+    }
 }
 
 #[cfg(test)]

@@ -327,50 +327,31 @@ pub(crate) fn legend(
     )?;
     y += 22.0;
     if let Some(e) = strong {
-        let cy = y + 9.0;
-        dots.push(LegendDot {
-            cx: x + 6.0,
-            cy,
-            r: sign_r,
-            color: POSITIVE,
-        });
-        dots.push(LegendDot {
-            cx: x + 20.0,
-            cy,
-            r: sign_r,
-            color: NEGATIVE,
-        });
-        let s = format!("|c| > {}·max (kept at this eps)", eps_text(e));
-        text(
-            root,
-            &s,
-            (x + 30.0, cy),
-            font.clone(),
-            (HPos::Left, VPos::Center),
-        )?;
-        y += 20.0;
-        let cy = y + 9.0;
-        dots.push(LegendDot {
-            cx: x + 6.0,
-            cy,
-            r: sign_r,
-            color: POSITIVE_FAINT,
-        });
-        dots.push(LegendDot {
-            cx: x + 20.0,
-            cy,
-            r: sign_r,
-            color: NEGATIVE_FAINT,
-        });
-        let s = format!("|c| ≤ {}·max (faint)", eps_text(e));
-        text(
-            root,
-            &s,
-            (x + 30.0, cy),
-            font.clone(),
-            (HPos::Left, VPos::Center),
-        )?;
-        y += 22.0;
+        // A row per class: a positive and a negative dot, then the text.
+        let rows = [
+            (POSITIVE, NEGATIVE, "kept at this eps", '>', 20.0),
+            (POSITIVE_FAINT, NEGATIVE_FAINT, "faint", '≤', 22.0),
+        ];
+        for (pos, neg, what, cmp, advance) in rows {
+            let cy = y + 9.0;
+            for (dx, color) in [(6.0, pos), (20.0, neg)] {
+                dots.push(LegendDot {
+                    cx: x + dx,
+                    cy,
+                    r: sign_r,
+                    color,
+                });
+            }
+            let s = format!("|c| {cmp} {}·max ({what})", eps_text(e));
+            text(
+                root,
+                &s,
+                (x + 30.0, cy),
+                font.clone(),
+                (HPos::Left, VPos::Center),
+            )?;
+            y += advance;
+        }
     }
     Ok(Legend { dots, bottom: y })
 }

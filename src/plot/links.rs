@@ -323,7 +323,7 @@ fn legend(root: &Area, (lo, hi): (usize, usize), y: i32) -> Result<(), PlotError
 
 #[cfg(test)]
 mod tests {
-    use super::super::canvas::test_util::{check_png, scratch};
+    use super::super::canvas::test_util::{check_png, quadtree, scratch, Cell};
     use super::*;
 
     /// Links of a hierarchical refinement of the kernel between two
@@ -331,60 +331,36 @@ mod tests {
     /// sharing an endpoint): refine while the nodes are close to the corner
     /// relative to their size.
     fn refine(recv: usize, src: usize, corner: (f64, f64), max_level: u32) -> Vec<LinkRect> {
-        let mut out = Vec::new();
-        let mut stack = vec![(0.0f64, 1.0f64, 0.0f64, 1.0f64, 0u32)];
-        while let Some((s0, s1, t0, t1, lv)) = stack.pop() {
+        let leaf = |(s0, s1, t0, t1, _): Cell| {
             let ds = (s0 - corner.0).abs().min((s1 - corner.0).abs());
             let dt = (t0 - corner.1).abs().min((t1 - corner.1).abs());
-            let d = (ds * ds + dt * dt).sqrt();
-            let size = s1 - s0;
-            if lv == max_level || d > 1.5 * size {
-                out.push(LinkRect {
-                    recv,
-                    src,
-                    s0,
-                    s1,
-                    t0,
-                    t1,
-                });
-            } else {
-                let (sm, tm) = (0.5 * (s0 + s1), 0.5 * (t0 + t1));
-                for (a, b) in [(s0, sm), (sm, s1)] {
-                    for (c, e) in [(t0, tm), (tm, t1)] {
-                        stack.push((a, b, c, e, lv + 1));
-                    }
-                }
-            }
-        }
-        out
+            (ds * ds + dt * dt).sqrt() > 1.5 * (s1 - s0)
+        };
+        rects(recv, src, quadtree(max_level, leaf))
     }
 
     /// Links refined along the diagonal s = t (a kernel singular where the
     /// two parameters meet): O(2^max_level) links.
     fn refine_diagonal(recv: usize, src: usize, max_level: u32) -> Vec<LinkRect> {
-        let mut out = Vec::new();
-        let mut stack = vec![(0.0f64, 1.0f64, 0.0f64, 1.0f64, 0u32)];
-        while let Some((s0, s1, t0, t1, lv)) = stack.pop() {
+        let leaf = |(s0, s1, t0, t1, lv): Cell| {
             let gap = (0.5 * (s0 + s1) - 0.5 * (t0 + t1)).abs();
-            if lv == max_level || (lv >= 2 && gap > 1.6 * (s1 - s0)) {
-                out.push(LinkRect {
-                    recv,
-                    src,
-                    s0,
-                    s1,
-                    t0,
-                    t1,
-                });
-            } else {
-                let (sm, tm) = (0.5 * (s0 + s1), 0.5 * (t0 + t1));
-                for (a, b) in [(s0, sm), (sm, s1)] {
-                    for (c, e) in [(t0, tm), (tm, t1)] {
-                        stack.push((a, b, c, e, lv + 1));
-                    }
-                }
-            }
-        }
-        out
+            lv >= 2 && gap > 1.6 * (s1 - s0)
+        };
+        rects(recv, src, quadtree(max_level, leaf))
+    }
+
+    fn rects(recv: usize, src: usize, cells: Vec<Cell>) -> Vec<LinkRect> {
+        cells
+            .into_iter()
+            .map(|(s0, s1, t0, t1, _)| LinkRect {
+                recv,
+                src,
+                s0,
+                s1,
+                t0,
+                t1,
+            })
+            .collect()
     }
 
     #[test]

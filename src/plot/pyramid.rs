@@ -53,13 +53,7 @@ pub fn image_grid(
         )
     };
     let draw = |root: &Area| -> Result<(), PlotError> {
-        centered_text(root, title, 12, &bold(24.0).color(&BLACK))?;
-        centered_text(
-            root,
-            subtitle,
-            48,
-            &(FONT, 16).into_font().color(&RGBColor(70, 70, 70)),
-        )?;
+        header(root, title, subtitle, 16)?;
         for i in 0..panels.len() {
             let (x, y) = place(i);
             root.draw(&Rectangle::new(
@@ -150,13 +144,7 @@ pub fn pyramid_1d_plot(
     let blue = RGBColor(20, 70, 170);
     let orange = RGBColor(215, 100, 20);
     let draw = |root: &Area| -> Result<(), PlotError> {
-        centered_text(root, title, 12, &bold(24.0).color(&BLACK))?;
-        centered_text(
-            root,
-            subtitle,
-            48,
-            &(FONT, 15).into_font().color(&RGBColor(70, 70, 70)),
-        )?;
+        header(root, title, subtitle, 15)?;
         let col_w = LABEL + 2 * PANEL.0 + 3 * GAP;
         for (ci, col) in columns.iter().enumerate() {
             let x0 = GAP + ci as u32 * col_w;
@@ -254,6 +242,13 @@ pub fn retitle(
     }
     image::RgbImage::from_raw(w, h, buf)
         .ok_or_else(|| PlotError::InvalidInput("a panel's buffer changed size".into()))
+}
+
+/// The title (bold, 24 px) and the grey subtitle (`size` px) of a pyramid figure.
+fn header(root: &Area, title: &str, subtitle: &str, size: u32) -> Result<(), PlotError> {
+    centered_text(root, title, 12, &bold(24.0).color(&BLACK))?;
+    let grey = (FONT, size).into_font().color(&RGBColor(70, 70, 70));
+    centered_text(root, subtitle, 48, &grey)
 }
 
 #[cfg(test)]

@@ -278,35 +278,27 @@ fn colour_bar(area: &Area, (lo, hi): (f64, f64), caption: &str) -> Result<(), Pl
 
 #[cfg(test)]
 mod tests {
-    use super::super::canvas::test_util::{check_png, scratch};
+    use super::super::canvas::test_util::{check_png, quadtree, scratch, Cell};
     use super::*;
 
     /// A quadtree refined towards the corner s = 1, t = 0, valued 1/distance.
     fn corner_tree(max_level: u32) -> Vec<Patch> {
-        let mut out = Vec::new();
-        let mut stack = vec![(0.0f64, 1.0f64, 0.0f64, 1.0f64, 0u32)];
-        while let Some((s0, s1, t0, t1, lv)) = stack.pop() {
-            let d = ((1.0 - s1).powi(2) + t0.powi(2)).sqrt();
-            if lv == max_level || d > 1.5 * (s1 - s0) {
+        let leaf =
+            |(s0, s1, t0, _, _): Cell| ((1.0 - s1).powi(2) + t0.powi(2)).sqrt() > 1.5 * (s1 - s0);
+        quadtree(max_level, leaf)
+            .into_iter()
+            .map(|(s0, s1, t0, t1, _)| {
                 let (sc, tc) = (0.5 * (s0 + s1), 0.5 * (t0 + t1));
                 let r = ((1.0 - sc).powi(2) + tc.powi(2)).sqrt();
-                out.push(Patch {
+                Patch {
                     s0,
                     s1,
                     t0,
                     t1,
                     value: 1.0 / r,
-                });
-            } else {
-                let (sm, tm) = (0.5 * (s0 + s1), 0.5 * (t0 + t1));
-                for (a, b) in [(s0, sm), (sm, s1)] {
-                    for (c, e) in [(t0, tm), (tm, t1)] {
-                        stack.push((a, b, c, e, lv + 1));
-                    }
                 }
-            }
-        }
-        out
+            })
+            .collect()
     }
 
     #[test]

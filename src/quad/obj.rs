@@ -166,25 +166,23 @@ fn scan_obj(text: &str, file: &str) -> Result<Vec<FaceLine>, ObjError> {
                     faces.push(face);
                 }
             }
-            "usemtl" => {
+            "usemtl" | "mtllib" => {
+                // The rest of the line (names may hold spaces).
                 let name = raw
                     .trim_start()
                     .split_once(char::is_whitespace)
                     .map(|x| x.1.trim())
                     .unwrap_or("");
                 if name.is_empty() {
-                    return Err(at(line, "`usemtl` without a material name".into()));
+                    let what = if key == "usemtl" {
+                        "a material name"
+                    } else {
+                        "a file name"
+                    };
+                    return Err(at(line, format!("`{key}` without {what}")));
                 }
-                material = Some(name.to_string());
-            }
-            "mtllib" => {
-                let name = raw
-                    .trim_start()
-                    .split_once(char::is_whitespace)
-                    .map(|x| x.1.trim())
-                    .unwrap_or("");
-                if name.is_empty() {
-                    return Err(at(line, "`mtllib` without a file name".into()));
+                if key == "usemtl" {
+                    material = Some(name.to_string());
                 }
             }
             _ => {}

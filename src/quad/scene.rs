@@ -27,7 +27,7 @@ use serde::Deserialize;
 use crate::colour::Colour;
 
 use super::geom::{add, cross, dot, norm, polygon_diameter, scale, sub, QuadGeom, V3};
-use crate::scene_error::{parse_error, Invalid, List, Located, QuadField, QuadProblem};
+use crate::scene_error::{parse_json, read_scene_file, Invalid, List, QuadField, QuadProblem};
 pub use crate::scene_error::{QuadError, SceneError};
 
 /// Relative planarity tolerance: corner distance from the mean plane over the diameter.
@@ -167,37 +167,26 @@ impl Scene {
     /// that reflects all light and emits: it has no solution
     /// ([`crate::enclosure`]).
     pub fn lossless_enclosure(&self) -> Option<usize> {
-        let quads: Vec<[[f64; 3]; 4]> = self.quads.iter().map(|q| q.geom.corners).collect();
-        if !crate::enclosure::quads_closed(&quads) {
-            return None;
-        }
-        let rho_e: Vec<_> = self
+        let quads: Vec<[V3; 4]> = self.quads.iter().map(|q| q.geom.corners).collect();
+        let surfaces: Vec<_> = self
             .quads
             .iter()
             .map(|q| (q.reflectance, q.emission))
             .collect();
-        crate::enclosure::lossless_channel(&rho_e, 3)
+        crate::enclosure::quads_closed(&quads)
+            .then(|| crate::enclosure::lossless_channel(&surfaces, 3))
+            .flatten()
     }
 
     /// Reads and validates a JSON scene.
     pub fn load(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
-        let path = path.as_ref();
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let (file, text) = read_scene_file(path.as_ref())?;
         Scene::parse(&text, &file)
     }
 
     /// Parses and validates JSON text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
-        let raw: RawScene =
-            serde_json::from_str(text).map_err(|e| parse_error(text, file, &e, List::Quads))?;
-        let located = Located::new(text, file, List::Quads);
-        if raw.quads.is_empty() {
-            return Err(located.invalid(None, Invalid::NoQuads));
-        }
+        let (raw, located) = parse_json(text, file, List::Quads, |r: &RawScene| r.quads.len())?;
         let mut quads = Vec::with_capacity(raw.quads.len());
         for (i, q) in raw.quads.iter().enumerate() {
             let corners = |problem| {

@@ -133,30 +133,28 @@ pub fn write_projection_figures(
 }
 
 fn write_panels(out: &Path, stem: &str, p: &Panels, names: (&str, &str)) -> anyhow::Result<()> {
+    // One row per square: method, level, its extent, then the link's mean
+    // of k (top-down) or the support's kept count (bottom-up).
+    let row = |method: &str, level: u32, sq: [f64; 4], mean: String, kept: String| {
+        let mut r = vec![method.to_string(), level.to_string()];
+        r.extend(sq.map(fmt_f64));
+        r.extend([mean, kept]);
+        r
+    };
     let mut rows = Vec::new();
     for l in &p.links {
-        rows.push(vec![
-            "top-down".into(),
-            l.level.to_string(),
-            fmt_f64(l.s0),
-            fmt_f64(l.s1),
-            fmt_f64(l.t0),
-            fmt_f64(l.t1),
-            fmt_f64(l.mean),
-            String::new(),
-        ]);
+        let sq = [l.s0, l.s1, l.t0, l.t1];
+        rows.push(row("top-down", l.level, sq, fmt_f64(l.mean), String::new()));
     }
     for s in &p.supports {
-        rows.push(vec![
-            "bottom-up".into(),
-            s.level.to_string(),
-            fmt_f64(s.s0),
-            fmt_f64(s.s1),
-            fmt_f64(s.t0),
-            fmt_f64(s.t1),
+        let sq = [s.s0, s.s1, s.t0, s.t1];
+        rows.push(row(
+            "bottom-up",
+            s.level,
+            sq,
             String::new(),
             s.kept.to_string(),
-        ]);
+        ));
     }
     write_csv_atomic(
         &out.join(format!("{stem}.csv")),
@@ -174,27 +172,22 @@ fn write_panels(out: &Path, stem: &str, p: &Panels, names: (&str, &str)) -> anyh
     )?;
     let max_abs = p.supports.iter().map(|s| s.max_abs).fold(0.0, f64::max);
     let m2 = p.kept / p.links.len().max(1);
+    let patch = |[s0, s1, t0, t1]: [f64; 4], value: f64| Patch {
+        s0,
+        s1,
+        t0,
+        t1,
+        value,
+    };
     let td: Vec<Patch> = p
         .links
         .iter()
-        .map(|l| Patch {
-            s0: l.s0,
-            s1: l.s1,
-            t0: l.t0,
-            t1: l.t1,
-            value: l.mean,
-        })
+        .map(|l| patch([l.s0, l.s1, l.t0, l.t1], l.mean))
         .collect();
     let bu: Vec<Patch> = p
         .supports
         .iter()
-        .map(|s| Patch {
-            s0: s.s0,
-            s1: s.s1,
-            t0: s.t0,
-            t1: s.t1,
-            value: s.max_abs / max_abs,
-        })
+        .map(|s| patch([s.s0, s.s1, s.t0, s.t1], s.max_abs / max_abs))
         .collect();
     let decades = |v: &[Patch]| {
         let (lo, hi) = v

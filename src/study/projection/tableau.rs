@@ -136,28 +136,25 @@ pub fn span_mask(links: &[Link], n: usize, m: usize) -> Vec<bool> {
 
 /// The non-standard transform W of K (S on both indices, [`CoeffKind::Dual`]).
 pub fn tableau(basis: &Basis, k: &Array2<f64>) -> Array2<f64> {
-    let mut w = k.as_standard_layout().into_owned();
-    let side = w.nrows();
-    nonstandard_up_slice(
-        basis,
-        CoeffKind::Dual,
-        w.as_slice_mut().expect("standard"),
-        side,
-    );
-    w
+    transformed(k, |data, side| {
+        nonstandard_up_slice(basis, CoeffKind::Dual, data, side)
+    })
 }
 
 /// The inverse of [`tableau`].
 pub fn from_tableau(basis: &Basis, w: &Array2<f64>) -> Array2<f64> {
-    let mut k = w.as_standard_layout().into_owned();
-    let side = k.nrows();
-    nonstandard_down_slice(
-        basis,
-        CoeffKind::Dual,
-        k.as_slice_mut().expect("standard"),
-        side,
-    );
-    k
+    transformed(w, |data, side| {
+        nonstandard_down_slice(basis, CoeffKind::Dual, data, side)
+    })
+}
+
+/// A standard-layout copy of the square matrix `a`, transformed in place
+/// by `f(entries, side)`.
+fn transformed(a: &Array2<f64>, f: impl FnOnce(&mut [f64], usize)) -> Array2<f64> {
+    let mut out = a.as_standard_layout().into_owned();
+    let side = out.nrows();
+    f(out.as_slice_mut().expect("standard"), side);
+    out
 }
 
 /// Indices of `w` by decreasing |w| (ties: lower index first).
