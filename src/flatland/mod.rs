@@ -19,7 +19,6 @@
 pub mod galerkin;
 pub mod geom;
 pub mod kernel;
-mod locate;
 mod pair_quadrature;
 pub mod pipeline;
 pub mod scene;
