@@ -77,8 +77,7 @@ pub struct TransformArgs {
     /// Elements per segment (a power of two).
     #[arg(long, value_parser = parse_pow2, default_value = "2048")]
     pub n: usize,
-    /// Basis: haar, m2, m3, m4, f2, f3.
-    #[arg(long, value_parser = parse_basis, default_value = "haar")]
+    #[arg(long, help = super::basis_help(), value_parser = parse_basis, default_value = "haar")]
     pub basis: Basis,
     /// Timed repetitions (the median is reported).
     #[arg(long, default_value_t = 11)]

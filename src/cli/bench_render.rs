@@ -11,7 +11,7 @@ use super::render::{eps_help, image_size, level_help, parse_camera, plan, solve,
     mut_arg("basis", |a| a
         .default_value("m2")
         .required(false)
-        .help("Basis of the (untimed) solve: haar (= m1 = f1), m2, m3, m4, f2, f3")),
+        .help(format!("Basis of the (untimed) solve: {}", wavrad::basis::names_help()))),
     mut_arg("eps", |a| a.help(eps_help())),
     mut_arg("max_level", |a| a.help(level_help())),
     mut_arg("seed", |a| a.help("Seed of the visibility rays and of the pixel jitter")),

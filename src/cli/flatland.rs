@@ -49,8 +49,7 @@ pub struct MatrixArgs {
     /// Elements per segment (a power of two).
     #[arg(long, value_parser = parse_pow2)]
     pub n: usize,
-    /// Basis: haar, m2, m3, m4, f2, f3.
-    #[arg(long, value_parser = parse_basis)]
+    #[arg(long, help = super::basis_help(), value_parser = parse_basis)]
     pub basis: Basis,
     /// Receiver and source segment, 0-based.
     #[arg(long, default_value = "0,1")]
@@ -201,8 +200,7 @@ pub struct PyramidArgs {
     /// Elements per segment (a power of two, at most 256).
     #[arg(long, value_parser = parse_pow2)]
     pub n: usize,
-    /// Basis: haar, m2, m3, m4, f2, f3.
-    #[arg(long, value_parser = parse_basis)]
+    #[arg(long, help = super::basis_help(), value_parser = parse_basis)]
     pub basis: Basis,
     /// Output directory.
     #[arg(long)]

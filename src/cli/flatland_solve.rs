@@ -25,8 +25,7 @@ pub struct SolveOptions {
     /// Flatland scene (JSON).
     #[arg(long)]
     pub scene: PathBuf,
-    /// Basis: haar, m2, m3, m4, f2, f3.
-    #[arg(long, value_parser = parse_basis)]
+    #[arg(long, help = super::basis_help(), value_parser = parse_basis)]
     pub basis: Basis,
     /// Oracle tolerance: a pair is linked when ρ·max|B|·∫∫|G−Ĝ| ≤ eps·Φ
     /// (top-down), or a coefficient kept when |c| > eps·max|c| (bottom-up).
@@ -199,8 +198,7 @@ pub struct CompareArgs {
     /// Flatland scene (JSON).
     #[arg(long)]
     pub scene: PathBuf,
-    /// Basis: haar, m2, m3, m4, f2, f3.
-    #[arg(long, value_parser = parse_basis)]
+    #[arg(long, help = super::basis_help(), value_parser = parse_basis)]
     pub basis: Basis,
     /// Finest level of both projections.
     #[arg(long, default_value_t = 7)]

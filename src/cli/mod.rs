@@ -207,3 +207,8 @@ pub fn unstage_paths(message: &str) -> String {
 pub fn commit(staged: StagedDir) -> anyhow::Result<()> {
     staged.commit().map_err(|e| input_error(e.to_string()))
 }
+
+/// The `--basis` help of every subcommand, from basis/'s one name table.
+pub fn basis_help() -> String {
+    format!("Basis: {}", wavrad::basis::names_help())
+}

@@ -22,8 +22,7 @@ pub struct QuadArgs {
     /// Built-in scene (parallel, perpendicular, cube, office) or a scene file (.json or .obj).
     #[arg(long)]
     pub scene: String,
-    /// Basis: haar (= m1 = f1), m2, m3, m4, f2, f3.
-    #[arg(long)]
+    #[arg(long, help = super::basis_help())]
     pub basis: String,
     /// Refinement threshold; 0 links every pair at the finest level (the full matrix).
     #[arg(long, allow_hyphen_values = true)]

@@ -47,8 +47,7 @@ pub struct ConvergenceArgs {
     /// Analytic configuration: parallel or perpendicular.
     #[arg(long, default_value = "parallel")]
     pub config: String,
-    /// Comma-separated bases (haar = m1, m2, m3, m4, f2, f3).
-    #[arg(long, default_value = "haar,m2,m3,m4")]
+    #[arg(long, help = format!("Comma-separated bases: {}", wavrad::basis::names_help()), default_value = "haar,m2,m3,m4")]
     pub bases: String,
     /// Comma-separated levels L (h = 2^-L); Fig 9 uses Haar at each, Figs 10–11 the largest.
     #[arg(long, default_value = "2,3,4,5")]
