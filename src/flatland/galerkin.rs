@@ -43,16 +43,7 @@ use super::pair_quadrature::{PolyIntegrator, PolyPair, Scratch, MAX_M};
 use super::scene::Scene;
 use super::visibility::Visibility;
 
-/// The M×M coefficients of one receiver/source node pair, and their cost.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PairCoefficients {
-    /// Row-major: `k[a*M + b] = ∫∫ G φ_a^recv φ_b^src L_src ds dt · V` (ρ-free).
-    pub k: Vec<f64>,
-    pub kernel_evaluations: usize,
-    pub rays: usize,
-    /// The visible fraction V that multiplies `k` (1 when nothing can block).
-    pub visibility: f64,
-}
+pub use crate::hierarchy::PairCoefficients;
 
 /// Counters of one pair (the allocation-free core's result).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,7 +53,10 @@ pub(crate) struct PairStats {
     pub visibility: f64,
 }
 
-/// The coefficients of the node pair `(recv, src)` of `scene` in `basis`.
+/// The coefficients of the node pair `(recv, src)` of `scene` in `basis`:
+/// `k[a*M + b] = ∫∫ G φ_a^recv φ_b^src L_src ds dt · V` (ρ-free), V the
+/// pair's visible fraction under `vis`, with the pair's kernel evaluations
+/// and rays.
 ///
 /// Panics if a node's segment index is out of range or M > 8 for M_M.
 pub fn pair_coefficients(
@@ -78,9 +72,8 @@ pub fn pair_coefficients(
     let st = pair_into(scene, basis, recv, src, vis, &mut scratch, &mut k);
     PairCoefficients {
         k,
-        kernel_evaluations: st.kernel_evaluations,
-        rays: st.rays,
-        visibility: st.visibility,
+        kernel_evaluations: st.kernel_evaluations as u64,
+        rays: st.rays as u64,
     }
 }
 

@@ -95,10 +95,10 @@ impl World for FlatlandWorld {
         // pair's mutually visible sub-intervals), as the dense matrix does.
         let c = pair_coefficients(&self.scene, basis, recv, src, &self.vis);
         PairCoefficients {
-            k: c.k,
-            kernel_evaluations: c.kernel_evaluations as u64,
-            // The flatland estimator is a per-world table, cast once.
+            // The flatland estimator is a per-world table, cast once: its
+            // rays are not the link's.
             rays: 0,
+            ..c
         }
     }
 
