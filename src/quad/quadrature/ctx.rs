@@ -42,15 +42,40 @@ impl SubBox {
 /// The node functions `w^{-1} φ_{a_u}(·) φ_{a_v}(·)` of a 2D node at
 /// surface parameter `p` (clamped into the node).
 pub fn node_functions(basis: &Basis, key: NodeKey, p: [f64; 2], out: &mut [f64]) {
-    let (lo, w) = Square::param_box(key);
     let m = basis.m();
     let mut fu = [0.0; MAX_M];
     let mut fv = [0.0; MAX_M];
-    basis.eval_phi(((p[0] - lo[0]) / w).clamp(0.0, 1.0), &mut fu[..m]);
-    basis.eval_phi(((p[1] - lo[1]) / w).clamp(0.0, 1.0), &mut fv[..m]);
-    for a in 0..m {
-        for c in 0..m {
-            out[a * m + c] = fu[a] * fv[c] / w;
+    axis_functions(basis, key, 0, [p[0]], &mut fu[..m]);
+    axis_functions(basis, key, 1, [p[1]], &mut fv[..m]);
+    tensor_functions(&fu[..m], &fv[..m], Square::param_box(key).1, out);
+}
+
+/// φ of a node along one axis (0: u, 1: v) at the surface parameters `xs`
+/// of that axis (clamped into the node): `out[k·M..(k+1)·M]` for `xs[k]`.
+/// Tabulating the axes of a tensor rule once costs 2p evaluations of φ
+/// instead of the 2p² of [`node_functions`] per point, with the same values.
+pub(super) fn axis_functions(
+    basis: &Basis,
+    key: NodeKey,
+    axis: usize,
+    xs: impl IntoIterator<Item = f64>,
+    out: &mut [f64],
+) {
+    let (lo, w) = Square::param_box(key);
+    let m = basis.m();
+    for (x, o) in xs.into_iter().zip(out.chunks_exact_mut(m)) {
+        basis.eval_phi(((x - lo[axis]) / w).clamp(0.0, 1.0), o);
+    }
+}
+
+/// The node functions from tabulated axes `fu`, `fv` (each M values) of a
+/// node of width `w`: `out[a·M + c] = fu[a] fv[c] / w`.
+#[inline]
+pub(super) fn tensor_functions(fu: &[f64], fv: &[f64], w: f64, out: &mut [f64]) {
+    let m = fu.len();
+    for (a, &fa) in fu.iter().enumerate() {
+        for (o, &fc) in out[a * m..(a + 1) * m].iter_mut().zip(fv) {
+            *o = fa * fc / w;
         }
     }
 }

@@ -20,9 +20,10 @@
 //! [`Basis::separated_points`]: crate::basis::Basis::separated_points
 use super::super::geom::{cross, norm, sub, V3};
 use super::super::kernel::g_kernel;
-use super::ctx::{node_functions, Ctx, SubBox};
+use super::ctx::{axis_functions, tensor_functions, Ctx, SubBox};
 use super::rules::gauss_rule;
 use crate::basis::MAX_M;
+use crate::hierarchy::{Domain, Square};
 
 /// Points per axis for a separated pair at relative distance ρ: `digits /
 /// ln 2ρ`, the Gauss convergence rate of a kernel analytic out to distance ρ.
@@ -75,12 +76,25 @@ impl Ctx<'_> {
             large.resize(np * np * n, 0.0);
             &mut large
         };
+        // φ along each axis of both boxes at the rule's nodes.
+        let m = self.basis.m();
+        let mut tab = [[0.0; 10 * MAX_M]; 4];
+        let [su, sv, ru, rv] = &mut tab;
+        let nodes = |lo: f64, w: f64| g.nodes.iter().map(move |&a| lo + w * a);
+        axis_functions(self.basis, self.skey, 0, nodes(q.lo[0], q.w), su);
+        axis_functions(self.basis, self.skey, 1, nodes(q.lo[1], q.w), sv);
+        axis_functions(self.basis, self.rkey, 0, nodes(p.lo[0], p.w), ru);
+        axis_functions(self.basis, self.rkey, 1, nodes(p.lo[1], p.w), rv);
+        let (wsrc, wrecv) = (Square::param_box(self.skey).1, Square::param_box(self.rkey).1);
+        fn axis(t: &[f64], m: usize, i: usize) -> &[f64] {
+            &t[i * m..(i + 1) * m]
+        }
         let mut k = 0;
         for (i, &a) in g.nodes.iter().enumerate() {
             for (j, &b) in g.nodes.iter().enumerate() {
                 let v = q.at(a, b);
                 wts[k] = g.weights[i] * g.weights[j] * q.w * q.w * self.sq.jacobian(v);
-                node_functions(self.basis, self.skey, v, &mut phis[k * n..(k + 1) * n]);
+                tensor_functions(axis(su, m, i), axis(sv, m, j), wsrc, &mut phis[k * n..(k + 1) * n]);
                 ys[k] = self.sq.point(v);
                 k += 1;
             }
@@ -108,7 +122,7 @@ impl Ctx<'_> {
                         h.iter_mut().zip(ph).for_each(|(hb, f)| *hb += gk * f);
                     }
                 }
-                node_functions(self.basis, self.rkey, u, phr);
+                tensor_functions(axis(ru, m, i), axis(rv, m, j), wrecv, phr);
                 let scale = std::mem::replace(&mut self.scale, 1.0);
                 self.accumulate(wr, phr, h);
                 self.scale = scale;

@@ -30,8 +30,10 @@
 use super::super::geom::{point_polygon, polygon_diameter, V3};
 use super::super::kernel::{clip_to_front, g_kernel, lambert};
 use super::contour::contour_area_form_factor;
-use super::ctx::{node_functions, Ctx, SubBox};
+use super::ctx::{axis_functions, node_functions, tensor_functions, Ctx, SubBox};
 use super::rules::{gauss_rule, graded_rule, singular_points};
+use crate::basis::MAX_M;
+use crate::hierarchy::{Domain, Square};
 
 impl Ctx<'_> {
     /// Touching or nearly touching M_M sub-pair.
@@ -60,17 +62,25 @@ impl Ctx<'_> {
         let (sp, tp) = singular_points(self.rq, p, pp, &qc);
         let ru = graded_rule(&sp, rule.hmin, rule.sizes);
         let rv = graded_rule(&tp, rule.hmin, rule.sizes);
-        let n = self.n;
-        let mut phr = vec![0.0; n];
-        let mut h = vec![0.0; n];
-        let mut phs = vec![0.0; n];
+        let (m, n) = (self.basis.m(), self.n);
+        // The receiver's φ along each axis at the outer rule's points.
+        let mut fu = vec![0.0; ru.len() * m];
+        let mut fv = vec![0.0; rv.len() * m];
+        let (axis_u, axis_v) = (ru.iter().map(|r| p.lo[0] + p.w * r.0), rv.iter().map(|r| p.lo[1] + p.w * r.0));
+        axis_functions(self.basis, self.rkey, 0, axis_u, &mut fu);
+        axis_functions(self.basis, self.rkey, 1, axis_v, &mut fv);
+        let wr = Square::param_box(self.rkey).1;
+        let mut phr = [0.0; MAX_M * MAX_M];
+        let mut h = [0.0; MAX_M * MAX_M];
+        let mut phs = [0.0; MAX_M * MAX_M];
+        let (phr, h, phs) = (&mut phr[..n], &mut h[..n], &mut phs[..n]);
         let qdiam = polygon_diameter(qp);
-        for &(s, ws) in &ru {
-            for &(t, wt) in &rv {
+        for (&(s, ws), fu) in ru.iter().zip(fu.chunks_exact(m)) {
+            for (&(t, wt), fv) in rv.iter().zip(fv.chunks_exact(m)) {
                 let u = p.at(s, t);
                 let w = ws * wt * p.w * p.w;
                 let x = self.rq.point(u);
-                node_functions(self.basis, self.rkey, u, &mut phr);
+                tensor_functions(fu, fv, wr, phr);
                 if self.sq.height(x) <= 0.0 {
                     continue;
                 }
@@ -82,11 +92,11 @@ impl Ctx<'_> {
                     vs[0].clamp(q.lo[0], q.lo[0] + q.w),
                     vs[1].clamp(q.lo[1], q.lo[1] + q.w),
                 ];
-                node_functions(self.basis, self.skey, vs, &mut phs);
-                h.iter_mut().zip(&phs).for_each(|(hb, fb)| *hb = f * fb);
+                node_functions(self.basis, self.skey, vs, phs);
+                h.iter_mut().zip(phs.iter()).for_each(|(hb, fb)| *hb = f * fb);
                 let dx = point_polygon(x, qp);
-                self.remainder(&rule, x, q, &phs, [dx, qdiam], 0, &mut h);
-                self.accumulate(w, &phr, &h);
+                self.remainder(&rule, x, q, phs, [dx, qdiam], 0, h);
+                self.accumulate(w, phr, h);
             }
         }
     }
@@ -115,7 +125,16 @@ impl Ctx<'_> {
         }
         let np = self.basis.polynomial_degree() + 2;
         let g = gauss_rule(np);
-        let mut phi = vec![0.0; self.n];
+        let (m, n) = (self.basis.m(), self.n);
+        // φ along each axis at the cell's Gauss nodes (np ≤ 16 points).
+        let mut fu = [0.0; 16 * MAX_M];
+        let mut fv = [0.0; 16 * MAX_M];
+        let nodes = |lo: f64| g.nodes.iter().map(move |&a| lo + cell.w * a);
+        axis_functions(self.basis, self.skey, 0, nodes(cell.lo[0]), &mut fu[..np * m]);
+        axis_functions(self.basis, self.skey, 1, nodes(cell.lo[1]), &mut fv[..np * m]);
+        let ws = Square::param_box(self.skey).1;
+        let mut phi = [0.0; MAX_M * MAX_M];
+        let phi = &mut phi[..n];
         for (i, &a) in g.nodes.iter().enumerate() {
             for (j, &b) in g.nodes.iter().enumerate() {
                 let v = cell.at(a, b);
@@ -125,8 +144,8 @@ impl Ctx<'_> {
                     continue;
                 }
                 let wgt = g.weights[i] * g.weights[j] * cell.w * cell.w * self.sq.jacobian(v) * gk;
-                node_functions(self.basis, self.skey, v, &mut phi);
-                for ((hb, f), fs) in h.iter_mut().zip(&phi).zip(phs) {
+                tensor_functions(&fu[i * m..(i + 1) * m], &fv[j * m..(j + 1) * m], ws, phi);
+                for ((hb, f), fs) in h.iter_mut().zip(phi.iter()).zip(phs) {
                     *hb += wgt * (f - fs);
                 }
             }
