@@ -48,6 +48,7 @@ mod boxes;
 mod classify;
 mod contour;
 mod ctx;
+mod remainder;
 mod rules;
 mod separated;
 mod singular;

@@ -85,7 +85,10 @@ impl Ctx<'_> {
         axis_functions(self.basis, self.skey, 1, nodes(q.lo[1], q.w), sv);
         axis_functions(self.basis, self.rkey, 0, nodes(p.lo[0], p.w), ru);
         axis_functions(self.basis, self.rkey, 1, nodes(p.lo[1], p.w), rv);
-        let (wsrc, wrecv) = (Square::param_box(self.skey).1, Square::param_box(self.rkey).1);
+        let (wsrc, wrecv) = (
+            Square::param_box(self.skey).1,
+            Square::param_box(self.rkey).1,
+        );
         fn axis(t: &[f64], m: usize, i: usize) -> &[f64] {
             &t[i * m..(i + 1) * m]
         }
@@ -94,7 +97,12 @@ impl Ctx<'_> {
             for (j, &b) in g.nodes.iter().enumerate() {
                 let v = q.at(a, b);
                 wts[k] = g.weights[i] * g.weights[j] * q.w * q.w * self.sq.jacobian(v);
-                tensor_functions(axis(su, m, i), axis(sv, m, j), wsrc, &mut phis[k * n..(k + 1) * n]);
+                tensor_functions(
+                    axis(su, m, i),
+                    axis(sv, m, j),
+                    wsrc,
+                    &mut phis[k * n..(k + 1) * n],
+                );
                 ys[k] = self.sq.point(v);
                 k += 1;
             }

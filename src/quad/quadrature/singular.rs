@@ -28,10 +28,11 @@
 //!
 //! [`Basis::polynomial_degree`]: crate::basis::Basis::polynomial_degree
 use super::super::geom::{point_polygon, polygon_diameter, V3};
-use super::super::kernel::{clip_to_front, g_kernel, lambert};
+use super::super::kernel::{clip_to_front, lambert};
 use super::contour::contour_area_form_factor;
 use super::ctx::{axis_functions, node_functions, tensor_functions, Ctx, SubBox};
-use super::rules::{gauss_rule, graded_rule, singular_points};
+use super::remainder::Cells;
+use super::rules::{graded_rule, singular_points};
 use crate::basis::MAX_M;
 use crate::hierarchy::{Domain, Square};
 
@@ -66,7 +67,10 @@ impl Ctx<'_> {
         // The receiver's φ along each axis at the outer rule's points.
         let mut fu = vec![0.0; ru.len() * m];
         let mut fv = vec![0.0; rv.len() * m];
-        let (axis_u, axis_v) = (ru.iter().map(|r| p.lo[0] + p.w * r.0), rv.iter().map(|r| p.lo[1] + p.w * r.0));
+        let (axis_u, axis_v) = (
+            ru.iter().map(|r| p.lo[0] + p.w * r.0),
+            rv.iter().map(|r| p.lo[1] + p.w * r.0),
+        );
         axis_functions(self.basis, self.rkey, 0, axis_u, &mut fu);
         axis_functions(self.basis, self.rkey, 1, axis_v, &mut fv);
         let wr = Square::param_box(self.rkey).1;
@@ -75,6 +79,7 @@ impl Ctx<'_> {
         let mut phs = [0.0; MAX_M * MAX_M];
         let (phr, h, phs) = (&mut phr[..n], &mut h[..n], &mut phs[..n]);
         let qdiam = polygon_diameter(qp);
+        let mut cells = Cells::new(self.sq, q);
         for (&(s, ws), fu) in ru.iter().zip(fu.chunks_exact(m)) {
             for (&(t, wt), fv) in rv.iter().zip(fv.chunks_exact(m)) {
                 let u = p.at(s, t);
@@ -93,64 +98,14 @@ impl Ctx<'_> {
                     vs[1].clamp(q.lo[1], q.lo[1] + q.w),
                 ];
                 node_functions(self.basis, self.skey, vs, phs);
-                h.iter_mut().zip(phs.iter()).for_each(|(hb, fb)| *hb = f * fb);
+                h.iter_mut()
+                    .zip(phs.iter())
+                    .for_each(|(hb, fb)| *hb = f * fb);
                 let dx = point_polygon(x, qp);
-                self.remainder(&rule, x, q, phs, [dx, qdiam], 0, h);
+                self.remainder(&rule, &mut cells, x, 0, phs, [dx, qdiam], 0, h);
                 self.accumulate(w, phr, h);
             }
         }
-    }
-
-    /// `h_b += ∫_cell G(x, y) J (φ_b − φ*_b) dv` on a quadtree toward x.
-    #[allow(clippy::too_many_arguments)]
-    fn remainder(
-        &mut self,
-        rule: &SingularRule,
-        x: V3,
-        cell: SubBox,
-        phs: &[f64],
-        [dx, qdiam]: [f64; 2],
-        depth: usize,
-        h: &mut [f64],
-    ) {
-        let poly = self.sq.box_polygon(cell.lo, cell.w);
-        let diam = polygon_diameter(&poly);
-        let dc = point_polygon(x, &poly);
-        if depth < rule.depth && dc < 0.5 * diam && diam > 2.0 * dx && diam > rule.cell_min * qdiam
-        {
-            for c in cell.children() {
-                self.remainder(rule, x, c, phs, [dx, qdiam], depth + 1, h);
-            }
-            return;
-        }
-        let np = self.basis.polynomial_degree() + 2;
-        let g = gauss_rule(np);
-        let (m, n) = (self.basis.m(), self.n);
-        // φ along each axis at the cell's Gauss nodes (np ≤ 16 points).
-        let mut fu = [0.0; 16 * MAX_M];
-        let mut fv = [0.0; 16 * MAX_M];
-        let nodes = |lo: f64| g.nodes.iter().map(move |&a| lo + cell.w * a);
-        axis_functions(self.basis, self.skey, 0, nodes(cell.lo[0]), &mut fu[..np * m]);
-        axis_functions(self.basis, self.skey, 1, nodes(cell.lo[1]), &mut fv[..np * m]);
-        let ws = Square::param_box(self.skey).1;
-        let mut phi = [0.0; MAX_M * MAX_M];
-        let phi = &mut phi[..n];
-        for (i, &a) in g.nodes.iter().enumerate() {
-            for (j, &b) in g.nodes.iter().enumerate() {
-                let v = cell.at(a, b);
-                let y = self.sq.point(v);
-                let gk = g_kernel(x, self.rq.normal, y, self.sq.normal);
-                if gk == 0.0 {
-                    continue;
-                }
-                let wgt = g.weights[i] * g.weights[j] * cell.w * cell.w * self.sq.jacobian(v) * gk;
-                tensor_functions(&fu[i * m..(i + 1) * m], &fv[j * m..(j + 1) * m], ws, phi);
-                for ((hb, f), fs) in h.iter_mut().zip(phi.iter()).zip(phs) {
-                    *hb += wgt * (f - fs);
-                }
-            }
-        }
-        self.evals += (np * np) as u64;
     }
 }
 
@@ -158,11 +113,11 @@ impl Ctx<'_> {
 /// panel and points per panel size ([`graded_rule`]), and the depth and
 /// smallest cell (relative to diam Q) of the remainder's quadtree.
 #[derive(Debug, Clone, Copy)]
-struct SingularRule {
-    hmin: f64,
-    sizes: [usize; 3],
-    depth: usize,
-    cell_min: f64,
+pub(super) struct SingularRule {
+    pub(super) hmin: f64,
+    pub(super) sizes: [usize; 3],
+    pub(super) depth: usize,
+    pub(super) cell_min: f64,
 }
 
 impl SingularRule {
