@@ -7,8 +7,11 @@
 //! mapped to pixels through the layout the plot returns, never through
 //! pixel numbers written here.
 
+mod common;
+
 use std::path::Path;
-use std::process::Command;
+
+use common::wavrad;
 
 use image::RgbImage;
 use ndarray::Array2;
@@ -209,18 +212,9 @@ fn strong_and_faint() {
     assert!(pos[2] > pos[0] && neg[0] > neg[2], "{pos:?} {neg:?}");
 }
 
-fn wavrad(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wavrad"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
-
 #[test]
 fn flatland_matrix_dots_and_eps() {
-    let dir = std::env::temp_dir().join(format!("wavrad-dots-cli-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = common::fresh("dots", "cli");
     let out = dir.to_str().unwrap();
     let base = [
         "flatland",

@@ -2,7 +2,9 @@
 //! quad faces free space), touching furniture, JSON round trip, and
 //! `wavrad scene export`.
 
-use std::process::Command;
+mod common;
+
+use common::wavrad;
 
 use wavrad::colour::Colour;
 use wavrad::quad::geom::{add, dot, scale, sub, V3};
@@ -179,16 +181,9 @@ fn office_json_round_trips() {
     }
 }
 
-fn wavrad(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wavrad"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 #[test]
 fn scene_export_writes_the_builtin_as_json() {
-    let dir = std::env::temp_dir().join(format!("wavrad-export-{}", std::process::id()));
+    let dir = common::fresh("office", "export");
     let file = dir.join("office.json");
     let r = wavrad(&["scene", "export", "office", "--out", file.to_str().unwrap()]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));

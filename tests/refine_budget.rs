@@ -3,11 +3,11 @@
 //! links; one that binds stops within it, cleanly, and deterministically.
 
 use wavrad::basis::Basis;
-use wavrad::flatland::{solve_scene, Projection, Scene, SolveConfig};
-use wavrad::hierarchy::{project_kernel, HierarchicalSolve, RefineParams, SolveParams, Square};
+use wavrad::flatland::{solve_scene, Options, Projection, Scene};
+use wavrad::hierarchy::{project_kernel, HierarchicalSolve, RefineParams, SolveParams};
 use wavrad::quad::{QuadWorld, Scene as QuadScene};
 
-fn cube(max_links: Option<usize>) -> HierarchicalSolve<Square> {
+fn cube(max_links: Option<usize>) -> HierarchicalSolve<wavrad::hierarchy::Square> {
     let world = QuadWorld::new(QuadScene::builtin("cube").unwrap(), 2);
     let params = RefineParams {
         eps: 1e-4,
@@ -23,7 +23,7 @@ fn cube(max_links: Option<usize>) -> HierarchicalSolve<Square> {
     )
 }
 
-fn keys(r: &HierarchicalSolve<Square>) -> Vec<String> {
+fn keys(r: &HierarchicalSolve<wavrad::hierarchy::Square>) -> Vec<String> {
     r.links
         .iter()
         .map(|l| format!("{:?}{:?}", l.recv, l.src))
@@ -79,7 +79,7 @@ fn a_binding_budget_stops_within_it_deterministically() {
 #[test]
 fn flatland_budget_caps_links() {
     let scene = Scene::load(std::path::Path::new("flatland_scenes/room.json")).unwrap();
-    let mut c = SolveConfig::new(Basis::from_name("m2").unwrap());
+    let mut c = Options::new(Basis::from_name("m2").unwrap());
     c.projection = Projection::TopDown;
     c.eps = 1e-6;
     c.max_level = 8;

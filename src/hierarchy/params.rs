@@ -38,7 +38,7 @@ pub struct RefineParams {
 
 impl RefineParams {
     /// The default tolerance eps.
-    pub const DEFAULT_EPS: f64 = 1e-4;
+    pub const DEFAULT_EPS: f64 = crate::defaults::EPS;
     /// The default finest level L.
     pub const DEFAULT_MAX_LEVEL: u8 = 8;
     /// The default number of refine–solve passes at most.

@@ -85,7 +85,7 @@ pub struct SolveParams {
 impl Default for SolveParams {
     fn default() -> Self {
         SolveParams {
-            tol: 1e-6,
+            tol: crate::defaults::TOL,
             max_iterations: 10_000,
             sweep: Sweep::GaussSeidel,
         }

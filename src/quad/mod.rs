@@ -3,24 +3,33 @@
 //! [`crate::hierarchy::World`].
 //!
 //! * [`geom`]: vectors, the bilinear map `x(u,v)` with Jacobian, distances.
-//! * [`scene`]: JSON scenes and the built-in `parallel`, `perpendicular`, `cube`.
+//! * [`scene`]: quads and JSON scenes; [`Scene::builtin`] and
+//!   [`Scene::by_name_or_path`]: the built-in `parallel`, `perpendicular`,
+//!   `cube` and [`office`], and scenes by name or path.
 //! * [`kernel`]: `G = cosθx cosθy/(π r²)`, Lambert's point-to-polygon form
 //!   factor, Howell's closed forms.
 //! * [`bvh`], [`visibility`]: ray casting and the seeded jittered estimator.
 //! * [`quadrature`]: link coefficients (separated, near-ish, touching).
 //! * [`analytic`]: exact radiosity of `parallel`/`perpendicular`, L1 errors and floors.
+//! * [`pipeline`]: the whole `wavrad solve` ([`solve`]: its checks, memory
+//!   cap and outputs, [`stats`]).
 
 pub mod analytic;
+mod builtin;
 pub mod bvh;
 pub mod geom;
 pub mod kernel;
 pub mod obj;
 pub mod office;
+pub mod pipeline;
 pub mod quadrature;
 pub mod scene;
+pub mod stats;
 pub mod visibility;
 
+pub use pipeline::{full_matrix_bytes, solve, Options, Plan, SolveError, Solved};
 pub use scene::{Quad, Scene, SceneError};
+pub use stats::{Samples, Stats};
 
 use geom::{polygon_diameter, polygon_polygon, QuadGeom, V3};
 use kernel::g_kernel;

@@ -7,8 +7,8 @@
 
 use std::path::Path;
 
-use super::figures::PARALLEL_JSON;
 use super::notebook::{Entry, Section};
+use super::scenes::PARALLEL_JSON;
 use super::sparsity::{pair_matrices, PairMatrices, SparsityRow};
 use crate::basis::Basis;
 use crate::flatland::{Scene, Visibility};
@@ -19,8 +19,7 @@ use crate::transform::{tableau_blocks, BlockKind};
 /// The bases of the sparsity study, in notebook order.
 const BASES: [&str; 6] = ["haar", "m2", "m3", "f2", "f3", "m4"];
 
-/// A row of the claims table: (claim, paper, measured, holds?).
-pub type ClaimRow = (String, String, String, Option<bool>);
+pub use super::notebook::Claim as ClaimRow;
 
 /// What the sparsity part adds to the notebook.
 #[derive(Debug, Clone)]
