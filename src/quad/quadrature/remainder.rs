@@ -51,6 +51,18 @@ impl Cells {
         cells
     }
 
+    /// Starts over from the root once the tree holds more than about
+    /// 64 KiB, which bounds the memory a thread's touching pair holds.
+    pub(super) fn bound(&mut self, sq: &QuadGeom) {
+        let bytes = self.cells.len() * std::mem::size_of::<Cell>() + 8 * self.samples.len();
+        if bytes > 1 << 16 {
+            let root = self.cells[0].cell;
+            self.cells.clear();
+            self.samples.clear();
+            self.push(sq, root);
+        }
+    }
+
     fn push(&mut self, sq: &QuadGeom, cell: SubBox) {
         let poly = sq.box_polygon(cell.lo, cell.w);
         self.cells.push(Cell {

@@ -102,6 +102,7 @@ impl Ctx<'_> {
                     .zip(phs.iter())
                     .for_each(|(hb, fb)| *hb = f * fb);
                 let dx = point_polygon(x, qp);
+                cells.bound(self.sq);
                 self.remainder(&rule, &mut cells, x, 0, phs, [dx, qdiam], 0, h);
                 self.accumulate(w, phr, h);
             }
