@@ -45,6 +45,8 @@ fn quad_solve_reproduces_wavrad_solve() {
         "m2",
         "--max-level",
         "2",
+        "--error",
+        "composite",
         "--samples",
         "8",
         "--out",
@@ -56,6 +58,7 @@ fn quad_solve_reproduces_wavrad_solve() {
     let options = quad::Options {
         max_level: 2,
         samples: Some(8),
+        error: quad::ErrorRule::Composite,
         ..quad::Options::new("parallel", Basis::from_name("m2").unwrap())
     };
     let solved = quad::solve(&scene, &options).unwrap();

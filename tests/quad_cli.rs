@@ -44,6 +44,8 @@ fn solve_parallel_writes_three_files() {
             "3",
             "--samples",
             "8",
+            "--error",
+            "composite",
         ],
         &out,
     );
@@ -56,10 +58,24 @@ fn solve_parallel_writes_three_files() {
     assert_eq!(rows.lines().count(), 1 + 2 * 8 * 8);
     assert!(rows.lines().nth(1).unwrap().starts_with("receiver,"));
     let stats = common::read_stats(&out);
-    common::assert_stats_keys(&stats, &["relative_l1_error", "floor_l1_error"]);
+    common::assert_stats_keys(
+        &stats,
+        &[
+            "relative_l1_error",
+            "floor_l1_error",
+            "grid_l1_error",
+            "grid_l2_error",
+        ],
+    );
     let err = stats["relative_l1_error"].as_f64().unwrap();
     let floor = stats["floor_l1_error"].as_f64().unwrap();
     assert!(err >= 0.99 * floor && err < 1.5 * floor, "{err} vs {floor}");
+    // The 251² grid and the composite rule measure the same integral.
+    let grid = stats["grid_l1_error"].as_f64().unwrap();
+    assert!(
+        (grid / err - 1.0).abs() < 0.05,
+        "grid {grid} vs composite {err}"
+    );
     let png = std::fs::read(out.join("render.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
     let _ = std::fs::remove_dir_all(&out);

@@ -187,8 +187,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let png_path = a.out.join("render.png");
 
     let mut stats = RenderStats {
-        // The receiver's error where the scene has an exact solution, as in
-        // `wavrad solve`; the floor is `solve`'s alone.
+        // The receiver's error where the scene has an exact solution, as
+        // `wavrad solve` reports it by default (the 251² grid).
         solve: wavrad::quad::Stats {
             floor_l1_error: None,
             ..solved.stats.clone()
@@ -241,8 +241,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         c.links,
         stats
             .solve
-            .relative_l1_error
-            .map(|e| format!(", relative L1 error {e:.3e}"))
+            .grid_l1_error
+            .map(|e| format!(", relative L1 error {e:.3e} (251² grid)"))
             .unwrap_or_default(),
         png_path.display(),
         a.export_ply

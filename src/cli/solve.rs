@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use clap::Args as ClapArgs;
+use wavrad::quad::ErrorRule;
 
 use super::progress::{say, RefineBar};
 use super::quad_args::{warn_budget_cut, Defaults, QuadArgs, LEVEL_TEXT};
@@ -28,9 +29,33 @@ pub struct Args {
     /// or 8 for scenes of more than 16 surfaces.
     #[arg(long)]
     pub samples: Option<usize>,
+    /// The receiver's error of parallel and perpendicular against the closed
+    /// form: grid (relative L1 and L2 at 251² cell centres, ~20 ms at any
+    /// L), composite (adds the composite rule per finest element and the
+    /// basis's floor at L: 4× the work a level, seconds at L = 7), or off.
+    #[arg(long, value_enum, default_value_t = ErrorArg::Grid)]
+    pub error: ErrorArg,
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// `--error`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ErrorArg {
+    Grid,
+    Composite,
+    Off,
+}
+
+impl From<ErrorArg> for ErrorRule {
+    fn from(a: ErrorArg) -> ErrorRule {
+        match a {
+            ErrorArg::Grid => ErrorRule::Grid,
+            ErrorArg::Composite => ErrorRule::Composite,
+            ErrorArg::Off => ErrorRule::Off,
+        }
+    }
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -38,6 +63,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     // message is one line (clap's own errors add usage lines).
     let mut options = a.quad.options(Defaults::Fixed)?;
     options.samples = a.samples;
+    options.error = a.error.into();
     let scene = a.quad.load_scene()?;
     let plan = a.quad.plan(&scene, &options)?;
     let staged = stage(&a.out)?;
@@ -53,11 +79,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     solved.write(staged.path())?;
     commit(staged)?;
-    let error = solved
-        .stats
-        .relative_l1_error
-        .map(|e| format!(", relative L1 error {e:.3e}"))
+    let st = &solved.stats;
+    let mut error = st
+        .grid_l1_error
+        .zip(st.grid_l2_error)
+        .map(|(l1, l2)| format!(", relative L1 {l1:.3e}, L2 {l2:.3e} (251² grid)"))
         .unwrap_or_default();
+    if let Some(e) = st.relative_l1_error {
+        error.push_str(&format!(", composite L1 {e:.3e}"));
+    }
     say(format!(
         "solve: {} links{error}, {:.3} s -> {} (stats.json, samples.csv, render.png)",
         c.links,

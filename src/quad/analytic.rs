@@ -19,6 +19,13 @@
 //! with the same composite rule. For box bases the sub-cells of both rules
 //! are aligned to the boxes ([`Basis::projection_subcells`],
 //! [`subcells_for`]), so that no sub-cell straddles a box edge.
+//!
+//! **Grid errors** ([`grid_errors`]): relative L1 and L2 over the centres
+//! of a fixed 251 × 251 grid of receiver cells. Their cost does not grow
+//! with L (63 001 points), so `wavrad solve` reports them by default; the
+//! composite rule and the floor grow 4× a level and are computed on
+//! request (`--error composite`). 251 is prime: no grid point sits at the
+//! midpoint of a dyadic element, where odd residuals vanish.
 
 use super::kernel::point_polygon_ff;
 use super::quadrature::node_functions;
@@ -26,6 +33,60 @@ use super::scene::Scene;
 use crate::basis::Basis;
 use crate::hierarchy::{Domain, Square};
 use crate::quadrature::GaussLegendre;
+
+/// Cells per axis of [`grid_errors`].
+pub const GRID_CELLS: usize = 251;
+
+/// Relative L1 and L2 errors over the centres of the `GRID_CELLS²` grid.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct GridErrors {
+    pub l1: f64,
+    pub l2: f64,
+}
+
+/// `Σ|B̂ − B| / Σ|B|` and `(Σ(B̂ − B)² / ΣB²)^½` over the centres of an
+/// `n × n` grid of the unit parameter square. Rows are summed in parallel
+/// and added in row order, so the result does not depend on the threads.
+pub fn grid_errors_n(
+    eval: impl Fn([f64; 2]) -> f64 + Sync,
+    exact: impl Fn([f64; 2]) -> f64 + Sync,
+    n: usize,
+) -> GridErrors {
+    use rayon::prelude::*;
+    let h = 1.0 / n as f64;
+    let rows: Vec<[f64; 4]> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let mut s = [0.0; 4];
+            for j in 0..n {
+                let u = [(i as f64 + 0.5) * h, (j as f64 + 0.5) * h];
+                let b = exact(u);
+                let d = eval(u) - b;
+                s[0] += d.abs();
+                s[1] += b.abs();
+                s[2] += d * d;
+                s[3] += b * b;
+            }
+            s
+        })
+        .collect();
+    let mut t = [0.0; 4];
+    for r in &rows {
+        t.iter_mut().zip(r).for_each(|(a, b)| *a += b);
+    }
+    GridErrors {
+        l1: t[0] / t[1],
+        l2: (t[2] / t[3]).sqrt(),
+    }
+}
+
+/// [`grid_errors_n`] on the [`GRID_CELLS`]² grid.
+pub fn grid_errors(
+    eval: impl Fn([f64; 2]) -> f64 + Sync,
+    exact: impl Fn([f64; 2]) -> f64 + Sync,
+) -> GridErrors {
+    grid_errors_n(eval, exact, GRID_CELLS)
+}
 
 /// `B(u) = ρ_r E_e F(x(u) → emitter)` on surface `receiver`.
 pub fn one_bounce(

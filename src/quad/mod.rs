@@ -27,7 +27,7 @@ pub mod scene;
 pub mod stats;
 pub mod visibility;
 
-pub use pipeline::{full_matrix_bytes, solve, Options, Plan, SolveError, Solved};
+pub use pipeline::{full_matrix_bytes, solve, ErrorRule, Options, Plan, SolveError, Solved};
 pub use scene::{Quad, Scene, SceneError};
 pub use stats::{Samples, Stats};
 

@@ -22,7 +22,7 @@ use crate::pipeline::{
     self, full_matrix_pairs, link_bytes, memory_budget, LinkCap, Lossless, WriteError,
 };
 
-use super::analytic::{exact_receiver, floor_l1_error, relative_l1_error};
+use super::analytic::{exact_receiver, floor_l1_error, grid_errors, relative_l1_error};
 use super::stats::{write_outputs, Samples, Stats};
 use super::{QuadWorld, Scene};
 
@@ -62,6 +62,23 @@ pub struct Options {
     pub samples: Option<usize>,
     /// Bytes the solve may take; None: [`memory_budget`].
     pub memory_budget: Option<u128>,
+    /// How the receiver's error of `parallel` and `perpendicular` is measured.
+    pub error: ErrorRule,
+}
+
+/// How a solve of `parallel` or `perpendicular` measures its receiver's
+/// error against the closed form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ErrorRule {
+    /// Relative L1 and L2 at the centres of a fixed 251² grid: about 20 ms
+    /// at any L.
+    #[default]
+    Grid,
+    /// The grid, and the composite rule per finest element with the
+    /// basis's floor at L (4× the work a level: seconds at L = 7).
+    Composite,
+    /// No error evaluation.
+    Off,
 }
 
 impl Options {
@@ -77,6 +94,7 @@ impl Options {
             max_links: None,
             samples: None,
             memory_budget: None,
+            error: ErrorRule::default(),
         }
     }
 
@@ -272,13 +290,23 @@ impl Plan {
             project_kernel_observed(&self.world, &o.basis, &params, &o.solve_params(), observer);
         let mut stats = Stats::new(&o.name, &o.basis, &params, o.tol, o.seed, &result);
         let scene = &self.world.scene;
-        if let Some(exact) = exact_receiver(&o.name, scene) {
+        let t0 = std::time::Instant::now();
+        let exact = exact_receiver(&o.name, scene).filter(|_| o.error != ErrorRule::Off);
+        if let Some(exact) = &exact {
+            let g = grid_errors(|u| result.solution.eval(0, u), exact);
+            stats.grid_l1_error = Some(g.l1);
+            stats.grid_l2_error = Some(g.l2);
+        }
+        if let Some(exact) = exact.filter(|_| o.error == ErrorRule::Composite) {
             stats.relative_l1_error = Some(relative_l1_error(
                 |u| result.solution.eval(0, u),
                 &exact,
                 o.max_level,
             ));
             stats.floor_l1_error = Some(floor_l1_error(&o.basis, &exact, o.max_level));
+        }
+        if stats.grid_l1_error.is_some() {
+            stats.error_seconds = Some(t0.elapsed().as_secs_f64());
         }
         Solved {
             world: self.world,

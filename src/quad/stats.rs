@@ -37,7 +37,19 @@ pub struct Stats {
     pub link_bytes: u64,
     /// The process's peak resident memory when the solve finished.
     pub peak_resident_bytes: Option<u64>,
-    /// Relative L1 error of the receiver of `parallel` and `perpendicular`.
+    /// Relative L1 error of the receiver of `parallel` and `perpendicular`
+    /// over the centres of a fixed 251² grid
+    /// ([`super::analytic::grid_errors`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grid_l1_error: Option<f64>,
+    /// The same, relative L2.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grid_l2_error: Option<f64>,
+    /// Wall seconds of the error evaluation.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error_seconds: Option<f64>,
+    /// Relative L1 error there by the composite rule per finest element
+    /// (`--error composite`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub relative_l1_error: Option<f64>,
     /// The basis's best-approximation error there at level L.
@@ -72,6 +84,9 @@ impl Stats {
             node_bytes: memory.node_bytes,
             link_bytes: memory.link_bytes,
             peak_resident_bytes: peak_resident_bytes(),
+            grid_l1_error: None,
+            grid_l2_error: None,
+            error_seconds: None,
             relative_l1_error: None,
             floor_l1_error: None,
         }
