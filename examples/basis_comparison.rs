@@ -31,6 +31,8 @@ pub fn study(eps: f64, level: u8) -> Result<Vec<Row>, Box<dyn std::error::Error>
         let options = quad::Options {
             eps,
             max_level: level,
+            // The composite rule and the floor, not only the 251² grid.
+            error: quad::ErrorRule::Composite,
             ..quad::Options::new("perpendicular", basis.clone())
         };
         let stats = quad::solve(&scene, &options)?.stats;

@@ -17,6 +17,10 @@ pub const SEED: u64 = 0;
 /// Finest level L of a 3D solve: elements of parameter size 2^-L.
 pub const QUAD_MAX_LEVEL: u8 = 4;
 
+/// Smallest element of `--max-level auto`, as a fraction of the scene's
+/// total area (RenderPark's default minimum element area).
+pub const MIN_ELEMENT_AREA: f64 = 1e-6;
+
 /// Finest level L of a flatland solve.
 pub const FLATLAND_MAX_LEVEL: u8 = 8;
 

@@ -27,9 +27,15 @@ pub struct QuadArgs {
     /// Refinement threshold; 0 links every pair at the finest level (the full matrix).
     #[arg(long, allow_hyphen_values = true)]
     pub eps: Option<String>,
-    /// Finest level L (elements of parameter size h = 2^-L).
+    /// Finest level L (elements of parameter size h = 2^-L), or `auto`: no
+    /// preset depth, as deep as the oracle asks down to --min-element-area
+    /// (needs eps > 0).
+    #[arg(long, value_parser = parse_level_arg)]
+    pub max_level: Option<LevelArg>,
+    /// With --max-level auto: the smallest element, as a fraction of the
+    /// scene's total area [default: 1e-6].
     #[arg(long)]
-    pub max_level: Option<u8>,
+    pub min_element_area: Option<String>,
     /// Relative tolerance of the iterative solver.
     #[arg(long, default_value = TOL_TEXT.as_str(), allow_hyphen_values = true)]
     pub tol: String,
@@ -39,6 +45,22 @@ pub struct QuadArgs {
     /// Seed of the visibility rays.
     #[arg(long, default_value_t = defaults::SEED)]
     pub seed: u64,
+}
+
+/// `--max-level`: a level or `auto`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LevelArg {
+    Fixed(u8),
+    Auto,
+}
+
+fn parse_level_arg(s: &str) -> Result<LevelArg, String> {
+    if s == "auto" {
+        return Ok(LevelArg::Auto);
+    }
+    s.parse::<u8>()
+        .map(LevelArg::Fixed)
+        .map_err(|_| format!("`{s}`: expected a level 0..={MAX_LEVEL} or `auto`"))
 }
 
 /// Where an omitted `--eps` and `--max-level` come from.
@@ -63,8 +85,22 @@ impl QuadArgs {
         if let Some(eps) = &self.eps {
             o.eps = parse_nonneg(eps).map_err(|e| input_error(format!("--eps: {e}")))?;
         }
-        if let Some(level) = self.max_level {
-            o.max_level = level;
+        match self.max_level {
+            Some(LevelArg::Fixed(level)) => o.max_level = level,
+            Some(LevelArg::Auto) => {
+                let area = match &self.min_element_area {
+                    Some(t) => parse_positive(t)
+                        .map_err(|e| input_error(format!("--min-element-area: {e}")))?,
+                    None => defaults::MIN_ELEMENT_AREA,
+                };
+                o.min_element_area = Some(area);
+            }
+            None => {}
+        }
+        if self.min_element_area.is_some() && o.min_element_area.is_none() {
+            return Err(input_error(
+                "--min-element-area: only with --max-level auto".to_string(),
+            ));
         }
         o.tol = parse_positive(&self.tol).map_err(|e| input_error(format!("--tol: {e}")))?;
         o.seed = self.seed;
@@ -85,7 +121,7 @@ impl QuadArgs {
             say(format!(
                 "note: the full matrix at --max-level {} would not fit in memory; \
                  refinement stops at {cap} links if it gets there (--max-links sets the cap)",
-                options.max_level
+                plan.options.max_level
             ));
         }
         Ok(plan)
@@ -98,6 +134,12 @@ pub fn refusal(scene: &str, e: SolveError) -> anyhow::Error {
         SolveError::Lossless(l) => format!("--scene {scene}: {l}"),
         SolveError::LevelTooDeep { level } => {
             format!("--max-level {level}: at most {MAX_LEVEL} is supported")
+        }
+        SolveError::AutoLevelNeedsEps => "--max-level auto: needs --eps > 0 (eps = 0 links every \
+            pair at the finest level, and auto has none)"
+            .into(),
+        SolveError::MinElementArea { area } => {
+            format!("--min-element-area {area}: expected a fraction of the scene's area in (0, 1)")
         }
         SolveError::SamplesOutOfRange { samples } => {
             format!("--samples {samples}: expected 1..={MAX_SAMPLES}")

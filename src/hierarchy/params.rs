@@ -34,6 +34,16 @@ pub struct RefineParams {
     /// A cap on the links (memory): refinement then runs from one queue
     /// ordered by δ and stops cleanly when the next split would exceed it.
     pub max_links: Option<usize>,
+    /// Smallest element area refinement makes (world units; 0: none): a
+    /// node whose children would be smaller is not split, whatever its
+    /// level. With a deep `max_level`, refinement then goes as deep as the
+    /// oracle asks, down to this size (`wavrad solve --max-level auto`).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub min_area: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl RefineParams {
@@ -55,6 +65,7 @@ impl RefineParams {
             oracle: Oracle::Kernel,
             max_passes: Self::DEFAULT_MAX_PASSES,
             max_links: None,
+            min_area: 0.0,
         }
     }
 }

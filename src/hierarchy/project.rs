@@ -3,7 +3,8 @@
 //!
 //! ```text
 //! ProjectKernel(p, q):
-//!   if ask_oracle(p, q) says smooth, or both are at level L: link(p, q)
+//!   if ask_oracle(p, q) says smooth, or neither can split (level L, or
+//!   children below RefineParams::min_area): link(p, q)
 //!   else recurse on the children (both nodes, or the larger one)
 //! ```
 //!
@@ -94,6 +95,14 @@ impl<W: World + ?Sized> Ctx<'_, W> {
     fn area(&self, key: NodeKey) -> f64 {
         let (_, w) = W::Domain::param_box(key);
         self.world.area(key.surface()) * W::Domain::measure(w)
+    }
+
+    /// Whether refinement may split `key`: above level L, and its children
+    /// no smaller than [`RefineParams::min_area`].
+    pub(super) fn splittable(&self, key: NodeKey) -> bool {
+        key.level < self.params.max_level
+            && (self.params.min_area == 0.0
+                || self.area(key) >= self.params.min_area * (1u32 << W::Domain::DIM) as f64)
     }
 }
 
@@ -218,8 +227,8 @@ pub(super) fn decide<W: World + ?Sized>(
     q: NodeKey,
 ) -> Decision {
     let world = ctx.world;
-    let l = ctx.params.max_level;
-    if p.level >= l && q.level >= l {
+    let (can_p, can_q) = (ctx.splittable(p), ctx.splittable(q));
+    if !can_p && !can_q {
         return Decision::Link;
     }
     let rho = world.reflectance(p.surface());
@@ -253,9 +262,9 @@ pub(super) fn decide<W: World + ?Sized>(
     if !forced && smooth {
         return Decision::Link;
     }
-    let split_p = p.level < l
-        && (q.level >= l || ctx.params.split == Split::Both || ctx.area(p) >= ctx.area(q));
-    let split_q = q.level < l && (p.level >= l || ctx.params.split == Split::Both || !split_p);
+    let split_p =
+        can_p && (!can_q || ctx.params.split == Split::Both || ctx.area(p) >= ctx.area(q));
+    let split_q = can_q && (!can_p || ctx.params.split == Split::Both || !split_p);
     let priority = if forced || ctx.params.eps == 0.0 {
         energy.max(delta)
     } else {
@@ -308,7 +317,6 @@ pub(super) fn linked_pairs<W: World + ?Sized>(
     ps: usize,
 ) -> Vec<(NodeKey, NodeKey)> {
     let world = ctx.world;
-    let l = ctx.params.max_level;
     let mut frontier: Vec<(NodeKey, NodeKey)> = (0..world.surface_count())
         .filter(|&q| q != ps && world.can_interact(ps, q))
         .map(|q| (NodeKey::root(ps), NodeKey::root(q)))
@@ -318,7 +326,9 @@ pub(super) fn linked_pairs<W: World + ?Sized>(
         let missing: Vec<(NodeKey, NodeKey)> = frontier
             .iter()
             .copied()
-            .filter(|&(p, q)| (p.level < l || q.level < l) && !cache.info.contains_key(&(p, q)))
+            .filter(|&(p, q)| {
+                (ctx.splittable(p) || ctx.splittable(q)) && !cache.info.contains_key(&(p, q))
+            })
             .collect();
         let infos: Vec<PairInfo> = missing
             .par_iter()

@@ -64,6 +64,12 @@ pub struct Options {
     pub memory_budget: Option<u128>,
     /// How the receiver's error of `parallel` and `perpendicular` is measured.
     pub error: ErrorRule,
+    /// Refine without a preset depth (`--max-level auto`): elements no
+    /// smaller than this fraction of the scene's total area, as deep as the
+    /// oracle asks. [`Plan::new`] sets `max_level` to the deepest level an
+    /// element of the largest surface can reach (at most [`MAX_LEVEL`]).
+    /// Needs eps > 0.
+    pub min_element_area: Option<f64>,
 }
 
 /// How a solve of `parallel` or `perpendicular` measures its receiver's
@@ -95,6 +101,7 @@ impl Options {
             samples: None,
             memory_budget: None,
             error: ErrorRule::default(),
+            min_element_area: None,
         }
     }
 
@@ -135,6 +142,10 @@ pub enum SolveError {
     Lossless(#[from] Lossless),
     #[error("max_level {level}: at most {MAX_LEVEL} is supported")]
     LevelTooDeep { level: u8 },
+    #[error("an automatic max_level needs eps > 0 (eps = 0 links every pair at the finest level)")]
+    AutoLevelNeedsEps,
+    #[error("min_element_area {area}: expected a fraction of the scene's area in (0, 1)")]
+    MinElementArea { area: f64 },
     #[error("{samples} samples per axis: expected 1..={MAX_SAMPLES}")]
     SamplesOutOfRange { samples: usize },
     #[error(
@@ -220,6 +231,21 @@ pub fn link_cap(
     Ok(LinkCap::memory(budget, per_link))
 }
 
+/// The deepest level an element of the largest surface of `scene` reaches
+/// with an area of at least `fraction` of the scene's total area (each level
+/// quarters it), at most [`MAX_LEVEL`].
+pub fn auto_level(scene: &Scene, fraction: f64) -> u8 {
+    let areas = scene.quads.iter().map(|q| q.geom.area());
+    let total: f64 = areas.clone().sum();
+    let largest = areas.fold(0.0, f64::max);
+    let min_area = fraction * total;
+    let mut level = 0u8;
+    while level < MAX_LEVEL && largest / 4f64.powi(level as i32 + 1) >= min_area {
+        level += 1;
+    }
+    level
+}
+
 /// A 3D solve that passed every check: its world and the link cap in force.
 pub struct Plan {
     pub world: QuadWorld,
@@ -227,6 +253,9 @@ pub struct Plan {
     pub link_cap: LinkCap,
     /// Samples per axis of [`Solved::samples`].
     pub samples: usize,
+    /// Smallest element area in world units ([`Options::min_element_area`]
+    /// of the scene's area; 0: none).
+    pub min_area: f64,
 }
 
 impl Plan {
@@ -236,6 +265,17 @@ impl Plan {
         if let Some(channel) = scene.lossless_enclosure() {
             return Err(Lossless { channel }.into());
         }
+        let mut options = options.clone();
+        if let Some(a) = options.min_element_area {
+            if !(a > 0.0 && a < 1.0) {
+                return Err(SolveError::MinElementArea { area: a });
+            }
+            if options.eps == 0.0 {
+                return Err(SolveError::AutoLevelNeedsEps);
+            }
+            options.max_level = auto_level(scene, a);
+        }
+        let options = &options;
         if options.max_level > MAX_LEVEL {
             return Err(SolveError::LevelTooDeep {
                 level: options.max_level,
@@ -269,11 +309,15 @@ impl Plan {
             options.max_links,
             budget,
         )?;
+        let min_area = options.min_element_area.map_or(0.0, |a| {
+            a * scene.quads.iter().map(|q| q.geom.area()).sum::<f64>()
+        });
         Ok(Plan {
             world,
             options: options.clone(),
             link_cap,
             samples,
+            min_area,
         })
     }
 
@@ -285,10 +329,14 @@ impl Plan {
     /// [`Plan::run`], telling `observer` how refinement goes.
     pub fn run_observed(self, observer: &dyn Observer) -> Solved {
         let o = &self.options;
-        let params = o.refine_params(self.link_cap);
+        let params = RefineParams {
+            min_area: self.min_area,
+            ..o.refine_params(self.link_cap)
+        };
         let result =
             project_kernel_observed(&self.world, &o.basis, &params, &o.solve_params(), observer);
         let mut stats = Stats::new(&o.name, &o.basis, &params, o.tol, o.seed, &result);
+        stats.min_element_area = o.min_element_area;
         let scene = &self.world.scene;
         let t0 = std::time::Instant::now();
         let exact = exact_receiver(&o.name, scene).filter(|_| o.error != ErrorRule::Off);

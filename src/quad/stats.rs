@@ -25,6 +25,10 @@ pub struct Stats {
     pub basis: String,
     pub eps: f64,
     pub max_level: u8,
+    /// `--max-level auto`'s smallest element (a fraction of the scene's
+    /// area); `max_level` is then the deepest level it allows.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_element_area: Option<f64>,
     pub seed: u64,
     pub tol: f64,
     #[serde(flatten)]
@@ -74,6 +78,7 @@ impl Stats {
             basis: basis.name().to_string(),
             eps: params.eps,
             max_level: params.max_level,
+            min_element_area: None,
             seed,
             tol,
             work: result.counters,
@@ -252,8 +257,8 @@ pub fn picture(stats: &Stats, samples: &Samples, scene: &Scene) -> ImagePlot {
         s.max_level,
         s.work.links
     );
-    if let Some(e) = s.relative_l1_error {
-        subtitle.push_str(&format!("; receiver relative L1 error {e:.3e}"));
+    if let Some(e) = s.grid_l1_error {
+        subtitle.push_str(&format!("; receiver relative L1 error {e:.3e} (251² grid)"));
     }
     if panels.len() > MAX_PANELS {
         subtitle.push_str(&format!(

@@ -62,6 +62,8 @@ impl Ctx<'_> {
             let digits = self.digits(&pp, &qp, dist, 5.0);
             let np = points_for(rho, self.p_min, digits);
             self.gauss(p, q, np);
+        } else if let Some(np) = self.near_points(&pp, &qp, dist, rho) {
+            self.gauss(p, q, np);
         } else if rho > 0.1 && depth < 4 {
             let tolerance = self.tolerance;
             self.tolerance /= 16.0;
@@ -74,5 +76,40 @@ impl Ctx<'_> {
         } else {
             self.singular(p, q, &pp, &qp);
         }
+    }
+}
+
+/// Most points per axis [`Ctx::near_points`] gives a near pair before it
+/// splits instead.
+const NEAR_MAX_POINTS: usize = 6;
+
+/// Digits [`Ctx::near_points`] adds to the separated rule's: the near
+/// rule's constant is larger (tests/quadrature_tolerance.rs measures the
+/// error against the tolerance).
+const NEAR_MARGIN: f64 = 0.5;
+
+impl Ctx<'_> {
+    /// Points per axis that integrate a near M_M pair (ρ < 1) to its
+    /// tolerance without splitting it, or None (tolerance 0, or more than
+    /// [`NEAR_MAX_POINTS`]). The kernel seen along one axis of the pair
+    /// has its nearest complex singularity at `2ρ i` on the axis mapped to
+    /// [−1, 1], so Gauss converges as `r^{−2p}` with `r = 2ρ + √(4ρ² + 1)`
+    /// (the Bernstein ellipse through it): `p = d / asinh 2ρ` with the
+    /// separated rule's digits d, which for ρ ≥ 1 is the `d / ln 2ρ` of
+    /// [`points_for`] up to the constant under the logarithm.
+    pub(super) fn near_points(
+        &self,
+        pp: &[V3; 4],
+        qp: &[V3; 4],
+        dist: f64,
+        rho: f64,
+    ) -> Option<usize> {
+        if self.tolerance == 0.0 || self.box_inner || rho <= 0.0 {
+            return None;
+        }
+        let digits = self.digits(pp, qp, dist, 5.0);
+        let np =
+            (((digits + NEAR_MARGIN) / (2.0 * rho).asinh()).ceil() as usize).max(self.p_min + 1);
+        (np <= NEAR_MAX_POINTS.max(self.p_min)).then_some(np)
     }
 }
