@@ -20,7 +20,7 @@
 //! [`Basis::separated_points`]: crate::basis::Basis::separated_points
 use super::super::geom::{cross, norm, sub, V3};
 use super::super::kernel::g_kernel;
-use super::ctx::{axis_functions, tensor_functions, Ctx, SubBox};
+use super::ctx::{axis_functions, Ctx, SubBox};
 use super::rules::gauss_rule;
 use crate::basis::MAX_M;
 use crate::hierarchy::{Domain, Square};
@@ -55,29 +55,23 @@ impl Ctx<'_> {
     }
 
     /// Tensor Gauss with `np` points per axis on both boxes.
+    ///
+    /// The node functions are tensor products `φ_a(u) φ_c(v) / w`, so both
+    /// sums are taken one axis at a time: for a receiver point x, the
+    /// source sum `h[a·M + c] = Σ_i φ_a(u_i) Σ_j G(x, y_ij) w_ij φ_c(v_j)`
+    /// costs M per kernel sample and M² per row of samples (not M² per
+    /// sample), and the receiver sum likewise M²·n per row of points.
     pub(super) fn gauss(&mut self, p: SubBox, q: SubBox, np: usize) {
-        // Stack buffers: np ≤ 10 points per axis (points_for), n ≤ MAX_M²
-        // node functions.
         const MAX_POINTS: usize = 100;
-        assert!(np * np <= MAX_POINTS && self.n <= MAX_M * MAX_M);
+        const MAX_N: usize = MAX_M * MAX_M;
+        assert!(np * np <= MAX_POINTS && self.n <= MAX_N);
         let g = gauss_rule(np);
         let n = self.n;
+        let m = self.basis.m();
         let (nr, ns) = (self.rq.normal, self.sq.normal);
         let mut ys = [[0.0; 3]; MAX_POINTS];
         let mut wts = [0.0; MAX_POINTS];
-        // The source node functions at every point: on the stack for the
-        // small rules of most far pairs, so that a 2×2 rule neither
-        // allocates nor zeroes a buffer sized for the largest rule.
-        let mut small = [0.0; 256];
-        let mut large = Vec::new();
-        let phis: &mut [f64] = if np * np * n <= small.len() {
-            &mut small[..np * np * n]
-        } else {
-            large.resize(np * np * n, 0.0);
-            &mut large
-        };
         // φ along each axis of both boxes at the rule's nodes.
-        let m = self.basis.m();
         let mut tab = [[0.0; 10 * MAX_M]; 4];
         let [su, sv, ru, rv] = &mut tab;
         let nodes = |lo: f64, w: f64| g.nodes.iter().map(move |&a| lo + w * a);
@@ -96,44 +90,64 @@ impl Ctx<'_> {
         for (i, &a) in g.nodes.iter().enumerate() {
             for (j, &b) in g.nodes.iter().enumerate() {
                 let v = q.at(a, b);
-                wts[k] = g.weights[i] * g.weights[j] * q.w * q.w * self.sq.jacobian(v);
-                tensor_functions(
-                    axis(su, m, i),
-                    axis(sv, m, j),
-                    wsrc,
-                    &mut phis[k * n..(k + 1) * n],
-                );
+                wts[k] = g.weights[i] * g.weights[j] * q.w * q.w * self.sq.jacobian(v) / wsrc;
                 ys[k] = self.sq.point(v);
                 k += 1;
             }
         }
-        let mut h = [0.0; MAX_M * MAX_M];
-        let mut phr = [0.0; MAX_M * MAX_M];
-        let (h, phr) = (&mut h[..n], &mut phr[..n]);
+        let mut h = [0.0; MAX_N];
+        let h = &mut h[..n];
+        // The receiver row's partial sums: `row[c·n + b] = Σ_j w_j φ_c(v_j) h_j[b]`.
+        let mut row = [0.0; MAX_M * MAX_N];
+        let row = &mut row[..m * n];
         for (i, &a) in g.nodes.iter().enumerate() {
+            row.fill(0.0);
             for (j, &b) in g.nodes.iter().enumerate() {
                 let u = p.at(a, b);
-                let wr = g.weights[i] * g.weights[j] * p.w * p.w;
+                let wr = g.weights[i] * g.weights[j] * p.w * p.w / wrecv;
                 let x = self.rq.point(u);
                 h.fill(0.0);
-                for ((y, ws), ph) in ys[..k].iter().zip(&wts[..k]).zip(phis.chunks_exact(n)) {
-                    let mut gk = g_kernel(x, nr, *y, ns) * ws;
-                    if gk != 0.0 {
-                        if let Some(o) = &self.occlusion {
-                            self.rays += 1;
-                            if o.bvh.segment_blocked_among(x, *y, o.blockers) {
-                                gk = 0.0;
+                for si in 0..np {
+                    let mut t = [0.0; MAX_M];
+                    let mut any = false;
+                    for sj in 0..np {
+                        let s = si * np + sj;
+                        let mut gk = g_kernel(x, nr, ys[s], ns) * wts[s];
+                        if gk != 0.0 {
+                            if let Some(o) = &self.occlusion {
+                                self.rays += 1;
+                                if o.bvh.segment_blocked_among(x, ys[s], o.blockers) {
+                                    gk = 0.0;
+                                }
                             }
                         }
+                        if gk != 0.0 {
+                            any = true;
+                            t[..m]
+                                .iter_mut()
+                                .zip(axis(sv, m, sj))
+                                .for_each(|(tc, f)| *tc += gk * f);
+                        }
                     }
-                    if gk != 0.0 {
-                        h.iter_mut().zip(ph).for_each(|(hb, f)| *hb += gk * f);
+                    if any {
+                        for (ha, &fa) in h.chunks_exact_mut(m).zip(axis(su, m, si)) {
+                            ha.iter_mut()
+                                .zip(&t[..m])
+                                .for_each(|(hc, tc)| *hc += fa * tc);
+                        }
                     }
                 }
-                tensor_functions(axis(ru, m, i), axis(rv, m, j), wrecv, phr);
-                let scale = std::mem::replace(&mut self.scale, 1.0);
-                self.accumulate(wr, phr, h);
-                self.scale = scale;
+                for (rc, &fc) in row.chunks_exact_mut(n).zip(axis(rv, m, j)) {
+                    let c = wr * fc;
+                    rc.iter_mut().zip(h.iter()).for_each(|(r, hb)| *r += c * hb);
+                }
+            }
+            // k[(a, c), b] += φ_a(u_i) row[c, b].
+            for (a, &fa) in axis(ru, m, i).iter().enumerate() {
+                for (c, rc) in row.chunks_exact(n).enumerate() {
+                    let kr = &mut self.k[(a * m + c) * n..(a * m + c + 1) * n];
+                    kr.iter_mut().zip(rc).for_each(|(kb, r)| *kb += fa * r);
+                }
             }
         }
         self.evals += (np * np * np * np) as u64;
