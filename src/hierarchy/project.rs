@@ -19,6 +19,8 @@
 //! cache of oracle measures and link coefficients, so results do not depend
 //! on the thread count.
 
+use std::sync::Arc;
+
 use rustc_hash::FxHashMap as HashMap;
 
 use rayon::prelude::*;
@@ -30,11 +32,13 @@ use super::{Domain, NodeKey, Visibility, World};
 use crate::basis::Basis;
 
 /// A link: receiver, source and its n×n φφ coefficients (ρ_p included).
+/// The coefficients are shared, not copied, by the pass that made them,
+/// the next pass that reuses them and the result.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Link {
     pub recv: NodeKey,
     pub src: NodeKey,
-    pub k: Vec<f64>,
+    pub k: Arc<[f64]>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -153,8 +157,8 @@ fn push_link(cache: &SurfaceCache, p: NodeKey, q: NodeKey, rho: f64, out: &mut V
 
 /// A link's coefficients, ρ_p times the world's, or None when they are all
 /// zero (no link is made).
-pub(super) fn link_block(coefficients: &[f64], rho: f64) -> Option<Vec<f64>> {
-    let k: Vec<f64> = coefficients.iter().map(|x| x * rho).collect();
+pub(super) fn link_block(coefficients: &[f64], rho: f64) -> Option<Arc<[f64]>> {
+    let k: Arc<[f64]> = coefficients.iter().map(|x| x * rho).collect();
     k.iter().any(|&x| x != 0.0).then_some(k)
 }
 

@@ -36,6 +36,9 @@ pub struct HierarchicalSolve<D> {
     pub budget_cut: bool,
 }
 
+/// The reference counts in front of an `Arc`'s data.
+const ARC_HEADER_BYTES: usize = 2 * size_of::<usize>();
+
 /// Bytes held by a solve's nodes and links (stats.json).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub struct MemoryUse {
@@ -62,7 +65,7 @@ impl<D: Domain> HierarchicalSolve<D> {
         let link_bytes = self
             .links
             .iter()
-            .map(|l| (size_of::<Link>() + 8 * l.k.len()) as u64)
+            .map(|l| (size_of::<Link>() + ARC_HEADER_BYTES + 8 * l.k.len()) as u64)
             .sum();
         MemoryUse {
             node_bytes,
