@@ -91,8 +91,18 @@ pub(crate) fn short(x: f64) -> String {
     }
 }
 
-/// The sRGB encoding of a linear intensity in [0, 1], as a byte.
+/// The sRGB encoding of a linear intensity in [0, 1], as a byte: the
+/// count of [`SRGB_THRESHOLDS`] at or below it (a binary search, the same
+/// byte as [`srgb_byte_exact`] for every input, without a `powf` per pixel).
 pub(crate) fn srgb_byte(linear: f64) -> u8 {
+    if !(linear > 0.0 && linear.is_finite()) {
+        return srgb_byte_exact(linear);
+    }
+    SRGB_THRESHOLDS.partition_point(|&t| t <= linear) as u8
+}
+
+/// The sRGB encoding by its formula.
+fn srgb_byte_exact(linear: f64) -> u8 {
     let l = if linear.is_finite() {
         linear.clamp(0.0, 1.0)
     } else {
@@ -105,6 +115,28 @@ pub(crate) fn srgb_byte(linear: f64) -> u8 {
     };
     (255.0 * e).round().clamp(0.0, 255.0) as u8
 }
+
+/// `SRGB_THRESHOLDS[b − 1]`: the smallest positive double whose sRGB byte
+/// is at least b (b = 1…255), by bisection on the bit patterns (positive
+/// doubles order as their bits, and the encoding is monotone).
+static SRGB_THRESHOLDS: std::sync::LazyLock<[f64; 255]> = std::sync::LazyLock::new(|| {
+    let mut t = [0.0; 255];
+    for (i, ti) in t.iter_mut().enumerate() {
+        let b = i as u8 + 1;
+        // srgb_byte_exact(lo) < b <= srgb_byte_exact(hi)
+        let (mut lo, mut hi) = (0u64, 1.0f64.to_bits());
+        while hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            if srgb_byte_exact(f64::from_bits(mid)) >= b {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        *ti = f64::from_bits(hi);
+    }
+    t
+});
 
 /// Linear interpolation between colour stops spaced evenly over [0, 1].
 fn ramp(stops: &[(u8, u8, u8)], t: f64) -> RGBColor {
@@ -162,6 +194,32 @@ pub(crate) fn shade(c: RGBColor, f: f64) -> RGBColor {
     let f = f.clamp(0.0, 1.0);
     let m = |v: u8| (v as f64 * f).round() as u8;
     RGBColor(m(c.0), m(c.1), m(c.2))
+}
+
+#[cfg(test)]
+mod srgb_tests {
+    use super::*;
+
+    #[test]
+    fn the_table_gives_the_formulas_byte() {
+        // Both sides of every threshold, a dense sweep, and the edges.
+        for &t in SRGB_THRESHOLDS.iter() {
+            for x in [
+                t,
+                f64::from_bits(t.to_bits() - 1),
+                f64::from_bits(t.to_bits() + 1),
+            ] {
+                assert_eq!(srgb_byte(x), srgb_byte_exact(x), "{x:e}");
+            }
+        }
+        for i in 0..=200_000 {
+            let x = i as f64 / 100_000.0 - 0.5;
+            assert_eq!(srgb_byte(x), srgb_byte_exact(x), "{x:e}");
+        }
+        for x in [0.0, -0.0, 1e-300, f64::NAN, f64::INFINITY, -1.0, 1.0, 7.0] {
+            assert_eq!(srgb_byte(x), srgb_byte_exact(x), "{x:e}");
+        }
+    }
 }
 
 #[cfg(test)]
