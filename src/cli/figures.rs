@@ -21,7 +21,8 @@ pub struct Args {
     #[arg(long)]
     pub quick: bool,
     /// Only these parts, comma-separated: basis (Figs 2–4), sparsity (Figs 5–7),
-    /// flatland (Fig 8 and the flatland studies), quad (Figs 9–13), office (Fig 14),
+    /// flatland (Fig 8 and the flatland studies), quad (Figs 9–13), time-to-accuracy
+    /// (against RenderPark), office (Fig 14),
     /// bench (the benchmarks). index.html then shows only them.
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,

@@ -1,5 +1,6 @@
-//! `wavrad study convergence|heightfield|on-growth`: the paper's error studies
-//! (Figs 9–13) and the fixed-tolerance O(n) study.
+//! `wavrad study convergence|heightfield|on-growth|time-to-accuracy`: the
+//! paper's error studies (Figs 9–13), the fixed-tolerance O(n) study and the
+//! time to accuracy against RenderPark.
 
 use std::path::PathBuf;
 
@@ -22,6 +23,45 @@ pub enum Command {
     /// coefficients of the corner and parallel pairs for n = 64 … 4096, and
     /// top-down links and leaves as L grows, with fitted exponents.
     OnGrowth(OnGrowthArgs),
+    /// The receiver's error against refine + solve seconds over a sweep of
+    /// basis, eps and L, on one thread and on all, with the fastest run per
+    /// target beside RenderPark's measured solve times.
+    TimeToAccuracy(TimeToAccuracyArgs),
+}
+
+#[derive(Debug, ClapArgs)]
+#[command(
+    after_help = "Writes DIR/time_to_accuracy.csv (one row per run and thread count: links, refine and solve seconds, relative L1 and L2 on the 251² grid, the composite rule's L1 at min(L, 6)), DIR/time_to_accuracy_fastest.csv (per target 1e-2, 2e-3, 5e-4, 1e-4 and thread count: the fastest run whose grid L1 is at most the target, beside RenderPark's solve) and DIR/time_to_accuracy.png (time_to_accuracy_CONFIG.png for each of several configurations). Seconds are refine + solve wall seconds; a run under 0.2 s is timed --repeats times and the median kept. The full sweep of one configuration takes a few minutes on two cores.\n\n\
+Examples:\n  \
+    wavrad study time-to-accuracy --config parallel --out out/tta\n  \
+    wavrad study time-to-accuracy --config perpendicular --bases m3,m4 --eps 1e-4,1e-5 --levels 4,5 --out out/tta-perp"
+)]
+pub struct TimeToAccuracyArgs {
+    /// Analytic configuration, or several comma-separated: parallel, perpendicular.
+    #[arg(long)]
+    pub config: String,
+    #[arg(long, help = format!("Comma-separated bases: {} [default: haar,m2,m3,m4,f2,f3; --quick: m2,m3,m4]", wavrad::basis::names_help()))]
+    pub bases: Option<String>,
+    /// Comma-separated eps values > 0, run coarsest first [default: 1e-2,1e-3,1e-4,1e-5,1e-6,1e-7; --quick: 1e-3 … 1e-6].
+    #[arg(long, allow_hyphen_values = true)]
+    pub eps: Option<String>,
+    /// Comma-separated levels L [default: 3,4,5,6; --quick: 4,5].
+    #[arg(long, allow_hyphen_values = true)]
+    pub levels: Option<String>,
+    /// Solves timed per run under 0.2 s (the median is reported) [default: 3; --quick: 1].
+    #[arg(long, allow_hyphen_values = true)]
+    pub repeats: Option<String>,
+    /// Also run the configurations left out as too slow (over about 5 s:
+    /// Haar at L = 6 below eps 1e-6, F2 and F3 at L = 6 below 1e-5 and at
+    /// L = 5 below 1e-6; ten times the eps a level above 6).
+    #[arg(long)]
+    pub all: bool,
+    /// The reduced sweep of `wavrad figures`: M2–M4 at eps 1e-3 … 1e-6, L = 4, 5, timed once.
+    #[arg(long)]
+    pub quick: bool,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 #[derive(Debug, ClapArgs)]
@@ -99,6 +139,7 @@ pub fn run(cmd: Command) -> anyhow::Result<()> {
         Command::Convergence(a) => run_convergence(a),
         Command::Heightfield(a) => run_heightfield(a),
         Command::OnGrowth(a) => run_on_growth(a),
+        Command::TimeToAccuracy(a) => run_time_to_accuracy(a),
     }
 }
 
@@ -265,4 +306,140 @@ fn run_on_growth(a: OnGrowthArgs) -> anyhow::Result<()> {
         a.out.display()
     ));
     Ok(())
+}
+
+fn run_time_to_accuracy(a: TimeToAccuracyArgs) -> anyhow::Result<()> {
+    use super::progress::{bar, say};
+    use wavrad::study::time_to_accuracy::{self as tta, Event, Sweep};
+    let mut configs: Vec<String> = Vec::new();
+    for c in a.config.split(',') {
+        let c = parse_config(c.trim())?;
+        if !configs.contains(&c) {
+            configs.push(c);
+        }
+    }
+    let names: Vec<&str> = configs.iter().map(String::as_str).collect();
+    let mut sweep = if a.quick {
+        Sweep::reduced(&names)
+    } else {
+        Sweep::full(&names)
+    };
+    if let Some(b) = &a.bases {
+        sweep.bases = parse_bases(b)?;
+    }
+    if let Some(e) = &a.eps {
+        sweep.eps = parse_eps_list(e)?;
+        if let Some(z) = sweep.eps.iter().find(|&&x| x == 0.0) {
+            return Err(input_error(format!(
+                "--eps `{e}`: {z} is not > 0 (the full matrix is `wavrad study convergence`'s)"
+            )));
+        }
+    }
+    if let Some(l) = &a.levels {
+        sweep.levels = l
+            .split(',')
+            .map(|x| parse_level(x, "--levels"))
+            .collect::<anyhow::Result<_>>()?;
+    }
+    if let Some(r) = &a.repeats {
+        sweep.repeats.count = match r.trim().parse::<usize>() {
+            Ok(n) if (1..=100).contains(&n) => n,
+            _ => {
+                return Err(input_error(format!(
+                    "--repeats `{r}`: expected an integer 1–100"
+                )))
+            }
+        };
+    }
+    sweep.run_slow = a.all;
+    let (todo, skipped) = tta::plan(&sweep);
+    if todo.is_empty() {
+        return Err(input_error(format!(
+            "nothing to run: every configuration is left out as too slow ({}; --all runs them)",
+            skipped
+                .first()
+                .map(|s| s.reason.as_str())
+                .unwrap_or("empty sweep")
+        )));
+    }
+    for s in dedup_reasons(&skipped) {
+        say(format!("not run: {s} (--all runs it)"));
+    }
+    let staged = stage(&a.out)?;
+    let pb = bar(todo.len() as u64, "time to accuracy");
+    let study = tta::run(&sweep, |e| match e {
+        Event::Started {
+            config,
+            basis,
+            level,
+            eps,
+            ..
+        } => pb.set_message(format!("{config} {basis} L{level} eps {}", fmt_short(eps))),
+        Event::Timed(r) => {
+            pb.suspend(|| {
+                say(format!(
+                    "{} {} L{} eps {}, {} thread{}: {} links, {} s, grid L1 {}",
+                    r.config,
+                    r.basis,
+                    r.max_level,
+                    fmt_short(r.eps),
+                    r.threads,
+                    if r.threads == 1 { "" } else { "s" },
+                    r.links,
+                    fmt_short(r.seconds),
+                    fmt_short(r.grid_l1)
+                ))
+            });
+            if r.threads == 1 {
+                pb.inc(1);
+            }
+        }
+    });
+    pb.finish_and_clear();
+    let study = study?;
+    let written = tta::write_outputs(staged.path(), &study)?;
+    commit(staged)?;
+    for f in &written.fastest {
+        let rp = f
+            .renderpark
+            .as_ref()
+            .map(|p| {
+                format!(
+                    "; RenderPark {} s{}",
+                    fmt_short(p.solve_seconds),
+                    f.ratio()
+                        .map(|r| format!(" ({}×)", fmt_short(r)))
+                        .unwrap_or_default()
+                )
+            })
+            .unwrap_or_default();
+        say(format!(
+            "{} ≤ {}, {} thread{}: {}{rp}",
+            f.config,
+            fmt_short(f.target),
+            f.threads,
+            if f.threads == 1 { "" } else { "s" },
+            tta::describe(f)
+        ));
+    }
+    say(format!(
+        "study time-to-accuracy: {} runs in {:.0} s -> {} ({})",
+        study.runs.len(),
+        study.seconds,
+        a.out.display(),
+        written.files.join(", ")
+    ));
+    Ok(())
+}
+
+/// Each distinct reason of the configurations left out, once.
+fn dedup_reasons(skipped: &[wavrad::study::time_to_accuracy::Skipped]) -> Vec<String> {
+    let mut v: Vec<String> = Vec::new();
+    for s in skipped {
+        let r = format!("{} ({})", s.reason, s.config);
+        if !v.contains(&r) {
+            v.push(r);
+        }
+    }
+    v
 }

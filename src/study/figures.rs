@@ -27,6 +27,8 @@ pub enum Part {
     Flatland,
     /// Figs 9–13: the 3D convergence and height-field studies.
     Quad,
+    /// Time to accuracy against RenderPark (parallel, perpendicular).
+    TimeToAccuracy,
     /// Fig 14: the office (when the renderer is built in).
     Office,
     /// The `wavrad bench` cases, timed in this run.
@@ -34,11 +36,12 @@ pub enum Part {
 }
 
 impl Part {
-    pub const ALL: [Part; 6] = [
+    pub const ALL: [Part; 7] = [
         Part::Basis,
         Part::Sparsity,
         Part::Flatland,
         Part::Quad,
+        Part::TimeToAccuracy,
         Part::Office,
         Part::Bench,
     ];
@@ -49,6 +52,7 @@ impl Part {
             Part::Sparsity => "sparsity",
             Part::Flatland => "flatland",
             Part::Quad => "quad",
+            Part::TimeToAccuracy => "time-to-accuracy",
             Part::Office => "office",
             Part::Bench => "bench",
         }
@@ -65,6 +69,7 @@ impl Part {
             Part::Sparsity => "Figs 5–7: the parallel-segments kernel and its sparsity",
             Part::Flatland => "Fig 8 and the flatland studies",
             Part::Quad => "Figs 9–13: the 3D studies",
+            Part::TimeToAccuracy => "time to accuracy against RenderPark",
             Part::Office => "Fig 14: the office",
             Part::Bench => "benchmarks (the `wavrad bench` cases, timed now)",
         }
@@ -77,6 +82,7 @@ impl Part {
             Part::Sparsity => "Figs 5–7",
             Part::Flatland => "Fig 8, flatland",
             Part::Quad => "Figs 9–13",
+            Part::TimeToAccuracy => "time to accuracy",
             Part::Office => "Fig 14",
             Part::Bench => "bench",
         }
@@ -250,6 +256,11 @@ pub fn run_observed(
             }
             Part::Quad => {
                 let (entries, claims) = super::quad_figures::figures_with(out, quick, progress)?;
+                nb.entries.extend(entries);
+                nb.claims.rows.extend(claims);
+            }
+            Part::TimeToAccuracy => {
+                let (entries, claims) = super::time_to_accuracy::notebook(out, quick, progress)?;
                 nb.entries.extend(entries);
                 nb.claims.rows.extend(claims);
             }

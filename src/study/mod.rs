@@ -24,3 +24,4 @@ pub mod quad_figures;
 pub mod scenes;
 pub mod sparsity;
 pub mod sparsity_figures;
+pub mod time_to_accuracy;

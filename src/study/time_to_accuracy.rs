@@ -1,0 +1,631 @@
+//! Time to accuracy: the receiver's error of `parallel` or `perpendicular`
+//! against refine + solve seconds, over a sweep of basis, eps and L, on one
+//! thread and on every thread, beside RenderPark's measured solve times.
+//!
+//! **Timing.** Each configuration is solved by [`quad::solve`] (the default
+//! grid error rule) inside a one-thread rayon pool and then in the global
+//! pool. The seconds are the solve's own refine + solve wall seconds: the
+//! error scoring is not timed. A run faster than [`Repeats::below`] is solved
+//! [`Repeats::count`] times and the median run is reported (its refine and
+//! solve seconds); a slower run once. Outputs are byte-identical on any
+//! thread count, so both rows of a configuration hold the same links and
+//! errors; the repeats are checked to agree as well.
+//!
+//! **Scoring.** `grid_l1`, `grid_l2`: relative L1 and L2 over the centres of
+//! the 251 × 251 receiver grid ([`crate::quad::analytic::grid_errors`], the
+//! solve's own stats). `composite_l1`: DESIGN's composite rule at level
+//! `composite_level` = min(L, [`COMPOSITE_MAX_LEVEL`]) (its cost grows 4× a
+//! level), computed once per configuration from the all-thread solve. The
+//! targets are met or missed by `grid_l1`.
+//!
+//! **RenderPark.** Its fastest solve per target, measured on 2026-12-17 on
+//! this machine kind (single-threaded CPU seconds, scored on the 256 × 256
+//! receiver cell centres), is `docs/renderpark_2026-12-17.csv`, compiled in
+//! ([`RENDERPARK_CSV`]): the study, its plot and the README's table read that
+//! one file.
+//!
+//! **Slow configurations.** Unless told to run everything, the sweep leaves
+//! out the configurations [`slow_reason`] names: on one thread of the 2-core
+//! machine they took over about 5 s (F3 at L = 6, eps = 1e-7 on `parallel`:
+//! 27 s), and each level costs about ten times the eps of the level below.
+
+use anyhow::Context;
+
+use crate::basis::{Basis, Family};
+use crate::quad::{self, analytic, Scene};
+
+mod outputs;
+pub use outputs::{
+    describe, notebook, plot_name, write_outputs, Written, FASTEST_HEADER, RUNS_HEADER,
+};
+
+/// The error targets (relative L1 on the 251² grid): RenderPark's three and
+/// 1e-4, wavrad's own.
+pub const TARGETS: [f64; 4] = [1e-2, 2e-3, 5e-4, 1e-4];
+
+/// The composite rule is evaluated at min(L, this level).
+pub const COMPOSITE_MAX_LEVEL: u8 = 6;
+
+/// RenderPark's measured fastest solves: `config,target,solve_seconds,basis,eps`
+/// after `#` comment lines.
+pub const RENDERPARK_CSV: &str = include_str!("../../docs/renderpark_2026-12-17.csv");
+
+/// How RenderPark's points are named on the plot and in the tables.
+pub const RENDERPARK_LABEL: &str = "RenderPark (measured on this machine kind, 2026-12-17)";
+
+/// The default sweep.
+pub const DEFAULT_BASES: [&str; 6] = ["haar", "m2", "m3", "m4", "f2", "f3"];
+pub const DEFAULT_EPS: [f64; 6] = [1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7];
+pub const DEFAULT_LEVELS: [u8; 4] = [3, 4, 5, 6];
+
+/// One RenderPark point of [`RENDERPARK_CSV`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderPark {
+    pub config: String,
+    pub target: f64,
+    pub solve_seconds: f64,
+    pub basis: String,
+    pub eps: f64,
+}
+
+/// RenderPark's points, from the compiled-in CSV.
+pub fn renderpark() -> Vec<RenderPark> {
+    parse_renderpark(RENDERPARK_CSV).expect("docs/renderpark_2026-12-17.csv is well formed")
+}
+
+/// Parses `config,target,solve_seconds,basis,eps` rows after `#` comments
+/// and the header line.
+pub fn parse_renderpark(text: &str) -> anyhow::Result<Vec<RenderPark>> {
+    let mut lines = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'));
+    let header = lines.next().unwrap_or_default();
+    anyhow::ensure!(
+        header == "config,target,solve_seconds,basis,eps",
+        "unexpected RenderPark header `{header}`"
+    );
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            anyhow::ensure!(f.len() == 5, "RenderPark row `{l}`: expected 5 fields");
+            let num = |s: &str| -> anyhow::Result<f64> {
+                s.parse()
+                    .with_context(|| format!("RenderPark row `{l}`: `{s}` is not a number"))
+            };
+            Ok(RenderPark {
+                config: f[0].to_string(),
+                target: num(f[1])?,
+                solve_seconds: num(f[2])?,
+                basis: f[3].to_string(),
+                eps: num(f[4])?,
+            })
+        })
+        .collect()
+}
+
+/// RenderPark's point of `config` at `target`, if it has one.
+pub fn renderpark_at<'a>(
+    points: &'a [RenderPark],
+    config: &str,
+    target: f64,
+) -> Option<&'a RenderPark> {
+    points
+        .iter()
+        .find(|p| p.config == config && same(p.target, target))
+}
+
+fn same(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+}
+
+/// How often a run is timed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Repeats {
+    /// Solves of a run faster than `below` (the median is reported).
+    pub count: usize,
+    /// Seconds (refine + solve) under which a run is repeated.
+    pub below: f64,
+}
+
+impl Default for Repeats {
+    fn default() -> Self {
+        Repeats {
+            count: 3,
+            below: 0.2,
+        }
+    }
+}
+
+/// What to sweep.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    /// `parallel` and/or `perpendicular`.
+    pub configs: Vec<String>,
+    pub bases: Vec<Basis>,
+    /// Run in this order per (basis, L), coarsest first.
+    pub eps: Vec<f64>,
+    pub levels: Vec<u8>,
+    pub repeats: Repeats,
+    /// Run the configurations [`slow_reason`] would leave out.
+    pub run_slow: bool,
+}
+
+fn bases(names: &[&str]) -> Vec<Basis> {
+    names
+        .iter()
+        .map(|n| Basis::from_name(n).expect("known basis"))
+        .collect()
+}
+
+impl Sweep {
+    /// The full default sweep of `configs`.
+    pub fn full(configs: &[&str]) -> Sweep {
+        Sweep {
+            configs: configs.iter().map(|c| c.to_string()).collect(),
+            bases: bases(&DEFAULT_BASES),
+            eps: DEFAULT_EPS.to_vec(),
+            levels: DEFAULT_LEVELS.to_vec(),
+            repeats: Repeats::default(),
+            run_slow: false,
+        }
+    }
+
+    /// The reduced sweep of `wavrad figures` (and `--quick`): M2–M4 at eps
+    /// 1e-3 … 1e-6 and L = 4, 5, each run timed once.
+    pub fn reduced(configs: &[&str]) -> Sweep {
+        Sweep {
+            bases: bases(&["m2", "m3", "m4"]),
+            eps: vec![1e-3, 1e-4, 1e-5, 1e-6],
+            levels: vec![4, 5],
+            repeats: Repeats {
+                count: 1,
+                ..Repeats::default()
+            },
+            ..Sweep::full(configs)
+        }
+    }
+
+    /// The sweep of `wavrad figures --quick`: M2 and M3 at eps 1e-3, 1e-4
+    /// and L = 3, 4, once each.
+    pub fn tiny(configs: &[&str]) -> Sweep {
+        Sweep {
+            bases: bases(&["m2", "m3"]),
+            eps: vec![1e-3, 1e-4],
+            levels: vec![3, 4],
+            ..Sweep::reduced(configs)
+        }
+    }
+
+    /// The command line of `wavrad study time-to-accuracy` that runs this sweep.
+    pub fn command(&self, out: &str) -> String {
+        let join = |v: Vec<String>| v.join(",");
+        let mut c = format!(
+            "wavrad study time-to-accuracy --config {} --bases {} --eps {} --levels {}",
+            self.configs.join(","),
+            join(self.bases.iter().map(|b| b.name().to_string()).collect()),
+            join(self.eps.iter().map(|&e| crate::io::fmt_f64(e)).collect()),
+            join(self.levels.iter().map(|l| l.to_string()).collect()),
+        );
+        if self.repeats.count != Repeats::default().count {
+            c.push_str(&format!(" --repeats {}", self.repeats.count));
+        }
+        if self.run_slow {
+            c.push_str(" --all");
+        }
+        c.push_str(&format!(" --out {out}"));
+        c
+    }
+}
+
+/// Why a configuration is left out of a sweep as too slow, or None: eps
+/// below `c · 10^(L − 6)` with c = 1e-7 for M_M (M ≥ 2), 1e-6 for Haar and
+/// 1e-5 for F_M (M ≥ 2); see the module docs.
+pub fn slow_reason(basis: &Basis, level: u8, eps: f64) -> Option<String> {
+    let c = match (basis.m(), basis.family()) {
+        (1, _) => 1e-6,
+        (_, Family::Multiwavelet) => 1e-7,
+        (_, Family::Flatlet) => 1e-5,
+    };
+    let smallest = c * 10f64.powi(level as i32 - 6);
+    (eps < smallest * (1.0 - 1e-9)).then(|| {
+        format!(
+            "{} at L = {level} below eps {}: over about 5 s a run",
+            basis.name(),
+            crate::io::fmt_short(smallest)
+        )
+    })
+}
+
+/// One timed run: a configuration on one or on every thread.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    pub config: String,
+    pub basis: String,
+    pub eps: f64,
+    pub max_level: u8,
+    /// 1, or the global pool's threads.
+    pub threads: usize,
+    pub links: u64,
+    /// Of the median run, rounded to the microsecond (as in the CSV).
+    pub refine_seconds: f64,
+    pub solve_seconds: f64,
+    /// refine + solve of the median run, rounded to the microsecond.
+    pub seconds: f64,
+    /// Solves timed (the median of these is reported).
+    pub timed: usize,
+    pub grid_l1: f64,
+    pub grid_l2: f64,
+    pub composite_l1: f64,
+    pub composite_level: u8,
+}
+
+/// A configuration left out, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Skipped {
+    pub config: String,
+    pub basis: String,
+    pub eps: f64,
+    pub max_level: u8,
+    pub reason: String,
+}
+
+/// What [`run`] measured.
+#[derive(Debug, Clone)]
+pub struct Study {
+    pub sweep_command: String,
+    pub runs: Vec<Run>,
+    pub skipped: Vec<Skipped>,
+    /// Threads of the global pool (the "all threads" rows; none when 1).
+    pub threads: usize,
+    /// Wall seconds of the whole sweep, scoring included.
+    pub seconds: f64,
+}
+
+/// What [`run`] is doing, for progress reports.
+#[derive(Debug, Clone, Copy)]
+pub enum Event<'a> {
+    /// Configuration `index` (from 1) of `count` begins.
+    Started {
+        index: usize,
+        count: usize,
+        config: &'a str,
+        basis: &'a str,
+        level: u8,
+        eps: f64,
+    },
+    /// A run is timed (one per thread count).
+    Timed(&'a Run),
+}
+
+/// One configuration a sweep runs.
+#[derive(Debug, Clone)]
+pub struct Planned {
+    pub config: String,
+    pub basis: Basis,
+    pub level: u8,
+    pub eps: f64,
+}
+
+/// The configurations of a sweep that run, in order, and those left out.
+pub fn plan(sweep: &Sweep) -> (Vec<Planned>, Vec<Skipped>) {
+    let (mut todo, mut skipped) = (Vec::new(), Vec::new());
+    for config in &sweep.configs {
+        for basis in &sweep.bases {
+            for &level in &sweep.levels {
+                for &eps in &sweep.eps {
+                    match slow_reason(basis, level, eps).filter(|_| !sweep.run_slow) {
+                        Some(reason) => skipped.push(Skipped {
+                            config: config.clone(),
+                            basis: basis.name().into(),
+                            eps,
+                            max_level: level,
+                            reason,
+                        }),
+                        None => todo.push(Planned {
+                            config: config.clone(),
+                            basis: basis.clone(),
+                            level,
+                            eps,
+                        }),
+                    }
+                }
+            }
+        }
+    }
+    (todo, skipped)
+}
+
+fn micro(s: f64) -> f64 {
+    (s * 1e6).round() / 1e6
+}
+
+/// Solves `options` as `repeats` says, returning the first solve (for
+/// scoring) and the median's (refine, solve) seconds and the solves timed.
+fn timed(
+    scene: &Scene,
+    options: &quad::Options,
+    repeats: Repeats,
+) -> anyhow::Result<(quad::Solved, (f64, f64), usize)> {
+    let secs = |s: &quad::Solved| (s.stats.work.refine_seconds, s.stats.work.solve_seconds);
+    let first = quad::solve(scene, options)?;
+    let mut times = vec![secs(&first)];
+    if times[0].0 + times[0].1 < repeats.below {
+        for _ in 1..repeats.count {
+            let again = quad::solve(scene, options)?;
+            anyhow::ensure!(
+                again.stats.work.links == first.stats.work.links
+                    && again.stats.grid_l1_error == first.stats.grid_l1_error,
+                "{} {} L{} eps {}: a repeated solve differs from the first",
+                options.name,
+                options.basis.name(),
+                options.max_level,
+                options.eps
+            );
+            times.push(secs(&again));
+        }
+    }
+    let n = times.len();
+    times.sort_by(|a, b| (a.0 + a.1).total_cmp(&(b.0 + b.1)));
+    Ok((first, times[n / 2], n))
+}
+
+/// Runs the sweep, telling `on` when each configuration starts and each run
+/// is timed.
+pub fn run(sweep: &Sweep, mut on: impl FnMut(Event<'_>)) -> anyhow::Result<Study> {
+    let t0 = std::time::Instant::now();
+    let (todo, skipped) = plan(sweep);
+    let threads = rayon::current_num_threads();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .context("building a one-thread pool")?;
+    let mut runs = Vec::new();
+    let mut scenes: Vec<(String, Scene)> = Vec::new();
+    for (i, p) in todo.iter().enumerate() {
+        let (config, basis, level, eps) = (&p.config, &p.basis, &p.level, &p.eps);
+        on(Event::Started {
+            index: i + 1,
+            count: todo.len(),
+            config,
+            basis: basis.name(),
+            level: *level,
+            eps: *eps,
+        });
+        if !scenes.iter().any(|(c, _)| c == config) {
+            scenes.push((config.clone(), Scene::builtin(config)?));
+        }
+        let scene = &scenes.iter().find(|(c, _)| c == config).expect("loaded").1;
+        let options = quad::Options {
+            eps: *eps,
+            max_level: *level,
+            samples: Some(1),
+            error: quad::ErrorRule::Grid,
+            ..quad::Options::new(config.as_str(), basis.clone())
+        };
+        let mut pools: Vec<(usize, Option<&rayon::ThreadPool>)> = vec![(1, Some(&one))];
+        if threads > 1 {
+            pools.push((threads, None));
+        }
+        let mut composite: Option<(f64, u8)> = None;
+        let mut rows = Vec::new();
+        for (n, pool) in pools.iter().rev() {
+            // All threads first: its solve is the one scored by the composite rule.
+            let (solved, (refine, solve), count) = match pool {
+                Some(p) => p.install(|| timed(scene, &options, sweep.repeats))?,
+                None => timed(scene, &options, sweep.repeats)?,
+            };
+            let (composite_l1, composite_level) = *composite.get_or_insert_with(|| {
+                let level = (*level).min(COMPOSITE_MAX_LEVEL);
+                let exact =
+                    analytic::exact_receiver(config, scene).expect("analytic configuration");
+                let e = analytic::relative_l1_error(
+                    |u| solved.result.solution.eval(0, u),
+                    &exact,
+                    level,
+                );
+                (e, level)
+            });
+            let grid = |e: Option<f64>| e.context("the solve reported no grid error");
+            let row = Run {
+                config: config.clone(),
+                basis: basis.name().into(),
+                eps: *eps,
+                max_level: *level,
+                threads: *n,
+                links: solved.stats.work.links,
+                refine_seconds: micro(refine),
+                solve_seconds: micro(solve),
+                seconds: micro(refine + solve),
+                timed: count,
+                grid_l1: grid(solved.stats.grid_l1_error)?,
+                grid_l2: grid(solved.stats.grid_l2_error)?,
+                composite_l1,
+                composite_level,
+            };
+            drop(solved);
+            on(Event::Timed(&row));
+            rows.push(row);
+        }
+        rows.reverse();
+        runs.extend(rows);
+    }
+    Ok(Study {
+        sweep_command: sweep.command("DIR"),
+        runs,
+        skipped,
+        threads,
+        seconds: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// The fastest run of one config and thread count to reach a target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fastest {
+    pub config: String,
+    pub target: f64,
+    pub threads: usize,
+    /// None: no run of the sweep reached the target.
+    pub run: Option<Run>,
+    pub renderpark: Option<RenderPark>,
+}
+
+impl Fastest {
+    /// wavrad's seconds over RenderPark's, where both reached the target.
+    pub fn ratio(&self) -> Option<f64> {
+        match (&self.run, &self.renderpark) {
+            (Some(r), Some(p)) if p.solve_seconds > 0.0 => Some(r.seconds / p.solve_seconds),
+            _ => None,
+        }
+    }
+}
+
+/// Per config, target and thread count (1, then all), the run of least
+/// seconds whose grid L1 is at most the target (the first such in sweep
+/// order on a tie).
+pub fn fastest(runs: &[Run], targets: &[f64]) -> Vec<Fastest> {
+    let rp = renderpark();
+    let mut configs: Vec<&str> = Vec::new();
+    let mut threads: Vec<usize> = Vec::new();
+    for r in runs {
+        if !configs.contains(&r.config.as_str()) {
+            configs.push(&r.config);
+        }
+        if !threads.contains(&r.threads) {
+            threads.push(r.threads);
+        }
+    }
+    threads.sort_unstable();
+    let mut out = Vec::new();
+    for config in configs {
+        for &target in targets {
+            for &n in &threads {
+                let best = runs
+                    .iter()
+                    .filter(|r| r.config == config && r.threads == n && r.grid_l1 <= target)
+                    .fold(None::<&Run>, |b, r| match b {
+                        Some(b) if b.seconds <= r.seconds => Some(b),
+                        _ => Some(r),
+                    });
+                out.push(Fastest {
+                    config: config.to_string(),
+                    target,
+                    threads: n,
+                    run: best.cloned(),
+                    renderpark: renderpark_at(&rp, config, target).cloned(),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// The runs of `config` at `threads` with no faster run of the same basis
+/// (or of any basis when `basis` is None) that is at least as accurate:
+/// the Pareto front, fastest first.
+pub fn front<'a>(
+    runs: &'a [Run],
+    config: &str,
+    basis: Option<&str>,
+    threads: usize,
+) -> Vec<&'a Run> {
+    let mut v: Vec<&Run> = runs
+        .iter()
+        .filter(|r| r.config == config && r.threads == threads)
+        .filter(|r| basis.is_none_or(|b| r.basis == b))
+        .collect();
+    v.sort_by(|a, b| {
+        a.seconds
+            .total_cmp(&b.seconds)
+            .then(a.grid_l1.total_cmp(&b.grid_l1))
+    });
+    let mut best = f64::INFINITY;
+    v.retain(|r| {
+        let keep = r.grid_l1 < best;
+        best = best.min(r.grid_l1);
+        keep
+    });
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(threads: usize, seconds: f64, l1: f64) -> Run {
+        Run {
+            config: "parallel".into(),
+            basis: "m3".into(),
+            eps: 1e-4,
+            max_level: 4,
+            threads,
+            links: 1,
+            refine_seconds: seconds,
+            solve_seconds: 0.0,
+            seconds,
+            timed: 1,
+            grid_l1: l1,
+            grid_l2: l1,
+            composite_l1: l1,
+            composite_level: 4,
+        }
+    }
+
+    #[test]
+    fn renderpark_file_parses() {
+        let p = renderpark();
+        assert_eq!(p.len(), 6);
+        let a = renderpark_at(&p, "parallel", 5e-4).unwrap();
+        assert_eq!(
+            (a.solve_seconds, a.basis.as_str(), a.eps),
+            (0.895, "cubic", 3e-8)
+        );
+        assert!(renderpark_at(&p, "perpendicular", 1e-4).is_none());
+    }
+
+    #[test]
+    fn fastest_takes_least_seconds_under_the_target() {
+        let runs = [
+            run(1, 0.5, 1e-3),
+            run(1, 0.2, 5e-3),
+            run(1, 0.3, 9e-4),
+            run(2, 0.1, 1e-3),
+        ];
+        let f = fastest(&runs, &[1e-2, 1e-3, 1e-4]);
+        let get = |t: f64, n: usize| f.iter().find(|x| x.target == t && x.threads == n).unwrap();
+        assert_eq!(get(1e-2, 1).run.as_ref().unwrap().seconds, 0.2);
+        assert_eq!(get(1e-3, 1).run.as_ref().unwrap().seconds, 0.3);
+        assert_eq!(get(1e-3, 2).run.as_ref().unwrap().seconds, 0.1);
+        assert!(get(1e-4, 1).run.is_none());
+        let r = get(1e-2, 1).ratio().unwrap();
+        assert!((r - 0.2 / 0.0047).abs() < 1e-9);
+    }
+
+    #[test]
+    fn front_keeps_only_undominated_runs() {
+        let runs = [
+            run(1, 0.1, 1e-2),
+            run(1, 0.2, 2e-2),
+            run(1, 0.3, 1e-3),
+            run(1, 0.4, 1e-3),
+        ];
+        let f: Vec<f64> = front(&runs, "parallel", Some("m3"), 1)
+            .iter()
+            .map(|r| r.seconds)
+            .collect();
+        assert_eq!(f, [0.1, 0.3]);
+    }
+
+    #[test]
+    fn slow_rule_follows_the_levels() {
+        let b = |n: &str| Basis::from_name(n).unwrap();
+        assert!(slow_reason(&b("m3"), 6, 1e-7).is_none());
+        assert!(slow_reason(&b("m3"), 7, 1e-7).is_some());
+        assert!(slow_reason(&b("haar"), 6, 1e-7).is_some());
+        assert!(slow_reason(&b("haar"), 6, 1e-6).is_none());
+        assert!(slow_reason(&b("f3"), 6, 1e-6).is_some());
+        assert!(slow_reason(&b("f3"), 6, 1e-5).is_none());
+        assert!(slow_reason(&b("f2"), 5, 1e-7).is_some());
+        assert!(slow_reason(&b("f2"), 4, 1e-7).is_none());
+    }
+}
