@@ -374,7 +374,7 @@ fn run_time_to_accuracy(a: TimeToAccuracyArgs) -> anyhow::Result<()> {
             level,
             eps,
             ..
-        } => pb.set_message(format!("{config} {basis} L{level} eps {}", fmt_short(eps))),
+        } => pb.set_message(format!("{config} {basis} L{level} eps {}", tta::sci(eps))),
         Event::Timed(r) => {
             pb.suspend(|| {
                 say(format!(
@@ -382,7 +382,7 @@ fn run_time_to_accuracy(a: TimeToAccuracyArgs) -> anyhow::Result<()> {
                     r.config,
                     r.basis,
                     r.max_level,
-                    fmt_short(r.eps),
+                    tta::sci(r.eps),
                     r.threads,
                     if r.threads == 1 { "" } else { "s" },
                     r.links,
@@ -416,7 +416,7 @@ fn run_time_to_accuracy(a: TimeToAccuracyArgs) -> anyhow::Result<()> {
         say(format!(
             "{} ≤ {}, {} thread{}: {}{rp}",
             f.config,
-            fmt_short(f.target),
+            tta::sci(f.target),
             f.threads,
             if f.threads == 1 { "" } else { "s" },
             tta::describe(f)

@@ -124,6 +124,11 @@ fn fastest_row(f: &Fastest) -> Vec<String> {
     row
 }
 
+/// An eps or a target as written in the sweep: `1e-3`, `5e-4`.
+pub fn sci(x: f64) -> String {
+    format!("{x:e}")
+}
+
 /// One fastest run for people: `0.16 s (m3, eps 1e-4, L4)`, or `not reached`.
 pub fn describe(f: &Fastest) -> String {
     match &f.run {
@@ -131,7 +136,7 @@ pub fn describe(f: &Fastest) -> String {
             "{} s ({}, eps {}, L{})",
             fmt_short(r.seconds),
             r.basis,
-            fmt_short(r.eps),
+            sci(r.eps),
             r.max_level
         ),
         None => "not reached".into(),
@@ -240,7 +245,7 @@ fn plot(study: &Study, config: &str) -> LinePlot {
             t.extend([(lo, y), (hi, y), (f64::NAN, f64::NAN)]);
         }
         series.push(Series::new(
-            format!("targets {}", TARGETS.map(|t| format!("{t:e}")).join(", ")),
+            format!("targets {}", TARGETS.map(sci).join(", ")),
             t,
             false,
         ));
@@ -315,7 +320,7 @@ pub fn notebook(
         sweep
             .eps
             .iter()
-            .map(|&e| fmt_short(e))
+            .map(|&e| sci(e))
             .collect::<Vec<_>>()
             .join(", "),
         sweep
@@ -346,7 +351,7 @@ pub fn notebook(
                     .and_then(|f| f.renderpark.as_ref())
                     .map(|p| format!("; RenderPark {} s", fmt_short(p.solve_seconds)))
                     .unwrap_or_default();
-                format!("≤ {}: 1 thread {one}{all}{rp}", fmt_short(t))
+                format!("≤ {}: 1 thread {one}{all}{rp}", sci(t))
             })
             .collect();
         entries.push(Entry {
@@ -381,7 +386,7 @@ pub fn notebook(
                 ok &= ratio.is_some_and(|r| r <= factor);
                 text.push(format!(
                     "{config} ≤ {}: {} vs {} s{}",
-                    fmt_short(t),
+                    sci(t),
                     describe(f),
                     fmt_short(p.solve_seconds),
                     ratio
@@ -404,7 +409,7 @@ pub fn notebook(
         "{RENDERPARK_LABEL}, one thread, at {}: parallel {}, perpendicular {}",
         rp_targets
             .iter()
-            .map(|&t| fmt_short(t))
+            .map(|&t| sci(t))
             .collect::<Vec<_>>()
             .join(" / "),
         rp_text("parallel"),
@@ -423,7 +428,7 @@ pub fn notebook(
         format!(
             "Time to accuracy on {} threads: at most half of RenderPark's one-thread solve at {} (extra, not in the paper)",
             study.threads,
-            late.iter().map(|&t| fmt_short(t)).collect::<Vec<_>>().join(" and ")
+            late.iter().map(|&t| sci(t)).collect::<Vec<_>>().join(" and ")
         ),
         paper,
         format!("{sweep_text}: {}", text.join("; ")),
