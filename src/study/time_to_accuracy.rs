@@ -155,21 +155,27 @@ impl Sweep {
     }
 }
 
-/// Why a configuration is left out of a sweep as too slow, or None: eps
-/// below `c · 10^(L − 6)` with c = 1e-7 for M_M (M ≥ 2), 1e-6 for Haar and
-/// 1e-5 for F_M (M ≥ 2); see the module docs.
-pub fn slow_reason(basis: &Basis, level: u8, eps: f64) -> Option<String> {
+/// The smallest eps the sweep runs at level L unless told to run
+/// everything: `c · 10^(L − 6)` with c = 1e-7 for M_M (M ≥ 2), 1e-6 for
+/// Haar and 1e-5 for F_M (M ≥ 2); see the module docs.
+pub fn smallest_eps(basis: &Basis, level: u8) -> f64 {
     let c = match (basis.m(), basis.family()) {
         (1, _) => 1e-6,
         (_, Family::Multiwavelet) => 1e-7,
         (_, Family::Flatlet) => 1e-5,
     };
-    let smallest = c * 10f64.powi(level as i32 - 6);
+    crate::io::round_sig(c * 10f64.powi(level as i32 - 6), 3)
+}
+
+/// Why a configuration is left out of a sweep as too slow (eps below
+/// [`smallest_eps`]), or None.
+pub fn slow_reason(basis: &Basis, level: u8, eps: f64) -> Option<String> {
+    let smallest = smallest_eps(basis, level);
     (eps < smallest * (1.0 - 1e-9)).then(|| {
         format!(
             "{} at L = {level} below eps {}: over about 5 s a run",
             basis.name(),
-            outputs::sci(crate::io::round_sig(smallest, 3))
+            outputs::sci(smallest)
         )
     })
 }
@@ -210,7 +216,6 @@ pub struct Skipped {
 /// What [`run`] measured.
 #[derive(Debug, Clone)]
 pub struct Study {
-    pub sweep_command: String,
     pub runs: Vec<Run>,
     pub skipped: Vec<Skipped>,
     /// Threads of the global pool (the "all threads" rows; none when 1).
@@ -388,7 +393,6 @@ pub fn run(sweep: &Sweep, mut on: impl FnMut(Event<'_>)) -> anyhow::Result<Study
         runs.extend(rows);
     }
     Ok(Study {
-        sweep_command: sweep.command("DIR"),
         runs,
         skipped,
         threads,

@@ -8,7 +8,7 @@ use super::{
     fastest, front, renderpark, Event, Fastest, Run, Study, Sweep, RENDERPARK_LABEL, TARGETS,
 };
 use crate::io::{fmt_f64, fmt_short, round_sig, write_csv_atomic};
-use crate::plot::{line_plot, LinePlot, Series};
+use crate::plot::{line_plot, Corner, LinePlot, Series};
 use crate::study::convergence::display_name;
 use crate::study::notebook::{Claim, Entry};
 
@@ -143,12 +143,17 @@ pub fn describe(f: &Fastest) -> String {
     }
 }
 
-/// The configurations left out, one phrase per (basis, L).
+/// The configurations left out, as short phrases (`f3 L6 < 1e-5`), one per
+/// (basis, L).
 fn skipped_text(study: &Study) -> Vec<String> {
     let mut v: Vec<String> = Vec::new();
     for s in &study.skipped {
-        if !v.contains(&s.reason) {
-            v.push(s.reason.clone());
+        let smallest = crate::basis::Basis::from_name(&s.basis)
+            .map(|b| sci(super::smallest_eps(&b, s.max_level)))
+            .unwrap_or_default();
+        let t = format!("{} L{} < {smallest}", s.basis, s.max_level);
+        if !v.contains(&t) {
+            v.push(t);
         }
     }
     v
@@ -250,15 +255,20 @@ fn plot(study: &Study, config: &str) -> LinePlot {
             false,
         ));
     }
-    let mut notes = vec![
-        "wavrad: refine + solve wall seconds; error: relative L1 over 251² cell centres".into(),
-        "lines: the runs no faster run of the same basis beats (Pareto fronts)".into(),
+    let mut notes: Vec<String> = vec![
+        "wavrad: refine + solve wall seconds, relative L1 over 251² cell centres".into(),
+        "lines: Pareto fronts (no faster run of the basis is as accurate)".into(),
         "RenderPark: its CPU seconds on 1 thread, drawn at its target".into(),
-        "(its error ≤ the target, scored on 256² cell centres)".into(),
+        "(its error ≤ the target on 256² cell centres)".into(),
     ];
     let skipped = skipped_text(study);
-    if !skipped.is_empty() {
-        notes.push(format!("not run: {}", skipped.join("; ")));
+    for (i, chunk) in skipped.chunks(3).enumerate() {
+        let lead = if i == 0 {
+            "eps not run (over ~5 s): "
+        } else {
+            "    "
+        };
+        notes.push(format!("{lead}{}", chunk.join(", ")));
     }
     LinePlot {
         title: format!("Time to accuracy ({config}): receiver error vs seconds"),
@@ -268,7 +278,11 @@ fn plot(study: &Study, config: &str) -> LinePlot {
         log_y: true,
         series,
         notes,
-        size: (1000, 760),
+        // The legend and notes go under the plot, side by side: inside they
+        // would cover the target lines, which cross the whole plot.
+        legend_corner: Corner::Below,
+        notes_corner: Corner::Below,
+        size: (1200, 920),
         ..LinePlot::default()
     }
 }
