@@ -283,7 +283,6 @@ fn plot(study: &Study, config: &str) -> LinePlot {
         legend_corner: Corner::Below,
         notes_corner: Corner::Below,
         size: (1200, 920),
-        ..LinePlot::default()
     }
 }
 
