@@ -51,9 +51,10 @@ pub struct TimeToAccuracyArgs {
     /// Solves timed per run under 0.2 s (the median is reported) [default: 3; --quick: 1].
     #[arg(long, allow_hyphen_values = true)]
     pub repeats: Option<String>,
-    /// Also run the configurations left out as too slow (over about 5 s:
-    /// Haar at L = 6 below eps 1e-6, F2 and F3 at L = 6 below 1e-5 and at
-    /// L = 5 below 1e-6; ten times the eps a level above 6).
+    /// Also run the configurations left out as too slow (over about 5 s a
+    /// run): Haar at L = 6 below eps 1e-6, F2 and F3 at L = 5 below 1e-6 and
+    /// at L = 6 below 1e-5, M2–M4 at L = 7 below 1e-6 (the smallest eps run
+    /// grows ten times a level).
     #[arg(long)]
     pub all: bool,
     /// The reduced sweep of `wavrad figures`: M2–M4 at eps 1e-3 … 1e-6, L = 4, 5, timed once.
