@@ -51,7 +51,7 @@ fn study_writes_runs_fastest_and_plot() {
             "--eps",
             "1e-3,1e-4",
             "--levels",
-            "3,4",
+            "3,4,auto",
             "--repeats",
             "1",
             "--out",
@@ -69,8 +69,12 @@ fn study_writes_runs_fastest_and_plot() {
     assert_eq!(fheader, FASTEST_HEADER.join(","));
     assert_eq!(
         runs.len(),
-        2 * 2 * 2 * 2,
-        "4 configurations on 1 and 2 threads"
+        2 * 2 * 3 * 2,
+        "6 configurations on 1 and 2 threads"
+    );
+    assert_eq!(
+        runs.iter().filter(|r| r["level_rule"] == "auto").count(),
+        2 * 2 * 2
     );
 
     // Each configuration: a 1-thread and a 2-thread row with the same links
@@ -84,6 +88,7 @@ fn study_writes_runs_fastest_and_plot() {
             "basis",
             "eps",
             "max_level",
+            "level_rule",
             "links",
             "grid_l1",
             "grid_l2",
@@ -93,11 +98,15 @@ fn study_writes_runs_fastest_and_plot() {
             assert_eq!(a[c], b[c], "column {c}");
         }
         let level: u8 = a["max_level"].parse().unwrap();
+        // An auto row is `--max-level auto` (parallel's 1e-6 of the area: L ≤ 9).
+        let auto = a["level_rule"] == "auto";
+        assert_eq!(auto, level == 9, "{a:?}");
         let solved = quad::solve(
             &scene,
             &quad::Options {
                 eps: num(a, "eps"),
-                max_level: level,
+                max_level: if auto { 0 } else { level },
+                min_element_area: auto.then_some(1e-6),
                 samples: Some(1),
                 error: quad::ErrorRule::Grid,
                 ..quad::Options::new("parallel", Basis::from_name(&a["basis"]).unwrap())

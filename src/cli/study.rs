@@ -45,7 +45,9 @@ pub struct TimeToAccuracyArgs {
     /// Comma-separated eps values > 0, run coarsest first [default: 1e-2,1e-3,1e-4,1e-5,1e-6,1e-7; --quick: 1e-3 … 1e-6].
     #[arg(long, allow_hyphen_values = true)]
     pub eps: Option<String>,
-    /// Comma-separated levels L [default: 3,4,5,6; --quick: 4,5].
+    /// Comma-separated levels L, and `auto` for --max-level auto (no preset
+    /// depth, elements down to 1e-6 of the area) [default: 3,4,5,6,auto;
+    /// --quick: 4,5,auto].
     #[arg(long, allow_hyphen_values = true)]
     pub levels: Option<String>,
     /// Solves timed per run under 0.2 s (the median is reported) [default: 3; --quick: 1].
@@ -57,7 +59,7 @@ pub struct TimeToAccuracyArgs {
     /// grows ten times a level).
     #[arg(long)]
     pub all: bool,
-    /// The reduced sweep of `wavrad figures`: M2–M4 at eps 1e-3 … 1e-6, L = 4, 5, timed once.
+    /// The reduced sweep of `wavrad figures`: M2–M4 at eps 1e-3 … 1e-6, L = 4, 5 and auto, timed once.
     #[arg(long)]
     pub quick: bool,
     /// Output directory.
@@ -337,8 +339,10 @@ fn run_time_to_accuracy(a: TimeToAccuracyArgs) -> anyhow::Result<()> {
         }
     }
     if let Some(l) = &a.levels {
+        sweep.auto_level = l.split(',').any(|x| x == "auto");
         sweep.levels = l
             .split(',')
+            .filter(|&x| x != "auto")
             .map(|x| parse_level(x, "--levels"))
             .collect::<anyhow::Result<_>>()?;
     }
@@ -373,16 +377,21 @@ fn run_time_to_accuracy(a: TimeToAccuracyArgs) -> anyhow::Result<()> {
             config,
             basis,
             level,
+            auto,
             eps,
             ..
-        } => pb.set_message(format!("{config} {basis} L{level} eps {}", tta::sci(eps))),
+        } => pb.set_message(format!(
+            "{config} {basis} L{} eps {}",
+            tta::level_text(level, auto),
+            tta::sci(eps)
+        )),
         Event::Timed(r) => {
             pb.suspend(|| {
                 say(format!(
                     "{} {} L{} eps {}, {} thread{}: {} links, {} s, grid L1 {}",
                     r.config,
                     r.basis,
-                    r.max_level,
+                    tta::level_text(r.max_level, r.auto),
                     tta::sci(r.eps),
                     r.threads,
                     if r.threads == 1 { "" } else { "s" },

@@ -41,7 +41,8 @@ pub use fastest::{
     RENDERPARK_CSV, RENDERPARK_LABEL,
 };
 pub use outputs::{
-    describe, notebook, plot_name, sci, write_outputs, Written, FASTEST_HEADER, RUNS_HEADER,
+    describe, level_text, notebook, plot_name, sci, write_outputs, Written, FASTEST_HEADER,
+    RUNS_HEADER,
 };
 
 /// The error targets (relative L1 on the 251² grid): RenderPark's three and
@@ -83,6 +84,9 @@ pub struct Sweep {
     /// Run in this order per (basis, L), coarsest first.
     pub eps: Vec<f64>,
     pub levels: Vec<u8>,
+    /// Also run every (basis, eps) with `--max-level auto` (no preset depth,
+    /// elements down to [`crate::defaults::MIN_ELEMENT_AREA`] of the area).
+    pub auto_level: bool,
     pub repeats: Repeats,
     /// Run the configurations [`slow_reason`] would leave out.
     pub run_slow: bool,
@@ -103,13 +107,14 @@ impl Sweep {
             bases: bases(&DEFAULT_BASES),
             eps: DEFAULT_EPS.to_vec(),
             levels: DEFAULT_LEVELS.to_vec(),
+            auto_level: true,
             repeats: Repeats::default(),
             run_slow: false,
         }
     }
 
     /// The reduced sweep of `wavrad figures` (and `--quick`): M2–M4 at eps
-    /// 1e-3 … 1e-6 and L = 4, 5, each run timed once.
+    /// 1e-3 … 1e-6 and L = 4, 5 and auto, each run timed once.
     pub fn reduced(configs: &[&str]) -> Sweep {
         Sweep {
             bases: bases(&["m2", "m3", "m4"]),
@@ -130,6 +135,7 @@ impl Sweep {
             bases: bases(&["m2", "m3"]),
             eps: vec![1e-3, 1e-4],
             levels: vec![3, 4],
+            auto_level: false,
             ..Sweep::reduced(configs)
         }
     }
@@ -142,7 +148,13 @@ impl Sweep {
             self.configs.join(","),
             join(self.bases.iter().map(|b| b.name().to_string()).collect()),
             join(self.eps.iter().map(|&e| crate::io::fmt_f64(e)).collect()),
-            join(self.levels.iter().map(|l| l.to_string()).collect()),
+            join(
+                self.levels
+                    .iter()
+                    .map(|l| l.to_string())
+                    .chain(self.auto_level.then(|| "auto".to_string()))
+                    .collect()
+            ),
         );
         if self.repeats.count != Repeats::default().count {
             c.push_str(&format!(" --repeats {}", self.repeats.count));
@@ -186,7 +198,10 @@ pub struct Run {
     pub config: String,
     pub basis: String,
     pub eps: f64,
+    /// The finest level (with `auto`, the deepest the minimum area allows).
     pub max_level: u8,
+    /// Refined with `--max-level auto`.
+    pub auto: bool,
     /// 1, or the global pool's threads.
     pub threads: usize,
     pub links: u64,
@@ -210,6 +225,7 @@ pub struct Skipped {
     pub basis: String,
     pub eps: f64,
     pub max_level: u8,
+    pub auto: bool,
     pub reason: String,
 }
 
@@ -234,6 +250,7 @@ pub enum Event<'a> {
         config: &'a str,
         basis: &'a str,
         level: u8,
+        auto: bool,
         eps: f64,
     },
     /// A run is timed (one per thread count).
@@ -245,16 +262,25 @@ pub enum Event<'a> {
 pub struct Planned {
     pub config: String,
     pub basis: Basis,
+    /// The finest level; with `auto`, the level whose slow rule applies.
     pub level: u8,
+    /// `--max-level auto`.
+    pub auto: bool,
     pub eps: f64,
 }
+
+/// The slow rule of an `auto` run is that of this level (measured: M4 on
+/// `perpendicular` at eps 1e-7 takes 4.9 s, as M_M at L = 6).
+pub const AUTO_SLOW_LEVEL: u8 = 6;
 
 /// The configurations of a sweep that run, in order, and those left out.
 pub fn plan(sweep: &Sweep) -> (Vec<Planned>, Vec<Skipped>) {
     let (mut todo, mut skipped) = (Vec::new(), Vec::new());
     for config in &sweep.configs {
         for basis in &sweep.bases {
-            for &level in &sweep.levels {
+            let levels = sweep.levels.iter().map(|&l| (l, false));
+            let auto = sweep.auto_level.then_some((AUTO_SLOW_LEVEL, true));
+            for (level, auto) in levels.chain(auto) {
                 for &eps in &sweep.eps {
                     match slow_reason(basis, level, eps).filter(|_| !sweep.run_slow) {
                         Some(reason) => skipped.push(Skipped {
@@ -262,12 +288,14 @@ pub fn plan(sweep: &Sweep) -> (Vec<Planned>, Vec<Skipped>) {
                             basis: basis.name().into(),
                             eps,
                             max_level: level,
+                            auto,
                             reason,
                         }),
                         None => todo.push(Planned {
                             config: config.clone(),
                             basis: basis.clone(),
                             level,
+                            auto,
                             eps,
                         }),
                     }
@@ -326,12 +354,14 @@ pub fn run(sweep: &Sweep, mut on: impl FnMut(Event<'_>)) -> anyhow::Result<Study
     let mut scenes: Vec<(String, Scene)> = Vec::new();
     for (i, p) in todo.iter().enumerate() {
         let (config, basis, level, eps) = (&p.config, &p.basis, &p.level, &p.eps);
+        let auto = p.auto;
         on(Event::Started {
             index: i + 1,
             count: todo.len(),
             config,
             basis: basis.name(),
             level: *level,
+            auto,
             eps: *eps,
         });
         if !scenes.iter().any(|(c, _)| c == config) {
@@ -343,6 +373,7 @@ pub fn run(sweep: &Sweep, mut on: impl FnMut(Event<'_>)) -> anyhow::Result<Study
             max_level: *level,
             samples: Some(1),
             error: quad::ErrorRule::Grid,
+            min_element_area: auto.then_some(crate::defaults::MIN_ELEMENT_AREA),
             ..quad::Options::new(config.as_str(), basis.clone())
         };
         let mut pools: Vec<(usize, Option<&rayon::ThreadPool>)> = vec![(1, Some(&one))];
@@ -358,7 +389,7 @@ pub fn run(sweep: &Sweep, mut on: impl FnMut(Event<'_>)) -> anyhow::Result<Study
                 None => timed(scene, &options, sweep.repeats)?,
             };
             let (composite_l1, composite_level) = *composite.get_or_insert_with(|| {
-                let level = (*level).min(COMPOSITE_MAX_LEVEL);
+                let level = solved.stats.max_level.min(COMPOSITE_MAX_LEVEL);
                 let exact =
                     analytic::exact_receiver(config, scene).expect("analytic configuration");
                 let e = analytic::relative_l1_error(
@@ -373,7 +404,8 @@ pub fn run(sweep: &Sweep, mut on: impl FnMut(Event<'_>)) -> anyhow::Result<Study
                 config: config.clone(),
                 basis: basis.name().into(),
                 eps: *eps,
-                max_level: *level,
+                max_level: solved.stats.max_level,
+                auto,
                 threads: *n,
                 links: solved.stats.work.links,
                 refine_seconds: micro(refine),

@@ -172,6 +172,7 @@ mod tests {
             basis: "m3".into(),
             eps: 1e-4,
             max_level: 4,
+            auto: false,
             threads,
             links: 1,
             refine_seconds: seconds,

@@ -13,11 +13,12 @@ use crate::study::convergence::display_name;
 use crate::study::notebook::{Claim, Entry};
 
 /// The columns of `time_to_accuracy.csv`, one row per run.
-pub const RUNS_HEADER: [&str; 14] = [
+pub const RUNS_HEADER: [&str; 15] = [
     "config",
     "basis",
     "eps",
     "max_level",
+    "level_rule",
     "threads",
     "links",
     "refine_seconds",
@@ -31,7 +32,7 @@ pub const RUNS_HEADER: [&str; 14] = [
 ];
 
 /// The columns of `time_to_accuracy_fastest.csv`.
-pub const FASTEST_HEADER: [&str; 14] = [
+pub const FASTEST_HEADER: [&str; 15] = [
     "config",
     "target",
     "threads",
@@ -39,6 +40,7 @@ pub const FASTEST_HEADER: [&str; 14] = [
     "basis",
     "eps",
     "max_level",
+    "level_rule",
     "links",
     "seconds",
     "grid_l1",
@@ -82,6 +84,7 @@ fn run_row(r: &Run) -> Vec<String> {
         r.basis.clone(),
         fmt_f64(r.eps),
         r.max_level.to_string(),
+        level_rule(r.auto).into(),
         r.threads.to_string(),
         r.links.to_string(),
         fmt_f64(r.refine_seconds),
@@ -103,13 +106,14 @@ fn fastest_row(f: &Fastest) -> Vec<String> {
             r.basis.clone(),
             fmt_f64(r.eps),
             r.max_level.to_string(),
+            level_rule(r.auto).into(),
             r.links.to_string(),
             fmt_f64(r.seconds),
             fmt_f64(r.grid_l1),
         ]),
         None => {
             row.push("not reached".into());
-            row.extend(std::iter::repeat_n(String::new(), 6));
+            row.extend(std::iter::repeat_n(String::new(), 7));
         }
     }
     match &f.renderpark {
@@ -122,6 +126,25 @@ fn fastest_row(f: &Fastest) -> Vec<String> {
             .unwrap_or_default(),
     );
     row
+}
+
+/// `fixed` or `auto` (`--max-level auto`).
+fn level_rule(auto: bool) -> &'static str {
+    if auto {
+        "auto"
+    } else {
+        "fixed"
+    }
+}
+
+/// A level for people: `4`, or `auto` with the deepest level it allowed
+/// (`auto≤9`).
+pub fn level_text(level: u8, auto: bool) -> String {
+    if auto {
+        format!(" auto (≤{level})")
+    } else {
+        level.to_string()
+    }
 }
 
 /// An eps or a target as written in the sweep: `1e-3`, `5e-4`.
@@ -137,7 +160,7 @@ pub fn describe(f: &Fastest) -> String {
             fmt_short(r.seconds),
             r.basis,
             sci(r.eps),
-            r.max_level
+            level_text(r.max_level, r.auto)
         ),
         None => "not reached".into(),
     }
@@ -151,7 +174,11 @@ fn skipped_text(study: &Study) -> Vec<String> {
         let smallest = crate::basis::Basis::from_name(&s.basis)
             .map(|b| sci(super::smallest_eps(&b, s.max_level)))
             .unwrap_or_default();
-        let t = format!("{} L{} < {smallest}", s.basis, s.max_level);
+        let t = format!(
+            "{} L{} < {smallest}",
+            s.basis,
+            level_text(s.max_level, s.auto)
+        );
         if !v.contains(&t) {
             v.push(t);
         }
@@ -307,11 +334,13 @@ pub fn notebook(
             config,
             basis,
             level,
+            auto,
             eps,
         } = e
         {
             progress(format!(
-                "{config} {basis} L{level} eps={} (configuration {index} of {count})",
+                "{config} {basis} L{} eps={} (configuration {index} of {count})",
+                level_text(level, auto),
                 fmt_f64(eps)
             ))
         }
