@@ -97,6 +97,7 @@ impl Ctx<'_> {
         }
         let mut h = [0.0; MAX_N];
         let h = &mut h[..n];
+        let mut row_kernel = [0.0; 10];
         // The receiver row's partial sums: `row[c·n + b] = Σ_j w_j φ_c(v_j) h_j[b]`.
         let mut row = [0.0; MAX_M * MAX_N];
         let row = &mut row[..m * n];
@@ -108,19 +109,26 @@ impl Ctx<'_> {
                 let x = self.rq.point(u);
                 h.fill(0.0);
                 for si in 0..np {
-                    let mut t = [0.0; MAX_M];
-                    let mut any = false;
-                    for sj in 0..np {
-                        let s = si * np + sj;
-                        let mut gk = g_kernel(x, nr, ys[s], ns) * wts[s];
-                        if gk != 0.0 {
-                            if let Some(o) = &self.occlusion {
+                    // The row's kernel samples first (no branch on the
+                    // occlusion in the kernel loop), then its rays.
+                    let ks = &mut row_kernel[..np];
+                    let (yr, wr_s) = (&ys[si * np..(si + 1) * np], &wts[si * np..(si + 1) * np]);
+                    for ((k, y), w) in ks.iter_mut().zip(yr).zip(wr_s) {
+                        *k = g_kernel(x, nr, *y, ns) * w;
+                    }
+                    if let Some(o) = &self.occlusion {
+                        for (k, y) in ks.iter_mut().zip(yr) {
+                            if *k != 0.0 {
                                 self.rays += 1;
-                                if o.bvh.segment_blocked_among(x, ys[s], o.blockers) {
-                                    gk = 0.0;
+                                if o.bvh.segment_blocked_among(x, *y, o.blockers) {
+                                    *k = 0.0;
                                 }
                             }
                         }
+                    }
+                    let mut t = [0.0; MAX_M];
+                    let mut any = false;
+                    for (sj, &gk) in ks.iter().enumerate() {
                         if gk != 0.0 {
                             any = true;
                             t[..m]
