@@ -77,8 +77,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(links) = solved.budget_cut() {
         warn_budget_cut(options.max_links, solved.link_cap, links);
     }
+    let t_write = std::time::Instant::now();
     solved.write(staged.path())?;
     commit(staged)?;
+    let write_seconds = t_write.elapsed().as_secs_f64();
     let st = &solved.stats;
     let mut error = st
         .grid_l1_error
@@ -88,8 +90,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(e) = st.relative_l1_error {
         error.push_str(&format!(", composite L1 {e:.3e}"));
     }
+    let error_seconds = st
+        .error_seconds
+        .map(|e| format!(", error {e:.3} s"))
+        .unwrap_or_default();
     say(format!(
-        "solve: {} links{error}, {:.3} s -> {} (stats.json, samples.csv, render.png)",
+        "solve: {} links{error}; refine + solve {:.3} s{error_seconds}, writing {write_seconds:.3} s \
+         -> {} (stats.json, samples.csv, render.png)",
         c.links,
         c.refine_seconds + c.solve_seconds,
         a.out.display(),
