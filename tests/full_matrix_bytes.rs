@@ -94,14 +94,20 @@ fn quad_full_matrix_bytes_is_the_measured_peak() {
             bound,
             hs.links.len() as u128 * wavrad::pipeline::link_bytes(m4 as usize)
         );
-        // The two formulas the bound replaces fall short of the peak: the
-        // surfaces² one by 1.2× to 50×, one copy of the coefficients by 5×
-        // to 50×.
+        // One copy of the coefficients (a formula the bound replaces) falls
+        // short of the peak by 3× or more: refinement holds about four (the
+        // pass's links share theirs with the reused pass and the result).
+        // The surfaces² formula (printed) is 0.02–1.1 of the peak: no bound.
         let surfaces = world.scene.quads.len() as u128;
         let squared = surfaces.pow(2) << (4 * level as u32);
-        assert!(squared * m4 * 8 < peak, "{scene} {basis}");
+        eprintln!(
+            "  surfaces² formula / peak {:.2}",
+            (squared * m4 * 8) as f64 / peak as f64
+        );
+        // Since the links share their coefficients, the bound is above the peak.
+        assert!(bound > peak, "{scene} {basis}: bound {bound}, peak {peak}");
         assert!(
-            hs.links.len() as u128 * m4 * 8 * 4 < peak,
+            hs.links.len() as u128 * m4 * 8 * 3 < peak,
             "{scene} {basis}"
         );
         drop(hs);
