@@ -4,7 +4,7 @@
 //! behind the memory caps of `wavrad solve`, `render` and `flatland solve`)
 //! must predict to within a factor of 1.6 either way. The streamed full
 //! matrix of a one-bounce scene stores no coefficients: its peak stays under
-//! half the bound.
+//! 0.6 of the bound (it moves with the threads' scheduling).
 //!
 //! The tests run one after another (a lock), so that each peak is its own.
 
@@ -117,7 +117,12 @@ fn quad_full_matrix_bytes_is_the_measured_peak() {
             });
             eprintln!("  streamed: peak {streamed} B");
             assert!(hs.links.is_empty());
-            assert!(2 * streamed < bound, "{scene} {basis}: streamed {streamed}");
+            // The streamed peak moves with the threads' scheduling (perpendicular
+            // M4: 0.45–0.51 of the bound over repeated runs on 2 threads).
+            assert!(
+                5 * streamed < 3 * bound,
+                "{scene} {basis}: streamed {streamed}"
+            );
         }
     }
 }

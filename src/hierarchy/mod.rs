@@ -175,6 +175,26 @@ pub trait World: Sync {
         let _ = tolerance;
         self.link_coefficients(basis, recv, src)
     }
+    /// Whether [`World::link_coefficients_sampled`] uses the oracle's
+    /// samples (refinement keeps them for the links only then).
+    fn reuses_oracle_samples(&self) -> bool {
+        false
+    }
+    /// [`World::link_coefficients_within`] given the kernel oracle's samples
+    /// of the pair ([`oracle::OracleSamples`]). A world may use them as its
+    /// quadrature where that rule meets `tolerance` (and must then give
+    /// coefficients within it); the default ignores them.
+    fn link_coefficients_sampled(
+        &self,
+        basis: &Basis,
+        recv: NodeKey,
+        src: NodeKey,
+        tolerance: f64,
+        samples: &oracle::OracleSamples<'_>,
+    ) -> PairCoefficients {
+        let _ = samples;
+        self.link_coefficients_within(basis, recv, src, tolerance)
+    }
     /// Centre (world coordinates) and diameter of a node, for the geometric oracle.
     fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64);
 }

@@ -219,6 +219,29 @@ pub fn ask_oracle<W: World + ?Sized>(
     p: NodeKey,
     q: NodeKey,
 ) -> OracleMeasure {
+    ask_oracle_sampled(world, rule, p, q).0
+}
+
+/// The kernel oracle's samples of a pair: `values[i·K + j] =
+/// transport(recv, u_i, src, v_j)` at the tensor points (u-major, K per
+/// node) of the per-axis rule `nodes`/`weights` on [0, 1] mapped into both
+/// nodes.
+#[derive(Debug, Clone, Copy)]
+pub struct OracleSamples<'a> {
+    pub values: &'a [f64],
+    pub nodes: &'a [f64],
+    pub weights: &'a [f64],
+}
+
+/// [`ask_oracle`], and its samples of the kernel at the tensor points of
+/// `rule.eval_nodes` in both nodes (`g[i·K + j]`, u-major), which
+/// [`World::link_coefficients_sampled`] may reuse.
+pub fn ask_oracle_sampled<W: World + ?Sized>(
+    world: &W,
+    rule: &OracleRule,
+    p: NodeKey,
+    q: NodeKey,
+) -> (OracleMeasure, Vec<f64>) {
     let (ps, qs) = (p.surface(), q.surface());
     let (lp, wp) = W::Domain::param_box(p);
     let (lq, wq) = W::Domain::param_box(q);
@@ -254,11 +277,12 @@ pub fn ask_oracle<W: World + ?Sized>(
             transport += w * gij;
         }
     }
-    OracleMeasure {
+    let measure = OracleMeasure {
         misfit: misfit * measure,
         transport: transport * measure,
         kernel_evaluations: (sampled + g.len()) as u64,
-    }
+    };
+    (measure, g)
 }
 
 /// The cheaper geometric oracle (as in the original HR): the transport

@@ -25,7 +25,9 @@ use rustc_hash::FxHashMap as HashMap;
 
 use rayon::prelude::*;
 
-use super::oracle::{ask_geometric, ask_oracle, OracleMeasure, OracleRule};
+use super::oracle::{
+    ask_geometric, ask_oracle, ask_oracle_sampled, OracleMeasure, OracleRule, OracleSamples,
+};
 use super::params::{Observer, Oracle, RefineParams, Split};
 use super::solution::Solution;
 use super::{Domain, NodeKey, Visibility, World};
@@ -56,6 +58,9 @@ pub(super) struct SurfaceCache {
     /// Link coefficients and the quadrature tolerance they were computed to.
     coeffs: HashMap<(NodeKey, NodeKey), (f64, Vec<f64>)>,
     brightness: HashMap<NodeKey, f64>,
+    /// The kernel oracle's samples of the pairs this pass linked, for
+    /// [`World::link_coefficients_sampled`] (dropped once used).
+    samples: HashMap<(NodeKey, NodeKey), Vec<f64>>,
     /// The links (and linked pairs) of the last unbudgeted pass, kept to
     /// be reused as they are when no brightness it read has changed.
     last_links: Option<(Vec<Link>, usize)>,
@@ -188,17 +193,38 @@ pub(super) fn prefetch_brightness<W: World + ?Sized>(
 
 /// The oracle's measures of a pair (no caching).
 fn pair_info<W: World + ?Sized>(ctx: &Ctx<'_, W>, p: NodeKey, q: NodeKey) -> PairInfo {
+    pair_info_sampled(ctx, p, q).0
+}
+
+/// Whether a pass keeps the kernel oracle's samples for the links: the
+/// world reuses them, and eps > 0 (at eps = 0 every link is the world's
+/// own, as the dense matrix's are).
+fn keeps_samples<W: World + ?Sized>(ctx: &Ctx<'_, W>) -> bool {
+    ctx.params.eps > 0.0 && ctx.params.oracle == Oracle::Kernel && ctx.world.reuses_oracle_samples()
+}
+
+/// [`pair_info`], with the kernel oracle's samples where the pass keeps them.
+fn pair_info_sampled<W: World + ?Sized>(
+    ctx: &Ctx<'_, W>,
+    p: NodeKey,
+    q: NodeKey,
+) -> (PairInfo, Option<Vec<f64>>) {
     let world = ctx.world;
     let vis = world.visibility(p, q);
-    let measure = match ctx.params.oracle {
-        Oracle::Kernel => ask_oracle(world, ctx.rule, p, q),
-        Oracle::Geometric => ask_geometric(world, ctx.basis, p, q),
+    let (measure, samples) = match ctx.params.oracle {
+        Oracle::Kernel if keeps_samples(ctx) => {
+            let (m, g) = ask_oracle_sampled(world, ctx.rule, p, q);
+            (m, Some(g))
+        }
+        Oracle::Kernel => (ask_oracle(world, ctx.rule, p, q), None),
+        Oracle::Geometric => (ask_geometric(world, ctx.basis, p, q), None),
     };
-    PairInfo {
+    let info = PairInfo {
         measure,
         vis,
         near_singular: world.touching(p, q),
-    }
+    };
+    (info, samples)
 }
 
 /// Caches `info` for (p, q) and counts its work.
@@ -334,18 +360,27 @@ pub(super) fn linked_pairs<W: World + ?Sized>(
                 (ctx.splittable(p) || ctx.splittable(q)) && !cache.info.contains_key(&(p, q))
             })
             .collect();
-        let infos: Vec<PairInfo> = missing
+        let infos: Vec<(PairInfo, Option<Vec<f64>>)> = missing
             .par_iter()
-            .map(|&(p, q)| pair_info(ctx, p, q))
+            .map(|&(p, q)| pair_info_sampled(ctx, p, q))
             .collect();
-        for (&(p, q), info) in missing.iter().zip(infos) {
+        let mut fresh: HashMap<(NodeKey, NodeKey), Vec<f64>> = HashMap::default();
+        for (&(p, q), (info, samples)) in missing.iter().zip(infos) {
             store_info(cache, p, q, info);
+            if let Some(g) = samples {
+                fresh.insert((p, q), g);
+            }
         }
         prefetch_brightness(ctx, cache, frontier.iter().map(|&(_, q)| q));
         let mut next = Vec::new();
         for (p, q) in frontier {
             match decide(ctx, cache, p, q) {
-                Decision::Link => linked.push((p, q)),
+                Decision::Link => {
+                    if let Some(g) = fresh.remove(&(p, q)) {
+                        cache.samples.insert((p, q), g);
+                    }
+                    linked.push((p, q));
+                }
                 Decision::Split {
                     split_p, split_q, ..
                 } => next.extend(child_pairs::<W::Domain>(p, q, split_p, split_q)),
@@ -374,10 +409,31 @@ pub(super) fn links_of<W: World + ?Sized>(
         .iter()
         .filter_map(|&(p, q)| coefficients_needed(ctx, cache, p, q, rho).map(|t| ((p, q), t)))
         .collect();
+    let samples: Vec<Option<Vec<f64>>> = todo
+        .iter()
+        .map(|(key, _)| cache.samples.remove(key))
+        .collect();
+    cache.samples.clear();
+    let rule = ctx.rule;
     let computed: Vec<_> = todo
         .par_iter()
-        .map(|&((p, q), t)| ctx.world.link_coefficients_within(ctx.basis, p, q, t))
+        .zip(samples.par_iter())
+        .map(|(&((p, q), t), g)| match g {
+            Some(g) => ctx.world.link_coefficients_sampled(
+                ctx.basis,
+                p,
+                q,
+                t,
+                &OracleSamples {
+                    values: g,
+                    nodes: &rule.eval_nodes,
+                    weights: &rule.eval_weights,
+                },
+            ),
+            None => ctx.world.link_coefficients_within(ctx.basis, p, q, t),
+        })
         .collect();
+    drop(samples);
     for (&(key, t), c) in todo.iter().zip(computed) {
         cache.kernel_evaluations += c.kernel_evaluations;
         cache.rays += c.rays;

@@ -219,6 +219,39 @@ impl World for QuadWorld {
         c.rays += estimate.rays;
         c
     }
+    fn reuses_oracle_samples(&self) -> bool {
+        true
+    }
+    /// Unblocked M_M pairs whose own rule would be Gauss with at most the
+    /// oracle's points per axis take the oracle's samples
+    /// ([`quadrature::link_coefficients_from_samples`]); the others, and
+    /// partly visible pairs (a ray per sample), their own rules.
+    fn link_coefficients_sampled(
+        &self,
+        basis: &Basis,
+        recv: NodeKey,
+        src: NodeKey,
+        tolerance: f64,
+        samples: &crate::hierarchy::oracle::OracleSamples<'_>,
+    ) -> PairCoefficients {
+        let blockers = self.blockers(recv, src);
+        if blockers.is_empty() {
+            let estimate = self.estimate(recv, src, &blockers);
+            if let Some(mut c) = quadrature::link_coefficients_from_samples(
+                basis,
+                &self.geoms,
+                recv,
+                src,
+                estimate.fraction,
+                tolerance,
+                samples,
+            ) {
+                c.rays += estimate.rays;
+                return c;
+            }
+        }
+        self.link_coefficients_within(basis, recv, src, tolerance)
+    }
     fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64) {
         let (lo, w) = Square::param_box(key);
         let g = &self.geoms[key.surface()];

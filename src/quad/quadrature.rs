@@ -50,11 +50,13 @@ mod contour;
 mod ctx;
 mod remainder;
 mod rules;
+mod sampled;
 mod separated;
 mod singular;
 
 pub use contour::contour_area_form_factor;
 pub use ctx::{node_functions, Occlusion};
+pub use sampled::link_coefficients_from_samples;
 
 use super::geom::{add, norm, polygon_diameter, sub, QuadGeom};
 use crate::basis::Basis;
@@ -66,6 +68,43 @@ fn constant_jacobian(q: &QuadGeom) -> Option<f64> {
     let [c0, c1, c2, c3] = q.corners;
     let skew = norm(sub(add(c0, c2), add(c1, c3)));
     (skew <= 1e-12 * polygon_diameter(&q.corners)).then(|| q.area())
+}
+
+/// The integration state of the node pair (recv, src).
+fn new_ctx<'a>(
+    basis: &'a Basis,
+    quads: &'a [QuadGeom],
+    recv: NodeKey,
+    src: NodeKey,
+    visibility: f64,
+    tolerance: f64,
+    occlusion: Option<Occlusion<'a>>,
+) -> Ctx<'a> {
+    let m = basis.m();
+    let n = m * m;
+    let box_inner = basis.boxes_per_axis().is_some();
+    let rq = &quads[recv.surface()];
+    Ctx {
+        basis,
+        rq,
+        sq: &quads[src.surface()],
+        rkey: recv,
+        skey: src,
+        n,
+        box_inner,
+        p_min: basis.separated_points(),
+        recv_jacobian: if box_inner {
+            constant_jacobian(rq)
+        } else {
+            None
+        },
+        tolerance: tolerance.max(0.0),
+        occlusion,
+        scale: if occlusion.is_some() { visibility } else { 1.0 },
+        k: vec![0.0; n * n],
+        evals: 0,
+        rays: 0,
+    }
 }
 
 /// Accurate ρ-free φφ coefficients of a node pair, times `visibility`.
@@ -113,32 +152,8 @@ pub fn link_coefficients_occluded(
     tolerance: f64,
     occlusion: Option<Occlusion<'_>>,
 ) -> PairCoefficients {
-    let m = basis.m();
-    let n = m * m;
     let boxes_per_axis = basis.boxes_per_axis();
-    let box_inner = boxes_per_axis.is_some();
-    let rq = &quads[recv.surface()];
-    let mut ctx = Ctx {
-        basis,
-        rq,
-        sq: &quads[src.surface()],
-        rkey: recv,
-        skey: src,
-        n,
-        box_inner,
-        p_min: basis.separated_points(),
-        recv_jacobian: if box_inner {
-            constant_jacobian(rq)
-        } else {
-            None
-        },
-        tolerance: tolerance.max(0.0),
-        occlusion,
-        scale: if occlusion.is_some() { visibility } else { 1.0 },
-        k: vec![0.0; n * n],
-        evals: 0,
-        rays: 0,
-    };
+    let mut ctx = new_ctx(basis, quads, recv, src, visibility, tolerance, occlusion);
     let boxes = |key: NodeKey| -> Vec<SubBox> {
         let (lo, w) = Square::param_box(key);
         let per = boxes_per_axis.unwrap_or(1);

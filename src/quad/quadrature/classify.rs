@@ -18,63 +18,95 @@ fn sphere_gap(a: &[V3; 4], b: &[V3; 4]) -> f64 {
     (norm(sub(ca, cb)) - radius(a, ca) - radius(b, cb)).max(0.0)
 }
 
+/// The rule a sub-pair takes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Rule {
+    /// Tensor Gauss with this many points per axis.
+    Gauss(usize),
+    /// Boxes: exact inner integral under a p×p Gauss outer rule.
+    BoxLambert(usize),
+    /// Boxes on a parallelogram receiver (its constant Jacobian).
+    BoxContour(f64),
+    /// Boxes, graded rules.
+    BoxGraded,
+    /// M_M, nearly touching: split both boxes into 4.
+    Split,
+    /// M_M, touching or nearly so: singularity subtraction.
+    Singular,
+}
+
 impl Ctx<'_> {
-    pub(super) fn pair(&mut self, p: SubBox, q: SubBox, depth: usize) {
-        let pp = self.rq.box_polygon(p.lo, p.w);
-        let qp = self.sq.box_polygon(q.lo, q.w);
-        let size = polygon_diameter(&pp).max(polygon_diameter(&qp));
+    /// The rule of sub-pair (p, q) with image polygons `pp`, `qp`, at
+    /// split depth `depth`.
+    pub(super) fn rule(&self, pp: &[V3; 4], qp: &[V3; 4], depth: usize) -> Rule {
+        let size = polygon_diameter(pp).max(polygon_diameter(qp));
         // A far pair's rule is the basis's own whatever its exact distance:
         // when a lower bound of the distance (bounding spheres) already
         // gives p_min points, the exact polygon distance (the costlier part
         // of a far pair) would give the same rule.
-        let bound = sphere_gap(&pp, &qp);
+        let bound = sphere_gap(pp, qp);
         let separated = if self.box_inner { 2.0 } else { 1.0 };
         if bound >= separated * size {
             let full = if self.box_inner { 7.5 } else { 5.0 };
-            let digits = self.digits(&pp, &qp, bound, full);
+            let digits = self.digits(pp, qp, bound, full);
             if points_for(bound / size, self.p_min, digits) == self.p_min {
-                self.gauss(p, q, self.p_min);
-                return;
+                return Rule::Gauss(self.p_min);
             }
         }
-        let dist = polygon_polygon(&pp, &qp);
+        let dist = polygon_polygon(pp, qp);
         let rho = dist / size;
         if self.box_inner {
             if rho >= 2.0 {
-                let digits = self.digits(&pp, &qp, dist, 7.5);
+                let digits = self.digits(pp, qp, dist, 7.5);
                 let np = points_for(rho, self.p_min, digits);
                 if np <= 3 {
-                    self.gauss(p, q, np);
+                    Rule::Gauss(np)
                 } else {
-                    // Exact inner integral (Lambert, ~10 kernel samples' cost)
-                    // under a p×p Gauss outer rule: p² evaluations, not p⁴.
-                    let rule: Vec<(f64, f64)> = gauss_rule(np).mapped(0.0, 1.0).collect();
-                    self.box_lambert(p, q, &pp, &qp, &rule, &rule);
+                    Rule::BoxLambert(np)
                 }
             } else if let Some(jr) = self.recv_jacobian {
-                self.box_contour(p, q, &pp, &qp, jr);
+                Rule::BoxContour(jr)
             } else {
-                self.box_graded(p, q, &pp, &qp);
+                Rule::BoxGraded
             }
         } else if rho >= 1.0 {
             // M_M pairs that the oracle links away from the singularity need
             // less than boxes: 5/ln 2ρ gives ~1e-6 relative.
-            let digits = self.digits(&pp, &qp, dist, 5.0);
-            let np = points_for(rho, self.p_min, digits);
-            self.gauss(p, q, np);
-        } else if let Some(np) = self.near_points(&pp, &qp, dist, rho) {
-            self.gauss(p, q, np);
+            let digits = self.digits(pp, qp, dist, 5.0);
+            Rule::Gauss(points_for(rho, self.p_min, digits))
+        } else if let Some(np) = self.near_points(pp, qp, dist, rho) {
+            Rule::Gauss(np)
         } else if rho > 0.1 && depth < 4 {
-            let tolerance = self.tolerance;
-            self.tolerance /= 16.0;
-            for c in p.children() {
-                for d in q.children() {
-                    self.pair(c, d, depth + 1);
-                }
-            }
-            self.tolerance = tolerance;
+            Rule::Split
         } else {
-            self.singular(p, q, &pp, &qp);
+            Rule::Singular
+        }
+    }
+
+    pub(super) fn pair(&mut self, p: SubBox, q: SubBox, depth: usize) {
+        let pp = self.rq.box_polygon(p.lo, p.w);
+        let qp = self.sq.box_polygon(q.lo, q.w);
+        match self.rule(&pp, &qp, depth) {
+            Rule::Gauss(np) => self.gauss(p, q, np),
+            Rule::BoxLambert(np) => {
+                // Exact inner integral (Lambert, ~10 kernel samples' cost)
+                // under a p×p Gauss outer rule: p² evaluations, not p⁴.
+                let rule: Vec<(f64, f64)> = gauss_rule(np).mapped(0.0, 1.0).collect();
+                self.box_lambert(p, q, &pp, &qp, &rule, &rule);
+            }
+            Rule::BoxContour(jr) => self.box_contour(p, q, &pp, &qp, jr),
+            Rule::BoxGraded => self.box_graded(p, q, &pp, &qp),
+            Rule::Split => {
+                let tolerance = self.tolerance;
+                self.tolerance /= 16.0;
+                for c in p.children() {
+                    for d in q.children() {
+                        self.pair(c, d, depth + 1);
+                    }
+                }
+                self.tolerance = tolerance;
+            }
+            Rule::Singular => self.singular(p, q, &pp, &qp),
         }
     }
 }
