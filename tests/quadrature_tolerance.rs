@@ -11,35 +11,20 @@ use wavrad::hierarchy::{Domain, NodeKey, Square, World};
 use wavrad::quad::quadrature::link_coefficients_within;
 use wavrad::quad::{QuadWorld, Scene};
 
-/// max |k_τ − k_0| in units of ∫∫ G dA dA (k is per receiver parameter
-/// measure and per source node function: × w_r w_s and the receiver's
-/// area), and the pair's ∫∫ G dA dA.
-fn error_and_transport(w: &QuadWorld, b: &Basis, r: NodeKey, s: NodeKey, tau: f64) -> (f64, f64) {
-    let geoms: Vec<_> = w.scene.quads.iter().map(|q| q.geom).collect();
-    let exact = link_coefficients_within(b, &geoms, r, s, 1.0, 0.0);
-    let got = link_coefficients_within(b, &geoms, r, s, 1.0, tau);
-    let scale =
-        Square::param_box(r).1 * Square::param_box(s).1 * w.scene.quads[r.surface()].geom.area();
-    let err = exact
-        .k
-        .iter()
-        .zip(&got.k)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
-    (err * scale, exact.k[0] * scale)
-}
-
-#[test]
-fn coefficients_are_within_the_tolerance() {
-    let mut worst: f64 = 0.0;
+/// Every pair the tests check: on `parallel` and `perpendicular`, M2–M4,
+/// levels 1–5, the receiver node under the emitter's corner and its
+/// neighbours and source nodes near them, with the world, its quads and
+/// the factor that puts coefficients in units of ∫∫ G dA dA (k is per
+/// receiver parameter measure and per source node function: × w_r w_s and
+/// the receiver's area).
+fn for_each_pair(mut f: impl FnMut(&Pair<'_>)) {
     for scene in ["parallel", "perpendicular"] {
-        let w = QuadWorld::new(Scene::builtin(scene).unwrap(), 0);
+        let world = QuadWorld::new(Scene::builtin(scene).unwrap(), 0);
+        let geoms: Vec<_> = world.scene.quads.iter().map(|q| q.geom).collect();
         for name in ["m2", "m3", "m4"] {
-            let b = Basis::from_name(name).unwrap();
+            let basis = Basis::from_name(name).unwrap();
             for level in 1..=5u8 {
                 let per = 1u64 << level;
-                // The receiver node under the emitter's corner and its
-                // neighbours; the source nodes near it.
                 for (ri, si) in [
                     (0, 0),
                     (per / 2, 0),
@@ -48,20 +33,64 @@ fn coefficients_are_within_the_tolerance() {
                 ] {
                     let r = NodeKey::new(0, level, ri % (per * per));
                     let s = NodeKey::new(1, level, si % (per * per));
-                    let (_, t) = error_and_transport(&w, &b, r, s, 0.0);
-                    for rel in [1e-2, 1e-3, 1e-4] {
-                        let tau = rel * t.abs();
-                        let (err, _) = error_and_transport(&w, &b, r, s, tau);
-                        worst = worst.max(err / tau);
-                        assert!(
-                            err <= tau,
-                            "{scene} {name} level {level} ({ri}, {si}) τ = {rel:e}·T: error {err:.3e} > τ {tau:.3e}"
-                        );
-                    }
+                    let scale = Square::param_box(r).1
+                        * Square::param_box(s).1
+                        * world.scene.quads[r.surface()].geom.area();
+                    f(&Pair {
+                        label: format!("{scene} {name} level {level} ({ri}, {si})"),
+                        world: &world,
+                        geoms: &geoms,
+                        basis: &basis,
+                        r,
+                        s,
+                        scale,
+                    });
                 }
             }
         }
     }
+}
+
+struct Pair<'a> {
+    label: String,
+    world: &'a QuadWorld,
+    geoms: &'a [wavrad::quad::geom::QuadGeom],
+    basis: &'a Basis,
+    r: NodeKey,
+    s: NodeKey,
+    scale: f64,
+}
+
+/// max |a − b| over the coefficients, in units of ∫∫ G dA dA.
+fn error(p: &Pair<'_>, a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+        * p.scale
+}
+
+/// The tolerances checked: these fractions of the pair's transport T.
+const RELATIVE: [f64; 3] = [1e-2, 1e-3, 1e-4];
+
+#[test]
+fn coefficients_are_within_the_tolerance() {
+    let mut worst: f64 = 0.0;
+    for_each_pair(|p| {
+        let exact = link_coefficients_within(p.basis, p.geoms, p.r, p.s, 1.0, 0.0);
+        let t = exact.k[0] * p.scale;
+        for rel in RELATIVE {
+            let tau = rel * t.abs();
+            let got = link_coefficients_within(p.basis, p.geoms, p.r, p.s, 1.0, tau);
+            let err = error(p, &exact.k, &got.k);
+            worst = worst.max(err / tau);
+            assert!(
+                err <= tau,
+                "{} τ = {rel:e}·T: error {err:.3e} > τ {tau:.3e}",
+                p.label
+            );
+        }
+    });
     eprintln!("worst error / tolerance {worst:.3}");
 }
 
@@ -117,60 +146,32 @@ fn reference(
 #[test]
 fn coefficients_from_the_oracles_samples_are_within_the_tolerance() {
     let (mut worst, mut reused): (f64, usize) = (0.0, 0);
-    for scene in ["parallel", "perpendicular"] {
-        let w = QuadWorld::new(Scene::builtin(scene).unwrap(), 0);
-        let geoms: Vec<_> = w.scene.quads.iter().map(|q| q.geom).collect();
-        for name in ["m2", "m3", "m4"] {
-            let b = Basis::from_name(name).unwrap();
-            for level in 1..=5u8 {
-                let per = 1u64 << level;
-                for (ri, si) in [
-                    (0, 0),
-                    (per / 2, 0),
-                    (per * per / 2, per - 1),
-                    (per + 1, per),
-                ] {
-                    let r = NodeKey::new(0, level, ri % (per * per));
-                    let s = NodeKey::new(1, level, si % (per * per));
-                    let exact = reference(&w, &b, &geoms, r, s);
-                    let scale = Square::param_box(r).1
-                        * Square::param_box(s).1
-                        * w.scene.quads[0].geom.area();
-                    let t = exact.k[0] * scale;
-                    let (g, rule) = oracle_samples(&w, &b, r, s);
-                    for rel in [1e-2, 1e-3, 1e-4] {
-                        let tau = rel * t.abs();
-                        let got = w.link_coefficients_sampled(
-                            &b,
-                            r,
-                            s,
-                            tau,
-                            &OracleSamples {
-                                values: &g,
-                                nodes: &rule.eval_nodes,
-                                weights: &rule.eval_weights,
-                            },
-                        );
-                        if got.kernel_evaluations == 0 {
-                            reused += 1;
-                        }
-                        let err = exact
-                            .k
-                            .iter()
-                            .zip(&got.k)
-                            .map(|(a, b)| (a - b).abs())
-                            .fold(0.0, f64::max)
-                            * scale;
-                        worst = worst.max(err / tau);
-                        assert!(
-                            err <= tau,
-                            "{scene} {name} level {level} ({ri}, {si}) τ = {rel:e}·T: error {err:.3e} > τ {tau:.3e}"
-                        );
-                    }
-                }
+    for_each_pair(|p| {
+        let exact = reference(p.world, p.basis, p.geoms, p.r, p.s);
+        let t = exact.k[0] * p.scale;
+        let (g, rule) = oracle_samples(p.world, p.basis, p.r, p.s);
+        let samples = OracleSamples {
+            values: &g,
+            nodes: &rule.eval_nodes,
+            weights: &rule.eval_weights,
+        };
+        for rel in RELATIVE {
+            let tau = rel * t.abs();
+            let got = p
+                .world
+                .link_coefficients_sampled(p.basis, p.r, p.s, tau, &samples);
+            if got.kernel_evaluations == 0 {
+                reused += 1;
             }
+            let err = error(p, &exact.k, &got.k);
+            worst = worst.max(err / tau);
+            assert!(
+                err <= tau,
+                "{} τ = {rel:e}·T: error {err:.3e} > τ {tau:.3e}",
+                p.label
+            );
         }
-    }
+    });
     eprintln!("oracle samples reused for {reused} of 360; worst error / tolerance {worst:.3}");
     assert!(reused > 100, "the samples were reused {reused} times");
 }

@@ -53,6 +53,50 @@ pub struct QuadWorld {
 }
 
 impl QuadWorld {
+    /// The coefficients of `World::link_coefficients_within` and
+    /// `link_coefficients_sampled`: the pair's blockers and visibility
+    /// estimate once, then the oracle's samples where the pair is unblocked
+    /// and they serve, else the pair's own rules.
+    fn coefficients(
+        &self,
+        basis: &Basis,
+        recv: NodeKey,
+        src: NodeKey,
+        tolerance: f64,
+        samples: Option<&crate::hierarchy::oracle::OracleSamples<'_>>,
+    ) -> PairCoefficients {
+        let blockers = self.blockers(recv, src);
+        let estimate = self.estimate(recv, src, &blockers);
+        let sampled = samples.filter(|_| blockers.is_empty()).and_then(|s| {
+            quadrature::link_coefficients_from_samples(
+                basis,
+                &self.geoms,
+                recv,
+                src,
+                estimate.fraction,
+                tolerance,
+                s,
+            )
+        });
+        let mut c = sampled.unwrap_or_else(|| {
+            let occlusion = (!blockers.is_empty()).then_some(quadrature::Occlusion {
+                bvh: &self.bvh,
+                blockers: &blockers,
+            });
+            quadrature::link_coefficients_occluded(
+                basis,
+                &self.geoms,
+                recv,
+                src,
+                estimate.fraction,
+                tolerance,
+                occlusion,
+            )
+        });
+        c.rays += estimate.rays;
+        c
+    }
+
     pub fn new(scene: Scene, seed: u64) -> QuadWorld {
         Self::with_rays(scene, seed, DEFAULT_RAYS)
     }
@@ -201,23 +245,7 @@ impl World for QuadWorld {
         src: NodeKey,
         tolerance: f64,
     ) -> PairCoefficients {
-        let blockers = self.blockers(recv, src);
-        let estimate = self.estimate(recv, src, &blockers);
-        let occlusion = (!blockers.is_empty()).then_some(quadrature::Occlusion {
-            bvh: &self.bvh,
-            blockers: &blockers,
-        });
-        let mut c = quadrature::link_coefficients_occluded(
-            basis,
-            &self.geoms,
-            recv,
-            src,
-            estimate.fraction,
-            tolerance,
-            occlusion,
-        );
-        c.rays += estimate.rays;
-        c
+        self.coefficients(basis, recv, src, tolerance, None)
     }
     fn reuses_oracle_samples(&self) -> bool {
         true
@@ -234,23 +262,7 @@ impl World for QuadWorld {
         tolerance: f64,
         samples: &crate::hierarchy::oracle::OracleSamples<'_>,
     ) -> PairCoefficients {
-        let blockers = self.blockers(recv, src);
-        if blockers.is_empty() {
-            let estimate = self.estimate(recv, src, &blockers);
-            if let Some(mut c) = quadrature::link_coefficients_from_samples(
-                basis,
-                &self.geoms,
-                recv,
-                src,
-                estimate.fraction,
-                tolerance,
-                samples,
-            ) {
-                c.rays += estimate.rays;
-                return c;
-            }
-        }
-        self.link_coefficients_within(basis, recv, src, tolerance)
+        self.coefficients(basis, recv, src, tolerance, Some(samples))
     }
     fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64) {
         let (lo, w) = Square::param_box(key);
