@@ -30,7 +30,7 @@ pub struct Args {
     #[arg(long)]
     pub samples: Option<usize>,
     /// The receiver's error of parallel and perpendicular against the closed
-    /// form: grid (relative L1 and L2 at 251² cell centres, ~20 ms at any
+    /// form: grid (relative L1 and L2 at 251² cell centres, 10–20 ms at any
     /// L), composite (adds the composite rule per finest element and the
     /// basis's floor at L: 4× the work a level, seconds at L = 7), or off.
     #[arg(long, value_enum, default_value_t = ErrorArg::Grid)]

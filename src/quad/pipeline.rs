@@ -76,7 +76,7 @@ pub struct Options {
 /// error against the closed form.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ErrorRule {
-    /// Relative L1 and L2 at the centres of a fixed 251² grid: about 20 ms
+    /// Relative L1 and L2 at the centres of a fixed 251² grid: 10–20 ms
     /// at any L.
     #[default]
     Grid,

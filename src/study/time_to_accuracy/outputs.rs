@@ -369,6 +369,7 @@ pub fn notebook(
             .levels
             .iter()
             .map(|l| l.to_string())
+            .chain(sweep.auto_level.then(|| "auto".to_string()))
             .collect::<Vec<_>>()
             .join(", ")
     );
