@@ -53,6 +53,21 @@ pub fn full_matrix_pairs<W: World + ?Sized>(world: &W) -> u128 {
         .sum()
 }
 
+/// [`full_matrix_pairs`], counted only until it passes `limit` (then some
+/// count above `limit`): whether the full matrix fits is known after
+/// `limit / k` receivers, not k² pairs.
+pub fn full_matrix_pairs_up_to<W: World + ?Sized>(world: &W, limit: u128) -> u128 {
+    let n = world.surface_count();
+    let mut pairs = 0u128;
+    for r in (0..n).filter(|&r| world.reflectance(r) > 0.0) {
+        pairs += (0..n).filter(|&s| world.can_interact(r, s)).count() as u128;
+        if pairs > limit {
+            break;
+        }
+    }
+    pairs
+}
+
 /// Bytes refinement holds for the full matrix of `world` with the stored
 /// links: `node_pairs` links (4^L × 4^L in 3D, 2^L × 2^L in flatland) per
 /// linked surface pair ([`full_matrix_pairs`]), each of [`link_bytes`] with

@@ -6,6 +6,7 @@ use std::sync::LazyLock;
 
 use clap::Args as ClapArgs;
 use wavrad::defaults;
+use wavrad::hierarchy::ClusterMode;
 use wavrad::pipeline::{human_bytes, LinkCap};
 use wavrad::quad::pipeline::{MAX_LEVEL, MAX_SAMPLES, MAX_SAMPLE_ROWS, SAMPLE_ROW_BYTES};
 use wavrad::quad::{Options, Plan, Scene, SolveError};
@@ -53,6 +54,28 @@ pub struct QuadArgs {
     /// geometric (size over distance, as in HR).
     #[arg(long, value_enum, default_value_t = OracleArg::Kernel)]
     pub oracle: OracleArg,
+    /// Cluster the surfaces: on, off (every surface pair is a root pair, as
+    /// before clustering) or auto (on for scenes of more than 64 surfaces).
+    #[arg(long, value_enum, default_value_t = ClustersArg::Auto)]
+    pub clusters: ClustersArg,
+}
+
+/// `--clusters`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ClustersArg {
+    On,
+    Off,
+    Auto,
+}
+
+impl From<ClustersArg> for ClusterMode {
+    fn from(a: ClustersArg) -> ClusterMode {
+        match a {
+            ClustersArg::On => ClusterMode::On,
+            ClustersArg::Off => ClusterMode::Off,
+            ClustersArg::Auto => ClusterMode::Auto,
+        }
+    }
 }
 
 /// `--max-level`: a level or `auto`.
@@ -114,6 +137,7 @@ impl QuadArgs {
         o.seed = self.seed;
         o.max_links = self.max_links;
         o.oracle = self.oracle.into();
+        o.clusters = self.clusters.into();
         Ok(o)
     }
 

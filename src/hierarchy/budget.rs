@@ -56,6 +56,7 @@ fn refine_pass_budgeted<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     caches: &mut [SurfaceCache],
     max_links: usize,
+    seeds: Option<&[Vec<(NodeKey, NodeKey)>]>,
 ) -> (Vec<Vec<Link>>, bool) {
     let world = ctx.world;
     let mut linked: Vec<Vec<(NodeKey, NodeKey)>> = vec![Vec::new(); caches.len()];
@@ -87,15 +88,24 @@ fn refine_pass_budgeted<W: World + ?Sized>(
         if world.reflectance(p) == 0.0 {
             continue;
         }
-        for q in 0..world.surface_count() {
-            if q != p && world.can_interact(p, q) {
-                consider(
-                    NodeKey::root(p),
-                    NodeKey::root(q),
-                    caches,
-                    &mut linked,
-                    &mut heap,
-                );
+        match seeds {
+            Some(seeds) => {
+                for &(a, b) in &seeds[p] {
+                    consider(a, b, caches, &mut linked, &mut heap);
+                }
+            }
+            None => {
+                for q in 0..world.surface_count() {
+                    if q != p && world.can_interact(p, q) {
+                        consider(
+                            NodeKey::root(p),
+                            NodeKey::root(q),
+                            caches,
+                            &mut linked,
+                            &mut heap,
+                        );
+                    }
+                }
             }
         }
     }
@@ -159,9 +169,10 @@ impl Passes {
         caches: &mut [SurfaceCache],
         observer: &dyn Observer,
         max_links: Option<usize>,
+        seeds: Option<&[Vec<(NodeKey, NodeKey)>]>,
     ) -> PassLinks {
         if !self.queue_only {
-            if let Some((links, reused)) = refine_pass(ctx, caches, observer, max_links) {
+            if let Some((links, reused)) = refine_pass(ctx, caches, observer, max_links, seeds) {
                 return PassLinks {
                     links,
                     reused,
@@ -174,7 +185,7 @@ impl Passes {
             self.queue_only = true;
         }
         let max = max_links.expect("only a capped pass is abandoned");
-        let (links, budget_cut) = refine_pass_budgeted(ctx, caches, max);
+        let (links, budget_cut) = refine_pass_budgeted(ctx, caches, max, seeds);
         PassLinks {
             links,
             reused: false,

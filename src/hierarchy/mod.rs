@@ -54,6 +54,7 @@
 //!   coefficients of pairs with a cluster end.
 
 pub mod budget;
+pub mod cluster;
 pub mod domain;
 pub mod key;
 pub mod operator;
@@ -69,10 +70,11 @@ pub mod tree;
 #[cfg(test)]
 mod tests;
 
+pub use cluster::{Clusters, End, LinkKinds};
 pub use domain::{Domain, Interval, Param, Square, MAX_COEFFS};
 pub use key::{NodeKey, TreeId};
 pub use operator::HierarchicalOperator;
-pub use params::{Observer, Oracle, RefineParams, Silent, Split};
+pub use params::{ClusterMode, Observer, Oracle, RefineParams, Silent, Split};
 pub use project::Link;
 pub use refine::{project_kernel, project_kernel_observed, HierarchicalSolve, MemoryUse};
 pub use solution::Solution;
@@ -207,6 +209,53 @@ pub trait World: Sync {
     }
     /// Centre (world coordinates) and diameter of a node, for the geometric oracle.
     fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64);
+
+    /// The bounding box of a surface node in world coordinates, for the
+    /// cluster hierarchy ([`cluster`]); None (the default) when the world
+    /// does not cluster.
+    fn node_bounds(&self, key: NodeKey) -> Option<cluster::Bounds> {
+        let _ = key;
+        None
+    }
+    /// The visible fraction between the two ends of a pair with a cluster
+    /// end: of segments between area-sampled points of both that are
+    /// unblocked and in front of both their surfaces, from about `rays`
+    /// rays (0: the world's default number).
+    fn cluster_visibility(&self, recv: &End<'_>, src: &End<'_>, rays: usize) -> Visibility {
+        let _ = (recv, src, rays);
+        Visibility {
+            fraction: 1.0,
+            rays: 0,
+            exact: false,
+        }
+    }
+    /// The isotropic link coefficients of a pair with a cluster end
+    /// (ρ-free, times `fraction`), n×n as every link's: for a surface
+    /// node receiving from a cluster the column 0, `k[a, 0] = f ∫ φ_a
+    /// cos⁺θ_x / (4π r²) du` (r to the cluster's centre); for a cluster
+    /// receiving from a surface node the row 0, `k[0, b] = f / (4π) ∫ φ_b
+    /// cos⁺θ_y J / r² dv`; for two clusters `k[0, 0] = f / (16 π r²)`
+    /// (docs/DESIGN.md, "Clustering").
+    fn cluster_coefficients(
+        &self,
+        basis: &Basis,
+        recv: &End<'_>,
+        src: &End<'_>,
+        fraction: f64,
+    ) -> PairCoefficients {
+        let _ = (recv, src, fraction);
+        let n = Self::Domain::coeffs(basis);
+        PairCoefficients {
+            k: vec![0.0; n * n],
+            kernel_evaluations: 0,
+            rays: 0,
+        }
+    }
+    /// `out[a] = ∫ φ_a J du` over surface `surface`'s root: its power is
+    /// `Σ_a b_a out[a]`. The default takes J constant (the area).
+    fn power_moments(&self, basis: &Basis, surface: usize, out: &mut [f64]) {
+        basis.project_constant(Self::Domain::DIM, 1.0, self.area(surface), out);
+    }
 }
 
 /// Work counters (DESIGN.md): counted everywhere, reported in stats.json.

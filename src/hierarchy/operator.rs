@@ -2,6 +2,7 @@
 
 use rayon::prelude::*;
 
+use super::cluster::{Child, Clusters};
 use super::domain::Domain;
 use super::key::NodeKey;
 use super::project::Link;
@@ -31,7 +32,44 @@ pub(super) fn gather_link(k: &[f64], bs: &[f64], gr: &mut [f64]) {
     }
 }
 
+/// What the operator keeps of the clusters: their node ids, the moments
+/// that make a surface's power from its root coefficients, and the links
+/// whose receiver is a cluster.
+struct ClusterPart {
+    /// The node id of each cluster, by cluster index.
+    ids: Vec<u32>,
+    children: Vec<Vec<Child>>,
+    parent: Vec<Option<u32>>,
+    /// The cluster holding each surface's root.
+    surface_parent: Vec<u32>,
+    /// `moments[s·n + a] = ∫ φ_a J du` over surface s's root.
+    moments: Vec<f64>,
+    /// The root coefficients of the constant 1.
+    constant: Vec<f64>,
+    /// The largest-channel reflectance of each surface (the push's ρ).
+    rho: Vec<f64>,
+    /// Links whose receiver is a cluster.
+    links: SurfaceLinks,
+}
+
+/// The clusters an operator is built with ([`HierarchicalOperator::new_clustered`]).
+pub struct ClusterInput<'a> {
+    pub clusters: &'a Clusters,
+    /// The links whose receiver is a cluster.
+    pub links: &'a [Link],
+    /// `∫ φ_a J du` per surface root, surface-major ([`super::World::power_moments`]).
+    pub moments: &'a [f64],
+    /// The largest-channel reflectance per surface.
+    pub rho: &'a [f64],
+}
+
 /// The link hierarchy as an operator: pull → gather → push (§6.1, §7.2).
+///
+/// With clusters, pull goes on from the surface roots to the clusters (a
+/// cluster's φ_0 coefficient is its power), the links ending on clusters
+/// gather their irradiance, and push gives each surface root ρ_s times the
+/// irradiance of every cluster above it, as a constant. Gauss–Seidel reads
+/// the clusters' irradiance as it was at the start of the sweep.
 ///
 /// The unknowns are the leaf coefficients of every surface, surface-major.
 pub struct HierarchicalOperator<D> {
@@ -45,15 +83,66 @@ pub struct HierarchicalOperator<D> {
     pub(super) offsets: Vec<usize>,
     /// Every node id of each surface, parents before children.
     pub(super) order: Vec<Vec<u32>>,
+    clusters: Option<ClusterPart>,
 }
 
 impl<D: Domain> HierarchicalOperator<D> {
     pub fn new(basis: &Basis, surfaces: usize, links: &[Vec<Link>]) -> Self {
+        Self::new_clustered(basis, surfaces, links, None)
+    }
+
+    /// [`HierarchicalOperator::new`] with the clusters above the surfaces
+    /// and the links ending on them (`links` per receiver surface may have
+    /// clusters as sources).
+    pub fn new_clustered(
+        basis: &Basis,
+        surfaces: usize,
+        links: &[Vec<Link>],
+        clusters: Option<ClusterInput<'_>>,
+    ) -> Self {
         let keys = links
             .iter()
             .flatten()
+            .chain(clusters.iter().flat_map(|c| c.links))
             .flat_map(|l| [l.recv, l.src].into_iter());
         let mut op = Self::without_links(basis, surfaces, keys);
+        if let Some(input) = clusters {
+            let cl = input.clusters;
+            let mut ids = Vec::with_capacity(cl.len());
+            for node in &cl.nodes {
+                let children = node
+                    .children
+                    .iter()
+                    .map(|&c| match c {
+                        Child::Surface(s) => op.tree.roots[s as usize],
+                        Child::Cluster(d) => ids[d as usize],
+                    })
+                    .collect();
+                ids.push(op.tree.add_cluster(children));
+            }
+            let mut constant = vec![0.0; op.n];
+            basis.project_constant(D::DIM, 1.0, 1.0, &mut constant);
+            let mut part = ClusterPart {
+                ids,
+                children: cl.nodes.iter().map(|c| c.children.clone()).collect(),
+                parent: cl.nodes.iter().map(|c| c.parent).collect(),
+                surface_parent: cl.surface_parent.clone(),
+                moments: input.moments.to_vec(),
+                constant,
+                rho: input.rho.to_vec(),
+                links: SurfaceLinks::default(),
+            };
+            for l in input.links {
+                let r = op
+                    .tree
+                    .id(l.recv)
+                    .expect("cluster receivers are in the tree");
+                let s = op.tree.id(l.src).expect("link sources are in the tree");
+                part.links.ends.push((r, s));
+                part.links.k.extend_from_slice(&l.k);
+            }
+            op.clusters = Some(part);
+        }
         for l in links.iter().flatten() {
             let r = op.tree.id(l.recv).expect("link endpoints are in the tree");
             let s = op.tree.id(l.src).expect("link endpoints are in the tree");
@@ -71,7 +160,7 @@ impl<D: Domain> HierarchicalOperator<D> {
         surfaces: usize,
         keys: impl IntoIterator<Item = NodeKey>,
     ) -> Self {
-        let tree = Tree::<D>::from_keys(surfaces, keys);
+        let tree = Tree::<D>::from_keys(surfaces, keys.into_iter().filter(|k| !k.is_cluster()));
         let order: Vec<Vec<u32>> = (0..surfaces).map(|s| tree.surface_nodes(s)).collect();
         let leaves: Vec<Vec<u32>> = order
             .iter()
@@ -90,6 +179,7 @@ impl<D: Domain> HierarchicalOperator<D> {
             leaves,
             offsets,
             order,
+            clusters: None,
         }
     }
 
@@ -103,7 +193,67 @@ impl<D: Domain> HierarchicalOperator<D> {
         for s in 0..self.leaves.len() {
             self.pull_surface(s, x, &mut b);
         }
+        if let Some(cl) = &self.clusters {
+            for c in 0..cl.ids.len() {
+                self.pull_cluster(cl, c, &mut b);
+            }
+        }
         b
+    }
+
+    /// A cluster's power from its children's (surface roots: `Σ_a m_a b_a`).
+    fn pull_cluster(&self, cl: &ClusterPart, c: usize, b: &mut [f64]) {
+        let n = self.n;
+        let mut power = 0.0;
+        for &child in &cl.children[c] {
+            power += match child {
+                Child::Surface(s) => {
+                    let root = self.tree.roots[s as usize] as usize;
+                    let m = &cl.moments[s as usize * n..(s as usize + 1) * n];
+                    m.iter()
+                        .zip(&b[root * n..(root + 1) * n])
+                        .map(|(x, y)| x * y)
+                        .sum()
+                }
+                Child::Cluster(d) => b[cl.ids[d as usize] as usize * n],
+            };
+        }
+        b[cl.ids[c] as usize * n] = power;
+    }
+
+    /// The powers of the clusters above surface `s`, after its pull.
+    fn pull_ancestors(&self, s: usize, b: &mut [f64]) {
+        if let Some(cl) = &self.clusters {
+            let mut c = Some(cl.surface_parent[s]);
+            while let Some(i) = c {
+                self.pull_cluster(cl, i as usize, b);
+                c = cl.parent[i as usize];
+            }
+        }
+    }
+
+    /// The irradiance each surface gets through the clusters above it, from
+    /// the node coefficients `b` (empty without clusters).
+    pub(super) fn cluster_irradiance(&self, b: &[f64]) -> Vec<f64> {
+        let Some(cl) = &self.clusters else {
+            return Vec::new();
+        };
+        let n = self.n;
+        let mut own = vec![0.0; cl.ids.len()];
+        let first = cl.ids.first().copied().unwrap_or(0) as usize;
+        for (&(r, src), k) in cl.links.ends.iter().zip(cl.links.k.chunks_exact(n * n)) {
+            let bs = &b[src as usize * n..(src as usize + 1) * n];
+            // Cluster ids are consecutive, in cluster order.
+            own[r as usize - first] += k[..n].iter().zip(bs).map(|(x, y)| x * y).sum::<f64>();
+        }
+        // Parents have the larger indices: accumulate from the root down.
+        let mut acc = own;
+        for c in (0..cl.ids.len()).rev() {
+            if let Some(p) = cl.parent[c] {
+                acc[c] += acc[p as usize];
+            }
+        }
+        cl.surface_parent.iter().map(|&c| acc[c as usize]).collect()
     }
 
     /// Pull within surface `s` only (its nodes of `b`).
@@ -127,8 +277,9 @@ impl<D: Domain> HierarchicalOperator<D> {
     }
 
     /// Gather and push for receiver surface `s` into `g`, whose nodes of
-    /// `s` are zeroed first (other surfaces' nodes are left alone).
-    pub(super) fn gather_push_surface(&self, s: usize, b: &[f64], g: &mut [f64]) {
+    /// `s` are zeroed first (other surfaces' nodes are left alone); `h` is
+    /// [`Self::cluster_irradiance`] (empty without clusters).
+    pub(super) fn gather_push_surface(&self, s: usize, b: &[f64], h: &[f64], g: &mut [f64]) {
         let n = self.n;
         for &id in &self.order[s] {
             g[id as usize * n..(id as usize + 1) * n]
@@ -136,7 +287,35 @@ impl<D: Domain> HierarchicalOperator<D> {
                 .for_each(|v| *v = 0.0);
         }
         self.gather(s, b, g);
+        self.add_cluster_irradiance(s, h, g);
         self.push(s, g);
+    }
+
+    /// `g_root(s) += ρ_s h_s · 1` (the constant's root coefficients).
+    fn add_cluster_irradiance(&self, s: usize, h: &[f64], g: &mut [f64]) {
+        if let (Some(cl), Some(&hs)) = (&self.clusters, h.get(s)) {
+            if hs != 0.0 {
+                let root = self.tree.roots[s] as usize;
+                let f = cl.rho[s] * hs;
+                for (ga, c) in g[root * self.n..(root + 1) * self.n]
+                    .iter_mut()
+                    .zip(&cl.constant)
+                {
+                    *ga += f * c;
+                }
+            }
+        }
+    }
+
+    /// Gather and push for every receiver surface: the inner products at
+    /// every node.
+    pub(super) fn gather_push_all(&self, b: &[f64]) -> Vec<f64> {
+        let h = self.cluster_irradiance(b);
+        let mut g = vec![0.0; self.tree.len() * self.n];
+        for s in 0..self.leaves.len() {
+            self.gather_push_surface(s, b, &h, &mut g);
+        }
+        g
     }
 
     /// Gather over the links of receiver surface `s` into `g` (node-indexed).
@@ -170,6 +349,7 @@ impl<D: Domain> HierarchicalOperator<D> {
     pub fn gathered(&self, s: usize, b: &[f64]) -> Vec<f64> {
         let mut g = vec![0.0; self.tree.len() * self.n];
         self.gather(s, b, &mut g);
+        self.add_cluster_irradiance(s, &self.cluster_irradiance(b), &mut g);
         self.push(s, &mut g);
         g
     }
@@ -270,6 +450,7 @@ impl<D: Domain> Operator for HierarchicalOperator<D> {
     /// push; the output is independent of the thread count.
     fn apply(&self, x: &[f64], out: &mut [f64]) {
         let b = self.pull(x);
+        let h = self.cluster_irradiance(&b);
         let n = self.n;
         let len = self.tree.len() * n;
         let parts: Vec<Vec<f64>> = (0..self.leaves.len())
@@ -277,7 +458,7 @@ impl<D: Domain> Operator for HierarchicalOperator<D> {
             .map_init(
                 || vec![0.0; len],
                 |g, s| {
-                    self.gather_push_surface(s, &b, g);
+                    self.gather_push_surface(s, &b, &h, g);
                     let mut part = Vec::with_capacity(self.leaves[s].len() * n);
                     for &leaf in &self.leaves[s] {
                         part.extend_from_slice(&g[leaf as usize * n..(leaf as usize + 1) * n]);
@@ -297,9 +478,10 @@ impl<D: Domain> Operator for HierarchicalOperator<D> {
     fn gauss_seidel_sweep(&self, e: &[f64], x: &mut [f64], scale: &[f64]) {
         let n = self.n;
         let mut b = self.pull(x);
+        let h = self.cluster_irradiance(&b);
         let mut g = vec![0.0; self.tree.len() * n];
         for (s, &f) in scale.iter().enumerate().take(self.leaves.len()) {
-            self.gather_push_surface(s, &b, &mut g);
+            self.gather_push_surface(s, &b, &h, &mut g);
             for (i, &leaf) in self.leaves[s].iter().enumerate() {
                 let off = self.offsets[s] + i * n;
                 for a in 0..n {
@@ -308,6 +490,7 @@ impl<D: Domain> Operator for HierarchicalOperator<D> {
                 }
             }
             self.pull_surface(s, x, &mut b);
+            self.pull_ancestors(s, &mut b);
         }
     }
 }

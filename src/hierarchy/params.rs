@@ -47,6 +47,32 @@ impl Oracle {
     }
 }
 
+/// Whether a 3D solve clusters its surfaces (`--clusters`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ClusterMode {
+    On,
+    Off,
+    /// On for scenes of more than [`ClusterMode::AUTO_SURFACES`] surfaces.
+    #[default]
+    Auto,
+}
+
+impl ClusterMode {
+    /// `auto` clusters scenes of more surfaces than this; smaller scenes
+    /// keep the outputs they had before clustering.
+    pub const AUTO_SURFACES: usize = 64;
+
+    /// Whether a scene of `surfaces` surfaces is clustered.
+    pub fn clusters(self, surfaces: usize) -> bool {
+        match self {
+            ClusterMode::On => true,
+            ClusterMode::Off => false,
+            ClusterMode::Auto => surfaces > Self::AUTO_SURFACES,
+        }
+    }
+}
+
 /// Parameters of top-down refinement.
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct RefineParams {
@@ -65,6 +91,15 @@ pub struct RefineParams {
     /// oracle asks, down to this size (`wavrad solve --max-level auto`).
     #[serde(skip_serializing_if = "is_zero")]
     pub min_area: f64,
+    /// Build a cluster hierarchy over the surfaces and start refinement
+    /// from the root cluster with itself (worlds that give node bounds;
+    /// [`super::cluster`]). Off: every surface pair is a root pair.
+    #[serde(skip_serializing_if = "is_false")]
+    pub clusters: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 fn is_zero(x: &f64) -> bool {
@@ -91,6 +126,7 @@ impl RefineParams {
             max_passes: Self::DEFAULT_MAX_PASSES,
             max_links: None,
             min_area: 0.0,
+            clusters: false,
         }
     }
 }

@@ -79,6 +79,9 @@ pub(super) struct SurfaceCache {
     /// The links (and linked pairs) of the last unbudgeted pass, kept to
     /// be reused as they are when no brightness it read has changed.
     last_links: Option<(Vec<Link>, usize)>,
+    /// The seeds the clusters gave the last unbudgeted pass (None without
+    /// clusters): its links are reused only for the same seeds.
+    last_seeds: Option<Vec<(NodeKey, NodeKey)>>,
     pub(super) kernel_evaluations: u64,
     pub(super) rays: u64,
 }
@@ -154,6 +157,16 @@ impl<W: World + ?Sized> Ctx<'_, W> {
     /// budgeted full matrix is refined in the same order).
     fn transfer(&self) -> bool {
         self.params.oracle == Oracle::Transfer && self.params.eps > 0.0
+    }
+
+    /// max|B| over q's sample points this pass (the oracle's brightness).
+    pub(super) fn source_max(&self, q: NodeKey) -> f64 {
+        self.brightness(q).max
+    }
+
+    /// The physical measure of a surface node.
+    pub(super) fn node_area(&self, key: NodeKey) -> f64 {
+        self.area(key)
     }
 
     fn area(&self, key: NodeKey) -> f64 {
@@ -471,8 +484,9 @@ fn project_surface<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     cache: &mut SurfaceCache,
     ps: usize,
+    seeds: Option<&[(NodeKey, NodeKey)]>,
 ) -> (Vec<Link>, usize) {
-    let linked = linked_pairs(ctx, cache, ps);
+    let linked = linked_pairs(ctx, cache, ps, seeds);
     (links_of(ctx, cache, ps, &linked), linked.len())
 }
 
@@ -484,12 +498,16 @@ pub(super) fn linked_pairs<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     cache: &mut SurfaceCache,
     ps: usize,
+    seeds: Option<&[(NodeKey, NodeKey)]>,
 ) -> Vec<(NodeKey, NodeKey)> {
     let world = ctx.world;
-    let mut frontier: Vec<(NodeKey, NodeKey)> = (0..world.surface_count())
-        .filter(|&q| q != ps && world.can_interact(ps, q))
-        .map(|q| (NodeKey::root(ps), NodeKey::root(q)))
-        .collect();
+    let mut frontier: Vec<(NodeKey, NodeKey)> = match seeds {
+        Some(seeds) => seeds.to_vec(),
+        None => (0..world.surface_count())
+            .filter(|&q| q != ps && world.can_interact(ps, q))
+            .map(|q| (NodeKey::root(ps), NodeKey::root(q)))
+            .collect(),
+    };
     let mut linked = Vec::new();
     while !frontier.is_empty() {
         let missing: Vec<(NodeKey, NodeKey)> = frontier
@@ -621,6 +639,7 @@ pub(super) fn refine_pass<W: World + ?Sized>(
     caches: &mut [SurfaceCache],
     observer: &dyn Observer,
     cap: Option<usize>,
+    seeds: Option<&[Vec<(NodeKey, NodeKey)>]>,
 ) -> Option<(Vec<Vec<Link>>, bool)> {
     let world = ctx.world;
     let total = std::sync::atomic::AtomicUsize::new(0);
@@ -636,7 +655,9 @@ pub(super) fn refine_pass<W: World + ?Sized>(
             if over(total.load(std::sync::atomic::Ordering::Relaxed)) {
                 return (Vec::new(), false);
             }
+            let seeds = seeds.map(|s| &s[p][..]);
             let unchanged = cache.last_links.is_some()
+                && cache.last_seeds.as_deref() == seeds
                 && cache
                     .brightness
                     .par_iter()
@@ -645,8 +666,9 @@ pub(super) fn refine_pass<W: World + ?Sized>(
                 (true, Some((links, n))) => (links.clone(), *n),
                 _ => {
                     cache.brightness.clear();
-                    let (links, n) = project_surface(ctx, cache, p);
+                    let (links, n) = project_surface(ctx, cache, p, seeds);
                     cache.last_links = Some((links.clone(), n));
+                    cache.last_seeds = seeds.map(<[_]>::to_vec);
                     (links, n)
                 }
             };

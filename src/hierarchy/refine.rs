@@ -11,8 +11,11 @@
 
 use std::time::Instant;
 
+use rayon::prelude::*;
+
 use super::budget::Passes;
-use super::operator::HierarchicalOperator;
+use super::cluster::{cluster_phase, ClusterCache, Clusters};
+use super::operator::{ClusterInput, HierarchicalOperator};
 use super::oracle::OracleRule;
 pub use super::params::{Observer, Oracle, RefineParams, Silent, Split};
 pub use super::project::Link;
@@ -136,6 +139,28 @@ pub fn project_kernel_observed<W: World>(
     let mut result = None;
     let mut budget_cut = false;
     let mut passes = Passes::default();
+    let n = W::Domain::coeffs(basis);
+    let clusters = if params.clusters {
+        Clusters::of_world(world)
+    } else {
+        None
+    };
+    let (moments, rho_max): (Vec<f64>, Vec<f64>) = match &clusters {
+        Some(_) => (
+            (0..surfaces)
+                .into_par_iter()
+                .flat_map_iter(|s| {
+                    let mut m = vec![0.0; n];
+                    world.power_moments(basis, s, &mut m);
+                    m
+                })
+                .collect(),
+            (0..surfaces).map(|s| world.reflectance(s)).collect(),
+        ),
+        None => (Vec::new(), Vec::new()),
+    };
+    let mut cluster_cache = ClusterCache::default();
+    let mut previous_phase: Option<Vec<(NodeKey, NodeKey)>> = None;
     for pass in 0..params.max_passes.max(1) {
         let t0 = Instant::now();
         observer.pass_started(pass, surfaces);
@@ -147,23 +172,61 @@ pub fn project_kernel_observed<W: World>(
             phi_total,
             previous: previous.as_deref(),
         };
-        let made = passes.next(&ctx, &mut caches, observer, params.max_links);
+        let phase = clusters
+            .as_ref()
+            .map(|cl| cluster_phase(&ctx, cl, &mut cluster_cache));
+        let seeds = phase.as_ref().map(|p| &p.seeds[..]);
+        let made = passes.next(&ctx, &mut caches, observer, params.max_links, seeds);
         budget_cut = made.budget_cut;
-        if made.reused && result.is_some() {
+        // The cluster phase's links and seeds, to tell whether it changed.
+        let phase_keys: Option<Vec<(NodeKey, NodeKey)>> = phase.as_ref().map(|p| {
+            p.cluster_links
+                .iter()
+                .chain(p.surface_links.iter().flatten())
+                .map(|l| (l.recv, l.src))
+                .chain(p.seeds.iter().flatten().copied())
+                .collect()
+        });
+        let phase_same = phase_keys == previous_phase;
+        previous_phase = phase_keys;
+        if made.reused && phase_same && result.is_some() {
             // The last pass's links, and so its solution.
             counters.refine_seconds += t0.elapsed().as_secs_f64();
             break;
         }
-        let links = made.links;
-        let keys: Vec<(NodeKey, NodeKey)> =
-            links.iter().flatten().map(|l| (l.recv, l.src)).collect();
-        let op = HierarchicalOperator::<W::Domain>::new(basis, surfaces, &links);
+        let mut links = made.links;
+        let mut cluster_links = Vec::new();
+        if let Some(phase) = phase {
+            for (mine, extra) in links.iter_mut().zip(phase.surface_links) {
+                if !extra.is_empty() {
+                    mine.extend(extra);
+                    mine.sort_by_key(|l| (l.recv, l.src));
+                }
+            }
+            cluster_links = phase.cluster_links;
+        }
+        let keys: Vec<(NodeKey, NodeKey)> = links
+            .iter()
+            .flatten()
+            .chain(&cluster_links)
+            .map(|l| (l.recv, l.src))
+            .collect();
+        let op = HierarchicalOperator::<W::Domain>::new_clustered(
+            basis,
+            surfaces,
+            &links,
+            clusters.as_ref().map(|cl| ClusterInput {
+                clusters: cl,
+                links: &cluster_links,
+                moments: &moments,
+                rho: &rho_max,
+            }),
+        );
         counters.refine_seconds += t0.elapsed().as_secs_f64();
         counters.refine_passes += 1;
         let t1 = Instant::now();
         let e_max = op.emission(basis, world);
         let blocks = op.blocks();
-        let n = W::Domain::coeffs(basis);
         let mut solutions = Vec::with_capacity(channels);
         let mut converged = true;
         let mut residual = 0.0f64;
@@ -183,10 +246,7 @@ pub fn project_kernel_observed<W: World>(
             converged &= report.converged;
             residual = residual.max(report.last_change);
             let b_nodes = op.pull(&report.x);
-            let mut g_nodes = vec![0.0; op.tree.len() * n];
-            for s in 0..surfaces {
-                op.gather_push_surface(s, &b_nodes, &mut g_nodes);
-            }
+            let g_nodes = op.gather_push_all(&b_nodes);
             solutions.push(op.channel_solution(
                 basis,
                 params.max_level,
@@ -201,15 +261,23 @@ pub fn project_kernel_observed<W: World>(
         let unchanged = previous_keys.as_ref() == Some(&keys);
         counters.links = keys.len() as u64;
         counters.leaves = op.leaves.iter().map(|l| l.len() as u64).sum();
-        result = Some((links.into_iter().flatten().collect::<Vec<_>>(), converged));
+        result = Some((
+            links
+                .into_iter()
+                .flatten()
+                .chain(cluster_links)
+                .collect::<Vec<_>>(),
+            converged,
+        ));
         previous = Some(solutions);
         previous_keys = Some(keys);
         if unchanged {
             break;
         }
     }
-    counters.kernel_evaluations = caches.iter().map(|c| c.kernel_evaluations).sum();
-    counters.visibility_rays = caches.iter().map(|c| c.rays).sum();
+    counters.kernel_evaluations =
+        caches.iter().map(|c| c.kernel_evaluations).sum::<u64>() + cluster_cache.kernel_evaluations;
+    counters.visibility_rays = caches.iter().map(|c| c.rays).sum::<u64>() + cluster_cache.rays;
     let (links, converged) = result.expect("at least one pass");
     let channels = previous.expect("at least one pass");
     HierarchicalSolve {

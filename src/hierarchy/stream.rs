@@ -150,7 +150,7 @@ pub fn project_full_matrix_streamed<W: World>(
             observer.surface_refined();
             continue;
         }
-        let linked = linked_pairs(&ctx, cache, ps);
+        let linked = linked_pairs(&ctx, cache, ps, None);
         prefetch_brightness(&ctx, cache, linked.iter().map(|&(_, q)| q));
         let tolerance: Vec<f64> = linked
             .iter()

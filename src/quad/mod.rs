@@ -18,6 +18,7 @@
 pub mod analytic;
 mod builtin;
 pub mod bvh;
+mod cluster;
 pub mod generate;
 pub mod geom;
 pub mod kernel;
@@ -277,6 +278,29 @@ impl World for QuadWorld {
         samples: &crate::hierarchy::oracle::OracleSamples<'_>,
     ) -> PairCoefficients {
         self.coefficients(basis, recv, src, tolerance, Some(samples))
+    }
+    fn node_bounds(&self, key: NodeKey) -> Option<crate::hierarchy::cluster::Bounds> {
+        Some(self.bounds_of(key))
+    }
+    fn cluster_visibility(
+        &self,
+        recv: &crate::hierarchy::End<'_>,
+        src: &crate::hierarchy::End<'_>,
+        rays: usize,
+    ) -> Visibility {
+        self.visibility_between(recv, src, rays)
+    }
+    fn cluster_coefficients(
+        &self,
+        basis: &Basis,
+        recv: &crate::hierarchy::End<'_>,
+        src: &crate::hierarchy::End<'_>,
+        fraction: f64,
+    ) -> PairCoefficients {
+        self.isotropic_coefficients(basis, recv, src, fraction)
+    }
+    fn power_moments(&self, basis: &Basis, surface: usize, out: &mut [f64]) {
+        self.moments(basis, surface, out);
     }
     fn centre_and_diameter(&self, key: NodeKey) -> ([f64; 3], f64) {
         let (lo, w) = Square::param_box(key);

@@ -16,7 +16,8 @@
 use crate::basis::Basis;
 use crate::defaults;
 use crate::hierarchy::{
-    project_kernel_observed, HierarchicalSolve, Observer, Oracle, RefineParams, Silent, SolveParams,
+    project_kernel_observed, ClusterMode, HierarchicalSolve, Observer, Oracle, RefineParams,
+    Silent, SolveParams,
 };
 use crate::pipeline::{
     self, full_matrix_pairs, link_bytes, memory_budget, LinkCap, Lossless, WriteError,
@@ -72,6 +73,8 @@ pub struct Options {
     pub min_element_area: Option<f64>,
     /// The oracle's smoothness test (the paper's kernel oracle by default).
     pub oracle: Oracle,
+    /// Cluster the surfaces (`auto`: scenes of more than 64).
+    pub clusters: ClusterMode,
 }
 
 /// How a solve of `parallel` or `perpendicular` measures its receiver's
@@ -105,6 +108,7 @@ impl Options {
             error: ErrorRule::default(),
             min_element_area: None,
             oracle: Oracle::Kernel,
+            clusters: ClusterMode::Auto,
         }
     }
 
@@ -120,12 +124,14 @@ impl Options {
     }
 
     /// The refinement parameters with the link cap `cap`.
-    pub fn refine_params(&self, cap: LinkCap) -> RefineParams {
+    /// (`surfaces`: the scene's, which `auto` clustering reads).
+    pub fn refine_params(&self, cap: LinkCap, surfaces: usize) -> RefineParams {
         RefineParams {
             eps: self.eps,
             max_level: self.max_level,
             max_links: cap.links(),
             oracle: self.oracle,
+            clusters: self.clusters.clusters(surfaces),
             ..RefineParams::default()
         }
     }
@@ -218,11 +224,14 @@ pub fn link_cap(
         }
         return Ok(LinkCap::Given(n));
     }
-    let need = full_matrix_bytes(world, basis, level);
-    if need <= budget {
+    // Per linked surface pair; the pairs are counted only as far as the
+    // budget needs (a scene of 10⁵ surfaces has 10¹⁰ pairs).
+    let per_pair = (1u128 << (4 * level as u32)) * link_bytes(basis.m().pow(4));
+    if pipeline::full_matrix_pairs_up_to(world, budget / per_pair) * per_pair <= budget {
         return Ok(LinkCap::Unlimited);
     }
     if eps == 0.0 {
+        let need = full_matrix_bytes(world, basis, level);
         return Err(SolveError::FullMatrixTooLarge {
             level,
             basis: basis.name().to_string(),
@@ -335,7 +344,7 @@ impl Plan {
         let o = &self.options;
         let params = RefineParams {
             min_area: self.min_area,
-            ..o.refine_params(self.link_cap)
+            ..o.refine_params(self.link_cap, self.world.scene.quads.len())
         };
         let result =
             project_kernel_observed(&self.world, &o.basis, &params, &o.solve_params(), observer);

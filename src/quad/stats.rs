@@ -35,6 +35,11 @@ pub struct Stats {
     pub tol: f64,
     #[serde(flatten)]
     pub work: Counters,
+    /// Whether the surfaces were clustered.
+    #[serde(serialize_with = "on_off")]
+    pub clusters: bool,
+    /// The links by the kinds of their receiver and source.
+    pub links_by_kind: crate::hierarchy::LinkKinds,
     pub converged: bool,
     pub channels: usize,
     pub max_links: Option<usize>,
@@ -85,6 +90,8 @@ impl Stats {
             seed,
             tol,
             work: result.counters,
+            clusters: params.clusters,
+            links_by_kind: crate::hierarchy::LinkKinds::of(&result.links),
             converged: result.converged,
             channels: result.channels.len(),
             max_links: params.max_links,
@@ -104,6 +111,10 @@ impl Stats {
     pub fn to_json(&self) -> String {
         sorted_json(self)
     }
+}
+
+fn on_off<S: serde::Serializer>(b: &bool, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(if *b { "on" } else { "off" })
 }
 
 /// Pretty JSON of `value` with its keys sorted (serde_json's map), and a

@@ -39,7 +39,7 @@ pub fn office_solve(
         ..Options::new("office", basis.clone())
     };
     let world = QuadWorld::new(QuadScene::builtin("office")?, options.seed);
-    let params = options.refine_params(LinkCap::Unlimited);
+    let params = options.refine_params(LinkCap::Unlimited, world.scene.quads.len());
     let run = || {
         let t = Instant::now();
         let hs = project_kernel(&world, basis, &params, &options.solve_params());
