@@ -34,6 +34,7 @@ pub enum Command {
         wavrad scene generate --quads 1000 --out floor1k.json\n  \
         wavrad scene generate --quads 100000 --seed 3 --out floor100k.mgf\n  \
         wavrad scene generate --quads 300 --out floor300.json\n  \
+        wavrad scene generate --quads 1000 --furnace --out furnace1k.json\n  \
         wavrad solve --scene floor300.json --basis haar --eps 1e-3 --max-level 1 --out out/floor300"
     )]
     Generate(GenerateArgs),
@@ -50,6 +51,11 @@ pub struct GenerateArgs {
     /// Output file, .json or .mgf (written atomically).
     #[arg(long)]
     pub out: PathBuf,
+    /// Instead of offices, one closed empty room of 1 m tiles (the count
+    /// nearest --quads), every tile emitting 1 and reflecting 0.5: the
+    /// furnace, whose exact radiosity is 2 everywhere.
+    #[arg(long)]
+    pub furnace: bool,
 }
 
 /// clap value parser for `--quads`.
@@ -118,6 +124,18 @@ fn scene_text(scene: &Scene, mgf: bool) -> String {
 fn generate(a: GenerateArgs) -> anyhow::Result<()> {
     let mgf = scene_file_kind(&a.out)?;
     let start = std::time::Instant::now();
+    if a.furnace {
+        let scene = generate::furnace(a.quads, 1.0, 0.5);
+        let text = scene_text(&scene, mgf);
+        write_atomic(&a.out, text.as_bytes()).map_err(|e| input_error(format!("--out: {e}")))?;
+        super::progress::say(format!(
+            "wrote {}: a furnace room of {} quads (asked {}; E = 1, rho = 0.5, exact B = 2)",
+            a.out.display(),
+            scene.quads.len(),
+            a.quads
+        ));
+        return Ok(());
+    }
     let floor = generate::floor(a.quads, a.seed);
     let made = start.elapsed().as_secs_f64();
     let text = scene_text(&floor.scene, mgf);

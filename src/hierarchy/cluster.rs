@@ -392,7 +392,6 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
         Some(c) => levels.rho[c],
         None => world.reflectance(key.surface()),
     };
-    let can_split = |key: NodeKey| key.is_cluster() || ctx.splittable(key);
     let mut phase = Phase {
         cluster_links: Vec::new(),
         surface_links: vec![Vec::new(); k],
@@ -496,14 +495,12 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
                     }
                 }
             }
-            // Split the larger end (a cluster end first at eps = 0, so that
-            // the seeds are the root pairs).
-            let (bp, bq) = (bounds(p), bounds(q));
-            let split_p = match (can_split(p), can_split(q)) {
+            // Split the larger cluster end (never a surface: the seeds are
+            // then root pairs, those of a scene without clusters).
+            let split_p = match (p.is_cluster(), q.is_cluster()) {
                 (true, false) => true,
                 (false, true) => false,
-                _ if eps == 0.0 && p.is_cluster() != q.is_cluster() => p.is_cluster(),
-                _ => diagonal(&bp) >= diagonal(&bq),
+                _ => diagonal(&bounds(p)) >= diagonal(&bounds(q)),
             };
             if split_p {
                 for a in children_of::<W::Domain>(clusters, p) {

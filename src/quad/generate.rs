@@ -54,6 +54,7 @@ use std::ops::Range;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
+use super::scene::Quad;
 use crate::colour::Colour;
 
 use super::geom::V3;
@@ -571,4 +572,59 @@ mod tests {
             assert!(s.iter().all(|&k| (3..=5).contains(&k)));
         }
     }
+}
+
+/// The furnace room of about `quads` quads: one closed box of 1 m tiles
+/// facing inwards, `w × d × h` tiles with `2(wd + wh + dh)` the count
+/// nearest `quads` (ties: the most cube-like), every tile emitting `e` and
+/// reflecting `rho`. Its exact radiosity is `e / (1 − rho)` everywhere.
+pub fn furnace(quads: usize, e: f64, rho: f64) -> Scene {
+    let target = quads as i64;
+    let mut best = (i64::MAX, i64::MAX, (1u32, 1u32, 1u32));
+    let side = ((quads as f64 / 2.0).sqrt() as u32 + 2).max(2);
+    for w in 1..=side {
+        for d in 1..=w {
+            for h in 1..=d {
+                let n = 2 * (w * d + w * h + d * h) as i64;
+                let key = ((n - target).abs(), (w - h) as i64);
+                if key < (best.0, best.1) {
+                    best = (key.0, key.1, (w, d, h));
+                }
+            }
+        }
+    }
+    let (w, d, h) = best.2;
+    let mut quads = Vec::new();
+    // A tile of the face through `origin` spanned by unit steps `a`, `b`
+    // (front normal a × b, inwards).
+    let mut face = |name: &str, origin: V3, a: V3, b: V3, na: u32, nb: u32| {
+        for i in 0..na {
+            for j in 0..nb {
+                let at = |s: f64, t: f64| -> V3 {
+                    std::array::from_fn(|k| origin[k] + a[k] * s + b[k] * t)
+                };
+                let (s, t) = (i as f64, j as f64);
+                let corners = [
+                    at(s, t),
+                    at(s + 1.0, t),
+                    at(s + 1.0, t + 1.0),
+                    at(s, t + 1.0),
+                ];
+                quads.push(
+                    Quad::new(&format!("{name}.t{i}_{j}"), corners, e, rho)
+                        .expect("furnace tiles are valid"),
+                );
+            }
+        }
+    };
+    let (wf, df, hf) = (w as f64, d as f64, h as f64);
+    let (x, y, z) = ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+    let (my, mz) = ([0.0, -1.0, 0.0], [0.0, 0.0, -1.0]);
+    face("floor", [0.0, 0.0, 0.0], x, y, w, d);
+    face("ceiling", [0.0, df, hf], x, my, w, d);
+    face("south", [0.0, 0.0, hf], x, mz, w, h);
+    face("north", [0.0, df, 0.0], x, z, w, h);
+    face("west", [0.0, 0.0, 0.0], y, z, d, h);
+    face("east", [wf, 0.0, hf], y, mz, d, h);
+    Scene { quads }
 }
