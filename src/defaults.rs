@@ -49,12 +49,17 @@ pub const HEIGHT: usize = 600;
 pub const SPP: usize = 4;
 
 /// Samples per axis of `samples.csv` for a scene of `surfaces` surfaces.
+/// Larger scenes take the most per axis that keep `samples.csv` within
+/// [`crate::quad::pipeline::MAX_SAMPLE_ROWS`] rows (at least 1).
 pub fn samples(surfaces: usize) -> usize {
-    if surfaces > SAMPLES_MANY_SURFACES {
+    let n = if surfaces > SAMPLES_MANY_SURFACES {
         SAMPLES_LARGE_SCENE
     } else {
         SAMPLES
-    }
+    };
+    let fit =
+        ((crate::quad::pipeline::MAX_SAMPLE_ROWS as f64 / surfaces.max(1) as f64).sqrt()) as usize;
+    n.min(fit.max(1))
 }
 
 /// eps of a 3D scene with its own settings: the office's, else [`EPS`]

@@ -92,6 +92,12 @@ impl Observer for RefineBar {
     fn surface_refined(&self) {
         self.bar.inc(1);
     }
+    fn clustering(&self, pass: usize, pairs: usize) {
+        self.bar.set_message(format!(
+            "cluster pass {}: {pairs} pairs with a cluster end",
+            pass + 1
+        ));
+    }
     fn solving(&self, pass: usize, links: usize, channel: usize, channels: usize) {
         self.bar.set_message(format!(
             "solve pass {}: {links} links, channel {}/{channels}",

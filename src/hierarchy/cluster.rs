@@ -324,12 +324,14 @@ struct Levels {
 }
 
 impl Levels {
-    fn new<W: World + ?Sized>(ctx: &Ctx<'_, W>, clusters: &Clusters) -> Levels {
+    /// The levels of this pass, every surface taken as at least `floor`
+    /// bright.
+    fn new<W: World + ?Sized>(ctx: &Ctx<'_, W>, clusters: &Clusters, floor: f64) -> Levels {
         let world = ctx.world;
         let k = world.surface_count();
         let bright: Vec<f64> = (0..k)
             .into_par_iter()
-            .map(|s| ctx.source_max(NodeKey::root(s)) * world.area(s))
+            .map(|s| ctx.source_max(NodeKey::root(s)).max(floor) * world.area(s))
             .collect();
         let mut power = vec![0.0; clusters.len()];
         let mut rho = vec![0.0f64; clusters.len()];
@@ -372,13 +374,21 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     clusters: &Clusters,
     cache: &mut ClusterCache,
+    observer: &dyn super::Observer,
+    pass: usize,
 ) -> Phase {
     let world = ctx.world;
     let k = world.surface_count();
-    let levels = Levels::new(ctx, clusters);
     let area_total: f64 = (0..k).map(|s| world.area(s)).sum();
-    // A cluster link may move the receiver's radiosity by eps · Ē anywhere.
-    let budget = ctx.params.eps * ctx.phi_total / area_total;
+    // Ē, the scene's mean emitted radiosity: a cluster link may move the
+    // receiver's radiosity by eps · Ē anywhere, and every source is taken
+    // as at least Ē bright (a dark source's light is not known yet: on the
+    // first pass, links from dark clusters would otherwise be made at the
+    // top, and an isotropic receiver spreads what it gets over all of its
+    // surfaces, seen or not).
+    let e_bar = ctx.phi_total / area_total;
+    let levels = Levels::new(ctx, clusters, e_bar);
+    let budget = ctx.params.eps * e_bar;
     cache.brightness.clear();
     let bounds = |key: NodeKey| -> Bounds {
         match key.tree.as_cluster() {
@@ -400,7 +410,10 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
     let root = NodeKey::cluster(clusters.root());
     let mut frontier = vec![(root, root)];
     let mut linked: Vec<(NodeKey, NodeKey)> = Vec::new();
+    let mut looked = 0usize;
     while !frontier.is_empty() {
+        looked += frontier.len();
+        observer.clustering(pass, looked);
         // The geometry of the pairs not seen yet, in parallel.
         let missing: Vec<(NodeKey, NodeKey)> = if ctx.params.eps > 0.0 {
             frontier
@@ -484,7 +497,7 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
                 }
                 let power = match q.tree.as_cluster() {
                     Some(c) => levels.power[c],
-                    None => cache.brightness[&q] * ctx.node_area(q),
+                    None => cache.brightness[&q].max(e_bar) * ctx.node_area(q),
                 };
                 if info.gap > 0.0 {
                     let delta = rho(p) * power * info.fraction

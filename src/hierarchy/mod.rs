@@ -28,8 +28,8 @@
 //!
 //! # Nodes above the surfaces (clusters)
 //!
-//! The key space and the arena leave room for a cluster hierarchy over the
-//! surfaces, which this core does not build yet. The intended use:
+//! [`cluster`] builds a hierarchy over the surfaces (3D worlds that give
+//! node bounds):
 //!
 //! * A cluster is one node keyed [`NodeKey::cluster`]`(c)`: its [`TreeId`]
 //!   is [`TreeId::cluster`]`(c)`, which sorts after every surface, and its
@@ -39,19 +39,15 @@
 //! * [`Tree::add_cluster`] appends a cluster node over surface roots or
 //!   other clusters after every surface node: it gets an arena slot (and
 //!   so `n` coefficients in every node-indexed vector) and becomes their
-//!   parent; [`Tree::cluster_children`] lists its children. No surface node
-//!   id moves, and a cluster is never a leaf, so the unknowns (the surface
-//!   leaves) stay as they are.
-//! * Links are (receiver key, source key) pairs whichever the trees, so
-//!   cluster–cluster and cluster–surface links need no new link type.
-//!   Tables kept per receiver tree index with [`TreeId::slot`]: surfaces
-//!   first, then clusters, so the per-surface tables only grow at the end.
+//!   parent. No surface node id moves, and a cluster is never a leaf, so
+//!   the unknowns (the surface leaves) stay as they are.
+//! * Links are (receiver key, source key) pairs whichever the trees.
+//!   Links from clusters to a surface node live with that surface's links;
+//!   links to clusters in the operator's own list.
 //! * Pull through clusters runs after the surfaces' pulls, children before
-//!   parents (a cluster's B from its children's); push runs before the
-//!   surfaces' pushes, from the top cluster down to the surface roots.
-//!   What a cluster's coefficients mean (e.g. an isotropic average on the
-//!   φ_0 slot) belongs to the clustering, as do the worlds' visibility and
-//!   coefficients of pairs with a cluster end.
+//!   parents (a cluster's power from its children's); push adds to each
+//!   surface root ρ_s times the irradiance gathered by every cluster above
+//!   it ([`operator`]).
 
 pub mod budget;
 pub mod cluster;

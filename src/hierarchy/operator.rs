@@ -69,7 +69,8 @@ pub struct ClusterInput<'a> {
 /// cluster's φ_0 coefficient is its power), the links ending on clusters
 /// gather their irradiance, and push gives each surface root ρ_s times the
 /// irradiance of every cluster above it, as a constant. Gauss–Seidel reads
-/// the clusters' irradiance as it was at the start of the sweep.
+/// the clusters' powers and irradiance as they were at the start of the
+/// sweep (the surfaces' nodes as they are updated).
 ///
 /// The unknowns are the leaf coefficients of every surface, surface-major.
 pub struct HierarchicalOperator<D> {
@@ -219,17 +220,6 @@ impl<D: Domain> HierarchicalOperator<D> {
             };
         }
         b[cl.ids[c] as usize * n] = power;
-    }
-
-    /// The powers of the clusters above surface `s`, after its pull.
-    fn pull_ancestors(&self, s: usize, b: &mut [f64]) {
-        if let Some(cl) = &self.clusters {
-            let mut c = Some(cl.surface_parent[s]);
-            while let Some(i) = c {
-                self.pull_cluster(cl, i as usize, b);
-                c = cl.parent[i as usize];
-            }
-        }
     }
 
     /// The irradiance each surface gets through the clusters above it, from
@@ -490,7 +480,6 @@ impl<D: Domain> Operator for HierarchicalOperator<D> {
                 }
             }
             self.pull_surface(s, x, &mut b);
-            self.pull_ancestors(s, &mut b);
         }
     }
 }

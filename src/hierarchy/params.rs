@@ -144,6 +144,9 @@ pub trait Observer: Sync {
     fn pass_started(&self, _pass: usize, _surfaces: usize) {}
     /// One receiver surface of the current pass is refined.
     fn surface_refined(&self) {}
+    /// The current pass's cluster phase has looked at `pairs` pairs with a
+    /// cluster end so far (called once per level of pairs).
+    fn clustering(&self, _pass: usize, _pairs: usize) {}
     /// The pass's links are built; channel `channel` of `channels` is solving.
     fn solving(&self, _pass: usize, _links: usize, _channel: usize, _channels: usize) {}
 }

@@ -160,6 +160,8 @@ pub fn project_kernel_observed<W: World>(
         None => (Vec::new(), Vec::new()),
     };
     let mut cluster_cache = ClusterCache::default();
+    // Per-pass phase times on stderr (a profiling aid: WAVRAD_TRACE=1).
+    let trace = std::env::var_os("WAVRAD_TRACE").is_some();
     let mut previous_phase: Option<Vec<(NodeKey, NodeKey)>> = None;
     for pass in 0..params.max_passes.max(1) {
         let t0 = Instant::now();
@@ -174,7 +176,7 @@ pub fn project_kernel_observed<W: World>(
         };
         let phase = clusters
             .as_ref()
-            .map(|cl| cluster_phase(&ctx, cl, &mut cluster_cache));
+            .map(|cl| cluster_phase(&ctx, cl, &mut cluster_cache, observer, pass));
         let seeds = phase.as_ref().map(|p| &p.seeds[..]);
         let made = passes.next(&ctx, &mut caches, observer, params.max_links, seeds);
         budget_cut = made.budget_cut;
@@ -257,6 +259,20 @@ pub fn project_kernel_observed<W: World>(
             ));
         }
         counters.solve_seconds += t1.elapsed().as_secs_f64();
+        if trace {
+            eprintln!(
+                "wavrad trace: pass {}: {} links ({} from or to clusters), refine {:.2} s, \
+                 solve {:.2} s ({} iterations so far)",
+                pass + 1,
+                keys.len(),
+                keys.iter()
+                    .filter(|(p, q)| p.is_cluster() || q.is_cluster())
+                    .count(),
+                t1.duration_since(t0).as_secs_f64(),
+                t1.elapsed().as_secs_f64(),
+                counters.iterations
+            );
+        }
         counters.residual = residual;
         let unchanged = previous_keys.as_ref() == Some(&keys);
         counters.links = keys.len() as u64;
