@@ -386,7 +386,8 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
     // first pass, links from dark clusters would otherwise be made at the
     // top, and an isotropic receiver spreads what it gets over all of its
     // surfaces, seen or not).
-    let e_bar = ctx.phi_total / area_total;
+    let e_bar = ctx.source_floor;
+    debug_assert_eq!(e_bar, ctx.phi_total / area_total);
     let levels = Levels::new(ctx, clusters, e_bar);
     let budget = ctx.params.eps * e_bar;
     cache.brightness.clear();

@@ -106,6 +106,13 @@ pub(super) struct Ctx<'a, W: World + ?Sized> {
     pub(super) phi_total: f64,
     /// The previous pass's solution, one per colour channel.
     pub(super) previous: Option<&'a [Solution<W::Domain>]>,
+    /// The least brightness a source is taken to have for its links'
+    /// quadrature tolerance and the cluster bounds: Ē = Φ / A with
+    /// clusters, 0 without (so that `--clusters off` is unchanged). With 0,
+    /// a dark source's links take the cheapest rule on the first pass; on a
+    /// floor of 30 000 quads some of those (furniture nearly touching)
+    /// carried more than they can, and the first solve diverged.
+    pub(super) source_floor: f64,
 }
 
 /// What the oracle reads of a source node's radiosity this pass: max|B_q|
@@ -185,15 +192,15 @@ impl<W: World + ?Sized> Ctx<'_, W> {
 
 /// The quadrature error a link from `q` may have this pass: a tenth of the
 /// power the oracle lets a link neglect, eps · Φ / (10 ρ max|B_q|) in
-/// ∫∫ G dA dA (eps = 0: exact; infinite where ρ B_q = 0, the cheapest rule,
-/// recomputed once B_q > 0).
+/// ∫∫ G dA dA, B_q taken as at least [`Ctx::source_floor`] (eps = 0: exact;
+/// infinite where ρ B_q = 0, the cheapest rule, recomputed once B_q > 0).
 pub(super) fn link_tolerance<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     cache: &mut SurfaceCache,
     q: NodeKey,
     rho: f64,
 ) -> f64 {
-    let bq = brightness(ctx, cache, q).max;
+    let bq = brightness(ctx, cache, q).max.max(ctx.source_floor);
     let tolerance = 0.1 * ctx.params.eps * ctx.phi_total / (rho * bq);
     if ctx.params.eps > 0.0 && tolerance >= 0.0 {
         tolerance

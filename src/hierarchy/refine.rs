@@ -159,6 +159,10 @@ pub fn project_kernel_observed<W: World>(
         ),
         None => (Vec::new(), Vec::new()),
     };
+    let source_floor = match &clusters {
+        Some(_) => phi_total / (0..surfaces).map(|s| world.area(s)).sum::<f64>(),
+        None => 0.0,
+    };
     let mut cluster_cache = ClusterCache::default();
     // Per-pass phase times on stderr (a profiling aid: WAVRAD_TRACE=1).
     let trace = std::env::var_os("WAVRAD_TRACE").is_some();
@@ -173,6 +177,7 @@ pub fn project_kernel_observed<W: World>(
             params,
             phi_total,
             previous: previous.as_deref(),
+            source_floor,
         };
         let phase = clusters
             .as_ref()
@@ -229,34 +234,47 @@ pub fn project_kernel_observed<W: World>(
         let t1 = Instant::now();
         let e_max = op.emission(basis, world);
         let blocks = op.blocks();
+        // The colour channels are independent solves of the same links:
+        // in parallel (each is the same arithmetic whatever the threads).
+        let solved: Vec<(Solution<W::Domain>, usize, bool, f64)> = (0..channels)
+            .into_par_iter()
+            .map(|c| {
+                observer.solving(pass, keys.len(), c, channels);
+                let (rho_scale, e_scale) = channel_ratios(world, c);
+                let op_c = ScaledOperator {
+                    inner: &op,
+                    scale: rho_scale,
+                };
+                let e = scale_blocks(&blocks, &e_max, &e_scale);
+                let x0 = previous
+                    .as_ref()
+                    .map(|prev| op.project(basis, &prev[c.min(prev.len() - 1)]));
+                let report = solve_from(&op_c, &e, x0.as_deref(), solve_params);
+                let b_nodes = op.pull(&report.x);
+                let g_nodes = op.gather_push_all(&b_nodes);
+                (
+                    op.channel_solution(
+                        basis,
+                        params.max_level,
+                        channel_emission(world, c),
+                        &op_c.scale,
+                        b_nodes,
+                        g_nodes,
+                    ),
+                    report.iterations,
+                    report.converged,
+                    report.last_change,
+                )
+            })
+            .collect();
         let mut solutions = Vec::with_capacity(channels);
         let mut converged = true;
         let mut residual = 0.0f64;
-        for c in 0..channels {
-            observer.solving(pass, keys.len(), c, channels);
-            let (rho_scale, e_scale) = channel_ratios(world, c);
-            let op_c = ScaledOperator {
-                inner: &op,
-                scale: rho_scale,
-            };
-            let e = scale_blocks(&blocks, &e_max, &e_scale);
-            let x0 = previous
-                .as_ref()
-                .map(|prev| op.project(basis, &prev[c.min(prev.len() - 1)]));
-            let report = solve_from(&op_c, &e, x0.as_deref(), solve_params);
-            counters.iterations += report.iterations as u64;
-            converged &= report.converged;
-            residual = residual.max(report.last_change);
-            let b_nodes = op.pull(&report.x);
-            let g_nodes = op.gather_push_all(&b_nodes);
-            solutions.push(op.channel_solution(
-                basis,
-                params.max_level,
-                channel_emission(world, c),
-                &op_c.scale,
-                b_nodes,
-                g_nodes,
-            ));
+        for (solution, iterations, ok, last) in solved {
+            counters.iterations += iterations as u64;
+            converged &= ok;
+            residual = residual.max(last);
+            solutions.push(solution);
         }
         counters.solve_seconds += t1.elapsed().as_secs_f64();
         if trace {

@@ -217,10 +217,14 @@ pub fn gauss_seidel(
     let ones = vec![1.0; op.blocks().len()];
     let mut x = x0.unwrap_or(e).to_vec();
     let mut last = f64::INFINITY;
+    let trace = std::env::var_os("WAVRAD_TRACE").is_some();
     for it in 1..=params.max_iterations {
         let old = x.clone();
         op.gauss_seidel_sweep(e, &mut x, &ones);
         last = rel_change(&x, &old);
+        if trace && it % 50 == 0 {
+            eprintln!("wavrad trace: Gauss-Seidel sweep {it}: relative change {last:.3e}");
+        }
         if last < params.tol {
             return SolveReport {
                 x,

@@ -133,6 +133,7 @@ pub fn project_full_matrix_streamed<W: World>(
         params,
         phi_total,
         previous: None,
+        source_floor: 0.0,
     };
     // e_scale[c][s]: channel c of surface s's emission over its largest channel.
     let e_scale: Vec<Vec<f64>> = (0..channels).map(|c| channel_ratios(world, c).1).collect();

@@ -31,18 +31,21 @@ pub enum Part {
     TimeToAccuracy,
     /// Fig 14: the office (when the renderer is built in).
     Office,
+    /// A generated floor through MGF, clustered and rendered.
+    LargeScene,
     /// The `wavrad bench` cases, timed in this run.
     Bench,
 }
 
 impl Part {
-    pub const ALL: [Part; 7] = [
+    pub const ALL: [Part; 8] = [
         Part::Basis,
         Part::Sparsity,
         Part::Flatland,
         Part::Quad,
         Part::TimeToAccuracy,
         Part::Office,
+        Part::LargeScene,
         Part::Bench,
     ];
 
@@ -54,6 +57,7 @@ impl Part {
             Part::Quad => "quad",
             Part::TimeToAccuracy => "time-to-accuracy",
             Part::Office => "office",
+            Part::LargeScene => "large-scene",
             Part::Bench => "bench",
         }
     }
@@ -71,6 +75,7 @@ impl Part {
             Part::Quad => "Figs 9–13: the 3D studies",
             Part::TimeToAccuracy => "time to accuracy against RenderPark",
             Part::Office => "Fig 14: the office",
+            Part::LargeScene => "a generated floor through MGF, clustered",
             Part::Bench => "benchmarks (the `wavrad bench` cases, timed now)",
         }
     }
@@ -84,6 +89,7 @@ impl Part {
             Part::Quad => "Figs 9–13",
             Part::TimeToAccuracy => "time to accuracy",
             Part::Office => "Fig 14",
+            Part::LargeScene => "large scene",
             Part::Bench => "bench",
         }
     }
@@ -269,6 +275,10 @@ pub fn run_observed(
                 let (entry, seconds, hs) = super::office::office_figure(out, quick, progress)?;
                 nb.entries.push(entry);
                 office = Some((seconds, hs));
+            }
+            Part::LargeScene => {
+                nb.entries
+                    .push(super::mgf_floor::figure(out, quick, progress)?);
             }
             Part::Bench => {
                 let suite = bench_suite::run_suite(

@@ -11,6 +11,7 @@ pub mod figures;
 pub mod flatland_figures;
 pub mod flatland_solve;
 pub mod heightfield;
+pub mod mgf_floor;
 pub mod notebook;
 pub mod office;
 pub mod on_growth;

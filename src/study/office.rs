@@ -74,8 +74,20 @@ pub fn render_png(
     height: usize,
     spp: usize,
 ) -> anyhow::Result<Picture> {
+    render_png_from(scene, channels, None, width, height, spp)
+}
+
+/// [`render_png`] from `camera` (None: the scene's default camera).
+pub fn render_png_from(
+    scene: &QuadScene,
+    channels: &[Solution<crate::hierarchy::Square>],
+    camera: Option<crate::render::Camera>,
+    width: usize,
+    height: usize,
+    spp: usize,
+) -> anyhow::Result<Picture> {
     let tracer = Tracer::new(scene);
-    let camera = default_camera(tracer.geoms(), tracer.bvh());
+    let camera = camera.unwrap_or_else(|| default_camera(tracer.geoms(), tracer.bvh()));
     let frame = camera.frame()?;
     let params = RenderParams {
         width,
