@@ -26,10 +26,16 @@ pub fn memory_budget() -> u128 {
 
 pub use crate::io::human_bytes;
 
-/// Copies of a link refinement holds at once: the coefficient cache, the
-/// last pass's links kept for reuse, the pass's links, the operator's copy
-/// and the result.
+/// Copies of a link's bookkeeping refinement holds at once: the
+/// coefficient cache's entry, the last pass's links kept for reuse, the
+/// pass's links, the operator's copy and the result.
 pub const LINK_COPIES: u128 = 5;
+
+/// Copies of a link's coefficients, with room for the allocator: the
+/// cache, the links and the result share one (an `Arc`), the operator
+/// keeps its own, the oracle's samples of a pair are kept until its link is
+/// made (measured: 1.4–2.2 copies of M⁴ doubles).
+pub const COEFFICIENT_COPIES: u128 = 3;
 
 /// Bytes of bookkeeping per copy of a link, on average: its two node keys
 /// and the vector header (56 bytes), the hash entries of the caches and
@@ -40,7 +46,7 @@ pub const LINK_OVERHEAD_BYTES: u128 = 96;
 /// flatland) takes while refinement runs. tests/full_matrix_bytes.rs
 /// measures the heap of full-matrix solves against it.
 pub fn link_bytes(coefficients: usize) -> u128 {
-    LINK_COPIES * (coefficients as u128 * 8 + LINK_OVERHEAD_BYTES)
+    COEFFICIENT_COPIES * coefficients as u128 * 8 + LINK_COPIES * LINK_OVERHEAD_BYTES
 }
 
 /// Surface pairs the full matrix (eps = 0) links: every receiver that

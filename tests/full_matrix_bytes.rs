@@ -95,8 +95,8 @@ fn quad_full_matrix_bytes_is_the_measured_peak() {
             hs.links.len() as u128 * wavrad::pipeline::link_bytes(m4 as usize)
         );
         // One copy of the coefficients (a formula the bound replaces) falls
-        // short of the peak by 3× or more: refinement holds about four (the
-        // pass's links share theirs with the reused pass and the result).
+        // short of the peak: the operator keeps its own copy, and the cache,
+        // the links and the result share one.
         // The surfaces² formula (printed) is 0.02–1.1 of the peak: no bound.
         let surfaces = world.scene.quads.len() as u128;
         let squared = surfaces.pow(2) << (4 * level as u32);
@@ -106,10 +106,7 @@ fn quad_full_matrix_bytes_is_the_measured_peak() {
         );
         // Since the links share their coefficients, the bound is above the peak.
         assert!(bound > peak, "{scene} {basis}: bound {bound}, peak {peak}");
-        assert!(
-            hs.links.len() as u128 * m4 * 8 * 3 < peak,
-            "{scene} {basis}"
-        );
+        assert!(hs.links.len() as u128 * m4 * 8 < peak, "{scene} {basis}");
         drop(hs);
         if matches!(scene, "parallel" | "perpendicular") {
             let (streamed, hs) = peak_of(|| {
@@ -117,12 +114,10 @@ fn quad_full_matrix_bytes_is_the_measured_peak() {
             });
             eprintln!("  streamed: peak {streamed} B");
             assert!(hs.links.is_empty());
-            // The streamed peak moves with the threads' scheduling (perpendicular
-            // M4: 0.45–0.51 of the bound over repeated runs on 2 threads).
-            assert!(
-                5 * streamed < 3 * bound,
-                "{scene} {basis}: streamed {streamed}"
-            );
+            // Without the coefficients it stays below the stored solve's peak
+            // (perpendicular M4 is the closest: 0.89; the streamed peak moves
+            // with the threads' scheduling).
+            assert!(streamed < peak, "{scene} {basis}: streamed {streamed}, stored {peak}");
         }
     }
 }

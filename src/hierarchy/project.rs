@@ -66,7 +66,9 @@ struct PairInfo {
 pub(super) struct SurfaceCache {
     info: HashMap<(NodeKey, NodeKey), CachedInfo>,
     /// Link coefficients and the quadrature tolerance they were computed to.
-    coeffs: HashMap<(NodeKey, NodeKey), (f64, Vec<f64>)>,
+    /// ρ_p times the world's coefficients, shared with the links made from
+    /// them (None: all zero, no link).
+    coeffs: HashMap<(NodeKey, NodeKey), (f64, Option<Arc<[f64]>>)>,
     /// The cached coefficients that took the transfer oracle's samples on
     /// the strength of a constant source: a pass whose source varies
     /// recomputes them (kept apart so that the cache of the full matrix is
@@ -232,11 +234,15 @@ fn coefficients_needed<W: World + ?Sized>(
     }
 }
 
-/// Appends the link (p, q) with ρ_p times its cached coefficients, unless
-/// they are all zero.
-fn push_link(cache: &SurfaceCache, p: NodeKey, q: NodeKey, rho: f64, out: &mut Vec<Link>) {
-    if let Some(k) = link_block(&cache.coeffs[&(p, q)].1, rho) {
-        out.push(Link { recv: p, src: q, k });
+/// Appends the link (p, q) with its cached coefficients (ρ_p included,
+/// shared), unless they are all zero.
+fn push_link(cache: &SurfaceCache, p: NodeKey, q: NodeKey, out: &mut Vec<Link>) {
+    if let Some(k) = &cache.coeffs[&(p, q)].1 {
+        out.push(Link {
+            recv: p,
+            src: q,
+            k: k.clone(),
+        });
     }
 }
 
@@ -615,7 +621,7 @@ pub(super) fn links_of<W: World + ?Sized>(
     for ((&(key, t), c), from_constant) in todo.iter().zip(computed).zip(from_constant) {
         cache.kernel_evaluations += c.kernel_evaluations;
         cache.rays += c.rays;
-        cache.coeffs.insert(key, (t, c.k));
+        cache.coeffs.insert(key, (t, link_block(&c.k, rho)));
         if from_constant {
             cache.from_constant.insert(key);
         } else {
@@ -624,7 +630,7 @@ pub(super) fn links_of<W: World + ?Sized>(
     }
     let mut links = Vec::with_capacity(linked.len());
     for &(p, q) in linked {
-        push_link(cache, p, q, rho, &mut links);
+        push_link(cache, p, q, &mut links);
     }
     links
 }
