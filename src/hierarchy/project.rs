@@ -83,7 +83,7 @@ pub(super) struct SurfaceCache {
     last_links: Option<(Vec<Link>, usize)>,
     /// The seeds the clusters gave the last unbudgeted pass (None without
     /// clusters): its links are reused only for the same seeds.
-    last_seeds: Option<Vec<(NodeKey, NodeKey)>>,
+    last_seeds: Option<(usize, u64)>,
     pub(super) kernel_evaluations: u64,
     pub(super) rays: u64,
 }
@@ -635,6 +635,14 @@ pub(super) fn links_of<W: World + ?Sized>(
     links
 }
 
+/// The count and a hash of a receiver's seeds (kept instead of the seeds).
+fn seeds_digest(seeds: &[(NodeKey, NodeKey)]) -> (usize, u64) {
+    use std::hash::{Hash, Hasher};
+    let mut h = rustc_hash::FxHasher::default();
+    seeds.hash(&mut h);
+    (seeds.len(), h.finish())
+}
+
 /// One refinement pass over every interacting surface pair, in parallel per
 /// receiver surface. Returns the links sorted by (receiver, source), and
 /// whether every surface's links are the last pass's.
@@ -670,7 +678,7 @@ pub(super) fn refine_pass<W: World + ?Sized>(
             }
             let seeds = seeds.map(|s| &s[p][..]);
             let unchanged = cache.last_links.is_some()
-                && cache.last_seeds.as_deref() == seeds
+                && cache.last_seeds == seeds.map(seeds_digest)
                 && cache
                     .brightness
                     .par_iter()
@@ -681,7 +689,7 @@ pub(super) fn refine_pass<W: World + ?Sized>(
                     cache.brightness.clear();
                     let (links, n) = project_surface(ctx, cache, p, seeds);
                     cache.last_links = Some((links.clone(), n));
-                    cache.last_seeds = seeds.map(<[_]>::to_vec);
+                    cache.last_seeds = seeds.map(seeds_digest);
                     (links, n)
                 }
             };

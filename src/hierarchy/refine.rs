@@ -77,6 +77,22 @@ impl<D: Domain> HierarchicalSolve<D> {
     }
 }
 
+/// The number of a pass's link (or seed) pairs and a hash of them in
+/// order: whether a pass changed anything, without keeping the pairs (on
+/// 100 000 quads two passes' keys were 560 MB).
+type Digest = (usize, u64);
+
+fn digest(pairs: impl Iterator<Item = (NodeKey, NodeKey)>) -> Digest {
+    use std::hash::{Hash, Hasher};
+    let mut h = rustc_hash::FxHasher::default();
+    let mut n = 0usize;
+    for pair in pairs {
+        pair.hash(&mut h);
+        n += 1;
+    }
+    (n, h.finish())
+}
+
 /// Φ = Σ E_i A_i, the emitted power the tolerance eps is relative to.
 pub(super) fn total_power<W: World + ?Sized>(world: &W) -> f64 {
     (0..world.surface_count())
@@ -135,7 +151,7 @@ pub fn project_kernel_observed<W: World>(
     let mut caches: Vec<SurfaceCache> = (0..surfaces).map(|_| SurfaceCache::default()).collect();
     let mut counters = Counters::default();
     let mut previous: Option<Vec<Solution<W::Domain>>> = None;
-    let mut previous_keys: Option<Vec<(NodeKey, NodeKey)>> = None;
+    let mut previous_keys: Option<Digest> = None;
     let mut result = None;
     let mut budget_cut = false;
     let mut passes = Passes::default();
@@ -166,7 +182,7 @@ pub fn project_kernel_observed<W: World>(
     let mut cluster_cache = ClusterCache::default();
     // Per-pass phase times on stderr (a profiling aid: WAVRAD_TRACE=1).
     let trace = std::env::var_os("WAVRAD_TRACE").is_some();
-    let mut previous_phase: Option<Vec<(NodeKey, NodeKey)>> = None;
+    let mut previous_phase: Option<Digest> = None;
     for pass in 0..params.max_passes.max(1) {
         let t0 = Instant::now();
         observer.pass_started(pass, surfaces);
@@ -186,13 +202,14 @@ pub fn project_kernel_observed<W: World>(
         let made = passes.next(&ctx, &mut caches, observer, params.max_links, seeds);
         budget_cut = made.budget_cut;
         // The cluster phase's links and seeds, to tell whether it changed.
-        let phase_keys: Option<Vec<(NodeKey, NodeKey)>> = phase.as_ref().map(|p| {
-            p.cluster_links
-                .iter()
-                .chain(p.surface_links.iter().flatten())
-                .map(|l| (l.recv, l.src))
-                .chain(p.seeds.iter().flatten().copied())
-                .collect()
+        let phase_keys: Option<Digest> = phase.as_ref().map(|p| {
+            digest(
+                p.cluster_links
+                    .iter()
+                    .chain(p.surface_links.iter().flatten())
+                    .map(|l| (l.recv, l.src))
+                    .chain(p.seeds.iter().flatten().copied()),
+            )
         });
         let phase_same = phase_keys == previous_phase;
         previous_phase = phase_keys;
@@ -212,12 +229,23 @@ pub fn project_kernel_observed<W: World>(
             }
             cluster_links = phase.cluster_links;
         }
-        let keys: Vec<(NodeKey, NodeKey)> = links
-            .iter()
-            .flatten()
-            .chain(&cluster_links)
-            .map(|l| (l.recv, l.src))
-            .collect();
+        let with_clusters = if trace {
+            links
+                .iter()
+                .flatten()
+                .chain(&cluster_links)
+                .filter(|l| l.recv.is_cluster() || l.src.is_cluster())
+                .count()
+        } else {
+            0
+        };
+        let keys = digest(
+            links
+                .iter()
+                .flatten()
+                .chain(&cluster_links)
+                .map(|l| (l.recv, l.src)),
+        );
         let op = HierarchicalOperator::<W::Domain>::new_clustered(
             basis,
             surfaces,
@@ -239,7 +267,7 @@ pub fn project_kernel_observed<W: World>(
         let solved: Vec<(Solution<W::Domain>, usize, bool, f64)> = (0..channels)
             .into_par_iter()
             .map(|c| {
-                observer.solving(pass, keys.len(), c, channels);
+                observer.solving(pass, keys.0, c, channels);
                 let (rho_scale, e_scale) = channel_ratios(world, c);
                 let op_c = ScaledOperator {
                     inner: &op,
@@ -282,18 +310,16 @@ pub fn project_kernel_observed<W: World>(
                 "wavrad trace: pass {}: {} links ({} from or to clusters), refine {:.2} s, \
                  solve {:.2} s ({} iterations so far)",
                 pass + 1,
-                keys.len(),
-                keys.iter()
-                    .filter(|(p, q)| p.is_cluster() || q.is_cluster())
-                    .count(),
+                keys.0,
+                with_clusters,
                 t1.duration_since(t0).as_secs_f64(),
                 t1.elapsed().as_secs_f64(),
                 counters.iterations
             );
         }
         counters.residual = residual;
-        let unchanged = previous_keys.as_ref() == Some(&keys);
-        counters.links = keys.len() as u64;
+        let unchanged = previous_keys == Some(keys);
+        counters.links = keys.0 as u64;
         counters.leaves = op.leaves.iter().map(|l| l.len() as u64).sum();
         result = Some((
             links
