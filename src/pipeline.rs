@@ -26,10 +26,11 @@ pub fn memory_budget() -> u128 {
 
 pub use crate::io::human_bytes;
 
-/// Copies of a link's bookkeeping refinement holds at once: the
-/// coefficient cache's entry, the last pass's links kept for reuse, the
-/// pass's links, the operator's copy and the result.
-pub const LINK_COPIES: u128 = 5;
+/// Copies of a link's bookkeeping refinement holds at once, on average:
+/// the caches' entries, the last pass's links kept for reuse, the pass's
+/// links, the operator's copy and the result (measured: about four; the
+/// passes compare digests of their keys, not the keys).
+pub const LINK_COPIES: u128 = 4;
 
 /// Copies of a link's coefficients, with room for the allocator: the
 /// cache, the links and the result share one (an `Arc`), the operator
