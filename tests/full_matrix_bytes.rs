@@ -117,7 +117,10 @@ fn quad_full_matrix_bytes_is_the_measured_peak() {
             // Without the coefficients it stays below the stored solve's peak
             // (perpendicular M4 is the closest: 0.89; the streamed peak moves
             // with the threads' scheduling).
-            assert!(streamed < peak, "{scene} {basis}: streamed {streamed}, stored {peak}");
+            assert!(
+                streamed < peak,
+                "{scene} {basis}: streamed {streamed}, stored {peak}"
+            );
         }
     }
 }

@@ -60,6 +60,10 @@ struct PairInfo {
     closed_form: bool,
 }
 
+/// A pair's cached link coefficients: the quadrature tolerance they were
+/// computed to, and ρ_p times them (None: all zero, no link).
+type CachedCoefficients = (f64, Option<Arc<[f64]>>);
+
 /// Per-receiver-surface caches, kept across refinement passes (but
 /// `brightness`, which depends on the previous solution, per pass).
 #[derive(Debug, Default)]
@@ -68,7 +72,7 @@ pub(super) struct SurfaceCache {
     /// Link coefficients and the quadrature tolerance they were computed to.
     /// ρ_p times the world's coefficients, shared with the links made from
     /// them (None: all zero, no link).
-    coeffs: HashMap<(NodeKey, NodeKey), (f64, Option<Arc<[f64]>>)>,
+    coeffs: HashMap<(NodeKey, NodeKey), CachedCoefficients>,
     /// The cached coefficients that took the transfer oracle's samples on
     /// the strength of a constant source: a pass whose source varies
     /// recomputes them (kept apart so that the cache of the full matrix is

@@ -110,52 +110,20 @@ impl QuadWorld {
     ) -> PairCoefficients {
         let n = Square::coeffs(basis);
         let mut k = vec![0.0; n * n];
-        let rule = basis.product_rule(2);
-        let mut phi = vec![0.0; n];
         let mut evaluations = 0u64;
         let four_pi = 4.0 * std::f64::consts::PI;
         match (recv, src) {
             (End::Node(p), End::Cluster(_)) => {
                 // k[a, 0] = f ∫ φ_a cos⁺θ_x / (4π r²) du.
-                let c = centre_of(self, src);
-                let g = &self.geoms()[p.surface()];
-                let (lo, w) = Square::param_box(*p);
-                let measure = Square::measure(w);
-                Square::for_each_point(lo, w, &rule.nodes, &rule.weights, |u, wt| {
-                    let x = g.point(u);
-                    let d = sub(c, x);
-                    let r2 = dot(d, d);
-                    let cos = dot(g.normal, d) / r2.sqrt();
-                    evaluations += 1;
-                    if cos > 0.0 {
-                        Square::node_functions(basis, *p, u, &mut phi);
-                        let f = wt * measure * cos / (four_pi * r2);
-                        for a in 0..n {
-                            k[a * n] += f * phi[a];
-                        }
-                    }
-                });
+                let m = self.towards(basis, *p, centre_of(self, src), false, &mut evaluations);
+                for (a, v) in m.into_iter().enumerate() {
+                    k[a * n] = v;
+                }
             }
             (End::Cluster(_), End::Node(q)) => {
                 // k[0, b] = f / (4π) ∫ φ_b cos⁺θ_y J / r² dv.
-                let c = centre_of(self, recv);
-                let g = &self.geoms()[q.surface()];
-                let (lo, w) = Square::param_box(*q);
-                let measure = Square::measure(w);
-                Square::for_each_point(lo, w, &rule.nodes, &rule.weights, |v, wt| {
-                    let y = g.point(v);
-                    let d = sub(c, y);
-                    let r2 = dot(d, d);
-                    let cos = dot(g.normal, d) / r2.sqrt();
-                    evaluations += 1;
-                    if cos > 0.0 {
-                        Square::node_functions(basis, *q, v, &mut phi);
-                        let f = wt * measure * cos * g.jacobian(v) / (four_pi * r2);
-                        for (kb, ph) in k[..n].iter_mut().zip(&phi) {
-                            *kb += f * ph;
-                        }
-                    }
-                });
+                let m = self.towards(basis, *q, centre_of(self, recv), true, &mut evaluations);
+                k[..n].copy_from_slice(&m);
             }
             _ => {
                 // k[0, 0] = f / (16π r²).
@@ -171,6 +139,41 @@ impl QuadWorld {
             kernel_evaluations: evaluations,
             rays: 0,
         }
+    }
+
+    /// `∫_key φ_a cos⁺θ / (4π r²) du` towards the point `c` (θ between the
+    /// surface's normal and c − x), times J(u) with `jacobian`: a node's
+    /// isotropic coefficients, with M + 2 Gauss points per axis.
+    fn towards(
+        &self,
+        basis: &Basis,
+        key: NodeKey,
+        c: V3,
+        jacobian: bool,
+        evaluations: &mut u64,
+    ) -> Vec<f64> {
+        let n = Square::coeffs(basis);
+        let (mut m, mut phi) = (vec![0.0; n], vec![0.0; n]);
+        let rule = basis.product_rule(2);
+        let g = &self.geoms()[key.surface()];
+        let (lo, w) = Square::param_box(key);
+        let measure = Square::measure(w);
+        Square::for_each_point(lo, w, &rule.nodes, &rule.weights, |u, wt| {
+            let x = g.point(u);
+            let d = sub(c, x);
+            let r2 = dot(d, d);
+            let cos = dot(g.normal, d) / r2.sqrt();
+            *evaluations += 1;
+            if cos > 0.0 {
+                Square::node_functions(basis, key, u, &mut phi);
+                let j = if jacobian { g.jacobian(u) } else { 1.0 };
+                let f = wt * measure * cos * j / (4.0 * std::f64::consts::PI * r2);
+                for (ma, ph) in m.iter_mut().zip(&phi) {
+                    *ma += f * ph;
+                }
+            }
+        });
+        m
     }
 
     /// `out[a] = ∫ φ_a J du` over a surface's root.

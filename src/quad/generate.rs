@@ -559,21 +559,6 @@ impl RoomBuilder {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn box_sizes_sum_to_the_budget() {
-        for n in 0..200 {
-            let s = box_sizes(n);
-            let want = if n < 3 { 0 } else { n };
-            assert_eq!(s.iter().sum::<usize>(), want, "{n}");
-            assert!(s.iter().all(|&k| (3..=5).contains(&k)));
-        }
-    }
-}
-
 /// The furnace room of about `quads` quads: one closed box of 1 m tiles
 /// facing inwards, `w × d × h` tiles with `2(wd + wh + dh)` the count
 /// nearest `quads` (ties: the most cube-like), every tile emitting `e` and
@@ -627,4 +612,19 @@ pub fn furnace(quads: usize, e: f64, rho: f64) -> Scene {
     face("west", [0.0, 0.0, 0.0], y, z, d, h);
     face("east", [wf, 0.0, hf], y, mz, d, h);
     Scene { quads }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn box_sizes_sum_to_the_budget() {
+        for n in 0..200 {
+            let s = box_sizes(n);
+            let want = if n < 3 { 0 } else { n };
+            assert_eq!(s.iter().sum::<usize>(), want, "{n}");
+            assert!(s.iter().all(|&k| (3..=5).contains(&k)));
+        }
+    }
 }
