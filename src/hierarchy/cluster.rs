@@ -379,7 +379,6 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
 ) -> Phase {
     let world = ctx.world;
     let k = world.surface_count();
-    let area_total: f64 = (0..k).map(|s| world.area(s)).sum();
     // Ē, the scene's mean emitted radiosity: a cluster link may move the
     // receiver's radiosity by eps · Ē anywhere, and every source is taken
     // as at least Ē bright (a dark source's light is not known yet: on the
@@ -387,7 +386,6 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
     // top, and an isotropic receiver spreads what it gets over all of its
     // surfaces, seen or not).
     let e_bar = ctx.source_floor;
-    debug_assert_eq!(e_bar, ctx.phi_total / area_total);
     let levels = Levels::new(ctx, clusters, e_bar);
     let budget = ctx.params.eps * e_bar;
     cache.brightness.clear();

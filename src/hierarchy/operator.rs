@@ -36,12 +36,11 @@ pub(super) fn gather_link(k: &[f64], bs: &[f64], gr: &mut [f64]) {
 /// that make a surface's power from its root coefficients, and the links
 /// whose receiver is a cluster.
 struct ClusterPart {
-    /// The node id of each cluster, by cluster index.
-    ids: Vec<u32>,
-    children: Vec<Vec<Child>>,
-    parent: Vec<Option<u32>>,
-    /// The cluster holding each surface's root.
-    surface_parent: Vec<u32>,
+    /// The node id of cluster 0; cluster c is node `first + c` (the arena
+    /// holds their children and parents).
+    first: u32,
+    /// The number of clusters.
+    count: usize,
     /// `moments[s·n + a] = ∫ φ_a J du` over surface s's root.
     moments: Vec<f64>,
     /// The root coefficients of the constant 1.
@@ -124,10 +123,8 @@ impl<D: Domain> HierarchicalOperator<D> {
             let mut constant = vec![0.0; op.n];
             basis.project_constant(D::DIM, 1.0, 1.0, &mut constant);
             let mut part = ClusterPart {
-                ids,
-                children: cl.nodes.iter().map(|c| c.children.clone()).collect(),
-                parent: cl.nodes.iter().map(|c| c.parent).collect(),
-                surface_parent: cl.surface_parent.clone(),
+                first: ids.first().copied().unwrap_or(0),
+                count: ids.len(),
                 moments: input.moments.to_vec(),
                 constant,
                 rho: input.rho.to_vec(),
@@ -195,7 +192,7 @@ impl<D: Domain> HierarchicalOperator<D> {
             self.pull_surface(s, x, &mut b);
         }
         if let Some(cl) = &self.clusters {
-            for c in 0..cl.ids.len() {
+            for c in 0..cl.count {
                 self.pull_cluster(cl, c, &mut b);
             }
         }
@@ -205,21 +202,27 @@ impl<D: Domain> HierarchicalOperator<D> {
     /// A cluster's power from its children's (surface roots: `Σ_a m_a b_a`).
     fn pull_cluster(&self, cl: &ClusterPart, c: usize, b: &mut [f64]) {
         let n = self.n;
+        let id = cl.first as usize + c;
         let mut power = 0.0;
-        for &child in &cl.children[c] {
-            power += match child {
-                Child::Surface(s) => {
-                    let root = self.tree.roots[s as usize] as usize;
-                    let m = &cl.moments[s as usize * n..(s as usize + 1) * n];
-                    m.iter()
-                        .zip(&b[root * n..(root + 1) * n])
-                        .map(|(x, y)| x * y)
-                        .sum()
-                }
-                Child::Cluster(d) => b[cl.ids[d as usize] as usize * n],
+        for &child in self.tree.cluster_children(id as u32) {
+            let (child, key) = (child as usize, self.tree.nodes[child as usize].key);
+            power += match key.tree.as_surface() {
+                Some(s) => cl.moments[s * n..(s + 1) * n]
+                    .iter()
+                    .zip(&b[child * n..(child + 1) * n])
+                    .map(|(x, y)| x * y)
+                    .sum(),
+                None => b[child * n],
             };
         }
-        b[cl.ids[c] as usize * n] = power;
+        b[id * n] = power;
+    }
+
+    /// The cluster index of the cluster above node `id` (None at the root).
+    fn cluster_above(&self, cl: &ClusterPart, id: u32) -> Option<usize> {
+        self.tree.nodes[id as usize]
+            .parent
+            .map(|p| (p - cl.first) as usize)
     }
 
     /// The irradiance each surface gets through the clusters above it, from
@@ -229,21 +232,22 @@ impl<D: Domain> HierarchicalOperator<D> {
             return Vec::new();
         };
         let n = self.n;
-        let mut own = vec![0.0; cl.ids.len()];
-        let first = cl.ids.first().copied().unwrap_or(0) as usize;
+        let mut acc = vec![0.0; cl.count];
         for (&(r, src), k) in cl.links.ends.iter().zip(cl.links.k.chunks_exact(n * n)) {
             let bs = &b[src as usize * n..(src as usize + 1) * n];
-            // Cluster ids are consecutive, in cluster order.
-            own[r as usize - first] += k[..n].iter().zip(bs).map(|(x, y)| x * y).sum::<f64>();
+            acc[(r - cl.first) as usize] += k[..n].iter().zip(bs).map(|(x, y)| x * y).sum::<f64>();
         }
         // Parents have the larger indices: accumulate from the root down.
-        let mut acc = own;
-        for c in (0..cl.ids.len()).rev() {
-            if let Some(p) = cl.parent[c] {
-                acc[c] += acc[p as usize];
+        for c in (0..cl.count).rev() {
+            if let Some(p) = self.cluster_above(cl, cl.first + c as u32) {
+                acc[c] += acc[p];
             }
         }
-        cl.surface_parent.iter().map(|&c| acc[c as usize]).collect()
+        self.tree
+            .roots
+            .iter()
+            .map(|&root| self.cluster_above(cl, root).map_or(0.0, |c| acc[c]))
+            .collect()
     }
 
     /// Pull within surface `s` only (its nodes of `b`).

@@ -14,15 +14,14 @@ use crate::hierarchy::cluster::Bounds;
 use crate::hierarchy::{Domain, End, NodeKey, PairCoefficients, Square, Visibility};
 
 /// A point on one end of a pair, at stratum `t` (in [0, 1)) of the end's
-/// area with the in-surface jitter `(a, b)`: its surface, position and
-/// normal.
+/// area with the jitter `(a, b)`: its surface, position and normal. A
+/// cluster picks the surface at area fraction t and its point (a, b); a
+/// node is stratified along u by t and takes v = b.
 fn sample(world: &QuadWorld, end: &End<'_>, t: f64, a: f64, b: f64) -> (usize, V3, V3) {
     match end {
         End::Node(key) => {
             let (lo, w) = Square::param_box(*key);
-            // Stratify the node's box along u by t, jitter v by b.
             let g = &world.geoms()[key.surface()];
-            let _ = a;
             (
                 key.surface(),
                 g.point([lo[0] + w * t, lo[1] + w * b]),
