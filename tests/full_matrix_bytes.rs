@@ -114,12 +114,13 @@ fn quad_full_matrix_bytes_is_the_measured_peak() {
             });
             eprintln!("  streamed: peak {streamed} B");
             assert!(hs.links.is_empty());
-            // Without the coefficients it stays below the stored solve's peak
-            // (perpendicular M4 is the closest: 0.89; the streamed peak moves
-            // with the threads' scheduling).
+            // Without the coefficients it stays below the stored solve's bound
+            // (perpendicular M4 is the closest: 0.74 of it, and 0.89 of the
+            // stored peak; the streamed peak moves with the threads'
+            // scheduling, so the stored peak is too near to assert against).
             assert!(
-                streamed < peak,
-                "{scene} {basis}: streamed {streamed}, stored {peak}"
+                streamed < bound,
+                "{scene} {basis}: streamed {streamed}, bound {bound}"
             );
         }
     }
