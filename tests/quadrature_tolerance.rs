@@ -140,6 +140,7 @@ fn reference(
             weights: &g10.weights,
             transfer: None,
             source_constant: false,
+            seen: None,
         },
     )
     .unwrap_or_else(|| link_coefficients_within(b, geoms, r, s, 1.0, 0.0))
@@ -158,6 +159,7 @@ fn coefficients_from_the_oracles_samples_are_within_the_tolerance() {
             weights: &rule.eval_weights,
             transfer: None,
             source_constant: false,
+            seen: None,
         };
         for rel in RELATIVE {
             let tau = rel * t.abs();

@@ -118,6 +118,7 @@ fn transfer_links_carry_the_accurate_constant_column() {
                 weights: &rule.eval_weights,
                 transfer: Some(&t),
                 source_constant: false,
+                seen: None,
             };
             let sampled = world.link_coefficients_sampled(&basis, p, q, 1e-6, &samples);
             assert_eq!(

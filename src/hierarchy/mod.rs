@@ -149,6 +149,13 @@ pub trait World: Sync {
     }
     /// The shared visibility estimator between two nodes.
     fn visibility(&self, recv: NodeKey, src: NodeKey) -> Visibility;
+    /// [`World::visibility`], and the surfaces that may occlude the pair as
+    /// the estimate found them (empty: none can), which refinement keeps
+    /// with a linked pair's oracle samples ([`oracle::OracleSamples::seen`]).
+    /// None: the world does not report them.
+    fn visibility_seen(&self, recv: NodeKey, src: NodeKey) -> (Visibility, Option<Vec<usize>>) {
+        (self.visibility(recv, src), None)
+    }
     /// True when the two nodes touch (share a point, an edge or a corner):
     /// the kernel is singular there, so for M_M the oracle forces subdivision
     /// down to level L. Nearly touching pairs are left to the oracle; the

@@ -249,6 +249,11 @@ pub struct OracleSamples<'a> {
     /// (its variation is 0): the link's non-constant source columns then
     /// multiply nothing.
     pub source_constant: bool,
+    /// The pair's visibility and the occluders the world found for it when
+    /// the oracle asked ([`World::visibility_seen`]): the same pair and seed
+    /// give the same again, so the world may take them instead of looking
+    /// again. None: look.
+    pub seen: Option<(super::Visibility, &'a [usize])>,
 }
 
 /// [`ask_oracle`], and its samples of the kernel at the tensor points of

@@ -46,10 +46,17 @@ pub struct Link {
     pub k: Arc<[f64]>,
 }
 
-/// The oracle's samples of a pair kept for its link: the kernel at the
-/// tensor nodes of both, and the transfer oracle's closed-form transfer at
-/// the receiver's.
-type PairSamples = (Vec<f64>, Option<Vec<f64>>);
+/// What the oracle measured of a pair, kept for its link: the kernel at
+/// the tensor nodes of both, the transfer oracle's closed-form transfer at
+/// the receiver's, and the pair's visibility with the occluders the world
+/// found for it ([`World::visibility_seen`]), so that the link need not
+/// look for them again.
+#[derive(Debug)]
+struct PairSamples {
+    kernel: Vec<f64>,
+    transfer: Option<Vec<f64>>,
+    seen: Option<(Visibility, Vec<usize>)>,
+}
 
 #[derive(Debug, Clone, Copy)]
 struct PairInfo {
@@ -306,7 +313,11 @@ fn pair_info_sampled<W: World + ?Sized>(
     q: NodeKey,
 ) -> (PairInfo, Option<PairSamples>) {
     let world = ctx.world;
-    let vis = world.visibility(p, q);
+    let (vis, occluders) = if keeps_samples(ctx) {
+        world.visibility_seen(p, q)
+    } else {
+        (world.visibility(p, q), None)
+    };
     let (mut measure, samples) = match ctx.params.oracle {
         Oracle::Kernel | Oracle::Transfer if keeps_samples(ctx) => {
             let (m, g) = ask_oracle_sampled(world, ctx.rule, p, q);
@@ -331,7 +342,15 @@ fn pair_info_sampled<W: World + ?Sized>(
         near_singular: world.touching(p, q),
         closed_form: transfer_values.is_some(),
     };
-    (info, samples.map(|g| (g, transfer_values)))
+    let seen = occluders.map(|o| (vis, o));
+    (
+        info,
+        samples.map(|kernel| PairSamples {
+            kernel,
+            transfer: transfer_values,
+            seen,
+        }),
+    )
 }
 
 /// What the cache keeps of a pair's [`PairInfo`] (40 bytes: the cache of
@@ -598,17 +617,18 @@ pub(super) fn links_of<W: World + ?Sized>(
         .zip(samples.par_iter())
         .zip(constant.par_iter())
         .map(|((&((p, q), t), g), &source_constant)| match g {
-            Some((g, transfer)) => ctx.world.link_coefficients_sampled(
+            Some(g) => ctx.world.link_coefficients_sampled(
                 ctx.basis,
                 p,
                 q,
                 t,
                 &OracleSamples {
-                    values: g,
+                    values: &g.kernel,
                     nodes: &rule.eval_nodes,
                     weights: &rule.eval_weights,
-                    transfer: transfer.as_deref(),
+                    transfer: g.transfer.as_deref(),
                     source_constant,
+                    seen: g.seen.as_ref().map(|(v, o)| (*v, &o[..])),
                 },
             ),
             None => ctx.world.link_coefficients_within(ctx.basis, p, q, t),
@@ -619,7 +639,7 @@ pub(super) fn links_of<W: World + ?Sized>(
     let from_constant: Vec<bool> = samples
         .iter()
         .zip(&constant)
-        .map(|(g, &c)| c && g.as_ref().is_some_and(|(_, t)| t.is_some()))
+        .map(|(g, &c)| c && g.as_ref().is_some_and(|g| g.transfer.is_some()))
         .collect();
     drop(samples);
     for ((&(key, t), c), from_constant) in todo.iter().zip(computed).zip(from_constant) {

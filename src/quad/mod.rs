@@ -69,8 +69,16 @@ impl QuadWorld {
         tolerance: f64,
         samples: Option<&crate::hierarchy::oracle::OracleSamples<'_>>,
     ) -> PairCoefficients {
-        let blockers = self.blockers(recv, src);
-        let estimate = self.estimate(recv, src, &blockers);
+        let looked;
+        let (estimate, blockers) = match samples.and_then(|s| s.seen) {
+            // What the oracle's visibility found (and counted) for this pair.
+            Some((v, b)) => (Visibility { rays: 0, ..v }, b),
+            None => {
+                let blockers = self.blockers(recv, src);
+                looked = (self.estimate(recv, src, &blockers), blockers);
+                (looked.0, &looked.1[..])
+            }
+        };
         let sampled = samples.filter(|_| blockers.is_empty()).and_then(|s| {
             quadrature::link_coefficients_from_samples(
                 basis,
@@ -85,7 +93,7 @@ impl QuadWorld {
         let mut c = sampled.unwrap_or_else(|| {
             let occlusion = (!blockers.is_empty()).then_some(quadrature::Occlusion {
                 bvh: &self.bvh,
-                blockers: &blockers,
+                blockers,
             });
             quadrature::link_coefficients_occluded(
                 basis,
@@ -229,6 +237,10 @@ impl World for QuadWorld {
     fn visibility(&self, recv: NodeKey, src: NodeKey) -> Visibility {
         let blockers = self.blockers(recv, src);
         self.estimate(recv, src, &blockers)
+    }
+    fn visibility_seen(&self, recv: NodeKey, src: NodeKey) -> (Visibility, Option<Vec<usize>>) {
+        let blockers = self.blockers(recv, src);
+        (self.estimate(recv, src, &blockers), Some(blockers))
     }
     /// The patches share a point (an edge or a corner): their gap is below
     /// 1e-9 of the larger node's diameter.

@@ -2,48 +2,52 @@
 //! the widest axis; leaves hold up to 2 quads. A segment hits a quad iff it
 //! crosses the quad's plane at a parameter t ∈ (ε, 1−ε) and the crossing
 //! point lies inside the (convex) quad.
+//!
+//! The tree is stored flat, in depth-first order (an inner node's left child
+//! follows it), and traversed with fixed stacks: a visibility query
+//! allocates nothing.
 
 use super::super::geom::{sub, Aabb, QuadGeom, V3};
 use super::hit::{ray_hits_quad, segment_hits_quad, RayHit};
 
-#[derive(Debug, Clone)]
-enum Node {
-    Leaf {
-        bounds: Aabb,
-        items: Vec<u32>,
-    },
-    Inner {
-        bounds: Aabb,
-        left: Box<Node>,
-        right: Box<Node>,
-    },
+/// A node of the flattened tree: an inner node's left child is the next
+/// node and its right child is `right`; a leaf (count > 0) holds
+/// `items[start..start + count]`.
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    bounds: Aabb,
+    start: u32,
+    count: u32,
+    right: u32,
 }
 
-impl Node {
-    fn bounds(&self) -> &Aabb {
-        match self {
-            Node::Leaf { bounds, .. } | Node::Inner { bounds, .. } => bounds,
-        }
-    }
-}
+/// The traversal stacks' size. A traversal holds at most depth + 1 nodes
+/// (each level leaves at most one sibling behind), and the median split's
+/// depth is ceil(log2(quads / 2)) < 32 for u32-many quads.
+const STACK: usize = 64;
 
 /// The BVH of a list of quads.
 #[derive(Debug, Clone)]
 pub struct Bvh {
     quads: Vec<QuadGeom>,
     boxes: Vec<Aabb>,
-    root: Option<Node>,
+    nodes: Vec<Node>,
+    items: Vec<u32>,
 }
 
 impl Bvh {
     pub fn new(quads: &[QuadGeom]) -> Bvh {
         let boxes: Vec<Aabb> = quads.iter().map(|q| Aabb::of(&q.corners)).collect();
         let mut items: Vec<u32> = (0..quads.len() as u32).collect();
-        let root = (!items.is_empty()).then(|| build(&boxes, &mut items));
+        let mut nodes = Vec::with_capacity(2 * items.len());
+        if !items.is_empty() {
+            build(&boxes, &mut items, 0, &mut nodes);
+        }
         Bvh {
             quads: quads.to_vec(),
             boxes,
-            root,
+            nodes,
+            items,
         }
     }
 
@@ -52,30 +56,38 @@ impl Bvh {
         &self.boxes[i]
     }
 
+    /// A leaf's quads.
+    fn leaf(&self, n: &Node) -> &[u32] {
+        &self.items[n.start as usize..(n.start + n.count) as usize]
+    }
+
     /// Appends to `out`, in ascending order, every quad whose bounding box
     /// overlaps `b` (grown by `tol`).
     pub fn overlapping(&self, b: &Aabb, tol: f64, out: &mut Vec<usize>) {
         let start = out.len();
-        let Some(root) = &self.root else {
+        if self.nodes.is_empty() {
             return;
-        };
-        let mut stack: Vec<&Node> = Vec::with_capacity(64);
-        stack.push(root);
-        while let Some(n) = stack.pop() {
-            if !n.bounds().overlaps(b, tol) {
+        }
+        let mut stack = [0u32; STACK];
+        let mut top = 1usize;
+        while top > 0 {
+            top -= 1;
+            let at = stack[top];
+            let n = &self.nodes[at as usize];
+            if !n.bounds.overlaps(b, tol) {
                 continue;
             }
-            match n {
-                Node::Leaf { items, .. } => out.extend(
-                    items
+            if n.count > 0 {
+                out.extend(
+                    self.leaf(n)
                         .iter()
                         .map(|&i| i as usize)
                         .filter(|&i| self.boxes[i].overlaps(b, tol)),
-                ),
-                Node::Inner { left, right, .. } => {
-                    stack.push(left);
-                    stack.push(right);
-                }
+                );
+            } else {
+                stack[top] = n.right;
+                stack[top + 1] = at + 1;
+                top += 2;
             }
         }
         out[start..].sort_unstable();
@@ -103,7 +115,7 @@ impl Bvh {
     }
 
     /// True when the segment x→y (ends excluded by a relative ε) crosses a
-    /// quad not in `exclude`.
+    /// quad not in `exclude` (and, with `only`, in that ascending list).
     pub fn segment_blocked(
         &self,
         x: V3,
@@ -111,51 +123,56 @@ impl Bvh {
         exclude: [usize; 2],
         only: Option<&[usize]>,
     ) -> bool {
-        let Some(root) = &self.root else {
+        if self.nodes.is_empty() {
             return false;
-        };
+        }
         let d = sub(y, x);
         let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
-        let mut stack: Vec<&Node> = Vec::with_capacity(64);
-        stack.push(root);
-        while let Some(n) = stack.pop() {
-            if !slab(n.bounds(), x, inv) {
+        let mut stack = [0u32; STACK];
+        let mut top = 1usize;
+        while top > 0 {
+            top -= 1;
+            let at = stack[top];
+            let n = &self.nodes[at as usize];
+            if !slab(&n.bounds, x, inv) {
                 continue;
             }
-            match n {
-                Node::Leaf { items, .. } => {
-                    for &i in items {
-                        let i = i as usize;
-                        if exclude.contains(&i)
-                            || only.is_some_and(|o| o.binary_search(&i).is_err())
-                        {
-                            continue;
-                        }
-                        if segment_hits_quad(&self.quads[i], x, d) {
-                            return true;
-                        }
+            if n.count > 0 {
+                for &i in self.leaf(n) {
+                    let i = i as usize;
+                    if exclude.contains(&i) || only.is_some_and(|o| o.binary_search(&i).is_err()) {
+                        continue;
+                    }
+                    if segment_hits_quad(&self.quads[i], x, d) {
+                        return true;
                     }
                 }
-                Node::Inner { left, right, .. } => {
-                    stack.push(left);
-                    stack.push(right);
-                }
+            } else {
+                stack[top] = n.right;
+                stack[top + 1] = at + 1;
+                top += 2;
             }
         }
         false
     }
 }
 
-fn build(boxes: &[Aabb], items: &mut [u32]) -> Node {
+/// Appends the subtree over `items` (whose first item is `items_at` in the
+/// final item order) to `nodes`, depth first, and returns its index.
+fn build(boxes: &[Aabb], items: &mut [u32], items_at: u32, nodes: &mut Vec<Node>) -> u32 {
     let mut bounds = Aabb::empty();
     for &i in items.iter() {
         bounds = bounds.union(&boxes[i as usize]);
     }
+    let at = nodes.len() as u32;
     if items.len() <= 2 {
-        return Node::Leaf {
+        nodes.push(Node {
             bounds,
-            items: items.to_vec(),
-        };
+            start: items_at,
+            count: items.len() as u32,
+            right: 0,
+        });
+        return at;
     }
     let ext = sub(bounds.hi, bounds.lo);
     let axis = (0..3)
@@ -166,13 +183,18 @@ fn build(boxes: &[Aabb], items: &mut [u32]) -> Node {
             .total_cmp(&boxes[b as usize].centre()[axis])
             .then(a.cmp(&b))
     });
+    nodes.push(Node {
+        bounds,
+        start: 0,
+        count: 0,
+        right: 0,
+    });
     let mid = items.len() / 2;
     let (l, r) = items.split_at_mut(mid);
-    Node::Inner {
-        bounds,
-        left: Box::new(build(boxes, l)),
-        right: Box::new(build(boxes, r)),
-    }
+    build(boxes, l, items_at, nodes);
+    let right = build(boxes, r, items_at + mid as u32, nodes);
+    nodes[at as usize].right = right;
+    at
 }
 
 /// Segment x + t·d, t ∈ [0,1], against a box (slab test).
@@ -204,64 +226,60 @@ impl Bvh {
     /// (a relative 1e-9 of the edge length), so rays through the shared edge
     /// of two quads never fall through a crack.
     pub fn closest_hit(&self, origin: V3, dir: V3, t_min: f64) -> Option<RayHit> {
-        let root = self.root.as_ref()?;
+        let root = self.nodes.first()?;
         let inv = [1.0 / dir[0], 1.0 / dir[1], 1.0 / dir[2]];
         let mut best: Option<RayHit> = None;
         let mut t_best = f64::INFINITY;
-        // A fixed stack: it holds at most depth + 1 nodes (each level leaves
-        // at most one sibling behind), and the median split's depth is
-        // ceil(log2(quads / 2)), so 64 cannot overflow.
-        fn push<'a>(stack: &mut [(&'a Node, f64); 64], top: &mut usize, n: &'a Node, t: f64) {
-            stack[*top] = (n, t);
-            *top += 1;
-        }
-        let mut stack: [(&Node, f64); 64] = [(root, 0.0); 64];
+        let mut stack = [(0u32, 0.0f64); STACK];
         let mut top = 0usize;
-        if let Some(t0) = ray_slab(root.bounds(), origin, inv, t_best) {
-            push(&mut stack, &mut top, root, t0);
+        if let Some(t0) = ray_slab(&root.bounds, origin, inv, t_best) {
+            stack[0] = (0, t0);
+            top = 1;
         }
         while top > 0 {
             top -= 1;
-            let (n, t_enter) = stack[top];
+            let (at, t_enter) = stack[top];
             if t_enter > t_best {
                 continue;
             }
-            match n {
-                Node::Leaf { items, .. } => {
-                    for &i in items {
-                        let i = i as usize;
-                        let Some((t, front)) = ray_hits_quad(&self.quads[i], origin, dir, t_min)
-                        else {
-                            continue;
-                        };
-                        let better = match best {
-                            None => true,
-                            Some(b) => t < b.t || (t == b.t && i < b.quad),
-                        };
-                        if better {
-                            best = Some(RayHit { quad: i, t, front });
-                            t_best = t;
-                        }
+            let n = &self.nodes[at as usize];
+            if n.count > 0 {
+                for &i in self.leaf(n) {
+                    let i = i as usize;
+                    let Some((t, front)) = ray_hits_quad(&self.quads[i], origin, dir, t_min) else {
+                        continue;
+                    };
+                    let better = match best {
+                        None => true,
+                        Some(b) => t < b.t || (t == b.t && i < b.quad),
+                    };
+                    if better {
+                        best = Some(RayHit { quad: i, t, front });
+                        t_best = t;
                     }
                 }
-                Node::Inner { left, right, .. } => {
-                    let l = ray_slab(left.bounds(), origin, inv, t_best);
-                    let r = ray_slab(right.bounds(), origin, inv, t_best);
-                    // Push the farther child first so the nearer one is popped first.
-                    match (l, r) {
-                        (Some(tl), Some(tr)) if tl <= tr => {
-                            push(&mut stack, &mut top, right, tr);
-                            push(&mut stack, &mut top, left, tl);
-                        }
-                        (Some(tl), Some(tr)) => {
-                            push(&mut stack, &mut top, left, tl);
-                            push(&mut stack, &mut top, right, tr);
-                        }
-                        (Some(tl), None) => push(&mut stack, &mut top, left, tl),
-                        (None, Some(tr)) => push(&mut stack, &mut top, right, tr),
-                        (None, None) => {}
-                    }
+                continue;
+            }
+            let (left, right) = (at + 1, n.right);
+            let l = ray_slab(&self.nodes[left as usize].bounds, origin, inv, t_best);
+            let r = ray_slab(&self.nodes[right as usize].bounds, origin, inv, t_best);
+            // Push the farther child first so the nearer one is popped first.
+            let mut push = |node: u32, t: f64| {
+                stack[top] = (node, t);
+                top += 1;
+            };
+            match (l, r) {
+                (Some(tl), Some(tr)) if tl <= tr => {
+                    push(right, tr);
+                    push(left, tl);
                 }
+                (Some(tl), Some(tr)) => {
+                    push(left, tl);
+                    push(right, tr);
+                }
+                (Some(tl), None) => push(left, tl),
+                (None, Some(tr)) => push(right, tr),
+                (None, None) => {}
             }
         }
         best
