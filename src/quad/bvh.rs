@@ -13,4 +13,4 @@ mod segment;
 
 pub use hit::{ray_hits_quad, segment_hits_quad, RayHit};
 pub use ray::RayBvh;
-pub use segment::Bvh;
+pub use segment::{Bvh, LastBlocker};

@@ -6,6 +6,7 @@ use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
+use super::bvh::LastBlocker;
 use super::geom::{dot, norm, sub, Aabb, V3};
 use super::visibility::pair_seed;
 use super::QuadWorld;
@@ -76,6 +77,7 @@ impl QuadWorld {
         let mut perm: Vec<usize> = (0..n).collect();
         perm.shuffle(&mut rng);
         let mut clear = 0usize;
+        let mut last = LastBlocker::default();
         for (i, &j) in perm.iter().enumerate() {
             let t = (i as f64 + rng.gen::<f64>()) / n as f64;
             let (a, b) = (rng.gen::<f64>(), rng.gen::<f64>());
@@ -87,7 +89,10 @@ impl QuadWorld {
                 continue;
             }
             let d = sub(y, x);
-            if dot(nx, d) > 0.0 && dot(ny, d) < 0.0 && !self.segment_blocked(x, y, [sx, sy]) {
+            if dot(nx, d) > 0.0
+                && dot(ny, d) < 0.0
+                && !self.bvh.segment_blocked_cached(x, y, [sx, sy], &mut last)
+            {
                 clear += 1;
             }
         }

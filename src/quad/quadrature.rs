@@ -58,6 +58,7 @@ pub use contour::contour_area_form_factor;
 pub use ctx::{node_functions, Occlusion};
 pub use sampled::link_coefficients_from_samples;
 
+use super::bvh::LastBlocker;
 use super::geom::{add, norm, polygon_diameter, sub, QuadGeom};
 use crate::basis::Basis;
 use crate::hierarchy::{Domain, NodeKey, PairCoefficients, Square};
@@ -104,6 +105,7 @@ fn new_ctx<'a>(
         k: vec![0.0; n * n],
         evals: 0,
         rays: 0,
+        last_blocker: LastBlocker::default(),
     }
 }
 

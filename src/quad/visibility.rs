@@ -21,7 +21,7 @@ use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
-use super::bvh::Bvh;
+use super::bvh::{Bvh, LastBlocker};
 use super::geom::{dot, sub, Aabb, QuadGeom, V3};
 use crate::hierarchy::{Domain, NodeKey, Square, Visibility};
 
@@ -113,6 +113,7 @@ pub fn estimate(
     let (lr, wr) = Square::param_box(recv);
     let (ls, ws) = Square::param_box(src);
     let mut clear = 0usize;
+    let mut last = LastBlocker::default();
     for (i, &pi) in perm.iter().enumerate() {
         let (a, b) = ((i % k) as f64, (i / k) as f64);
         let (c, d) = ((pi % k) as f64, (pi / k) as f64);
@@ -126,7 +127,7 @@ pub fn estimate(
         ];
         let x = quads[rs].point(u);
         let y = quads[ss].point(v);
-        if !bvh.segment_blocked_among(x, y, blockers) {
+        if !bvh.segment_blocked_among_cached(x, y, blockers, &mut last) {
             clear += 1;
         }
     }

@@ -97,11 +97,39 @@ impl Bvh {
     /// (ascending): tested one by one when the list is short, else through
     /// the hierarchy.
     pub fn segment_blocked_among(&self, x: V3, y: V3, candidates: &[usize]) -> bool {
-        if candidates.len() <= 32 {
-            self.segment_blocked_by(x, y, candidates)
-        } else {
-            self.segment_blocked(x, y, [usize::MAX; 2], Some(candidates))
+        self.segment_blocked_among_cached(x, y, candidates, &mut LastBlocker::default())
+    }
+
+    /// [`Bvh::segment_blocked_among`], trying `last` first and keeping in
+    /// it the quad that blocks the segment (a shadow cache: the rays of one
+    /// pair are coherent, and one occluder often blocks many of them). The
+    /// answer is the same with any `last` from the same `candidates`.
+    pub fn segment_blocked_among_cached(
+        &self,
+        x: V3,
+        y: V3,
+        candidates: &[usize],
+        last: &mut LastBlocker,
+    ) -> bool {
+        let d = sub(y, x);
+        let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
+        if let Some(i) = last.0 {
+            if self.blocks(i as usize, x, d, inv) {
+                return true;
+            }
         }
+        let hit = if candidates.len() <= 32 {
+            candidates
+                .iter()
+                .copied()
+                .find(|&i| self.blocks(i, x, d, inv))
+        } else {
+            self.first_blocker(x, d, inv, [usize::MAX; 2], Some(candidates))
+        };
+        if let Some(i) = hit {
+            last.0 = Some(i as u32);
+        }
+        hit.is_some()
     }
 
     /// True when the segment x→y (ends excluded by a relative ε) crosses
@@ -109,9 +137,7 @@ impl Bvh {
     pub fn segment_blocked_by(&self, x: V3, y: V3, candidates: &[usize]) -> bool {
         let d = sub(y, x);
         let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
-        candidates
-            .iter()
-            .any(|&i| slab(&self.boxes[i], x, inv) && segment_hits_quad(&self.quads[i], x, d))
+        candidates.iter().any(|&i| self.blocks(i, x, d, inv))
     }
 
     /// True when the segment x→y (ends excluded by a relative ε) crosses a
@@ -123,11 +149,54 @@ impl Bvh {
         exclude: [usize; 2],
         only: Option<&[usize]>,
     ) -> bool {
-        if self.nodes.is_empty() {
-            return false;
-        }
         let d = sub(y, x);
         let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
+        self.first_blocker(x, d, inv, exclude, only).is_some()
+    }
+
+    /// [`Bvh::segment_blocked`] without `only`, trying `last` first and
+    /// keeping in it the quad that blocks the segment (see
+    /// [`Bvh::segment_blocked_among_cached`]).
+    pub fn segment_blocked_cached(
+        &self,
+        x: V3,
+        y: V3,
+        exclude: [usize; 2],
+        last: &mut LastBlocker,
+    ) -> bool {
+        let d = sub(y, x);
+        let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
+        if let Some(i) = last.0 {
+            let i = i as usize;
+            if !exclude.contains(&i) && self.blocks(i, x, d, inv) {
+                return true;
+            }
+        }
+        let hit = self.first_blocker(x, d, inv, exclude, None);
+        if let Some(i) = hit {
+            last.0 = Some(i as u32);
+        }
+        hit.is_some()
+    }
+
+    /// Whether quad `i` blocks the segment x + t·d (its box first).
+    fn blocks(&self, i: usize, x: V3, d: V3, inv: V3) -> bool {
+        slab(&self.boxes[i], x, inv) && segment_hits_quad(&self.quads[i], x, d)
+    }
+
+    /// The first quad found (in traversal order) that blocks the segment
+    /// x + t·d, not in `exclude` and, with `only`, in that ascending list.
+    fn first_blocker(
+        &self,
+        x: V3,
+        d: V3,
+        inv: V3,
+        exclude: [usize; 2],
+        only: Option<&[usize]>,
+    ) -> Option<usize> {
+        if self.nodes.is_empty() {
+            return None;
+        }
         let mut stack = [0u32; STACK];
         let mut top = 1usize;
         while top > 0 {
@@ -144,7 +213,7 @@ impl Bvh {
                         continue;
                     }
                     if segment_hits_quad(&self.quads[i], x, d) {
-                        return true;
+                        return Some(i);
                     }
                 }
             } else {
@@ -153,9 +222,15 @@ impl Bvh {
                 top += 2;
             }
         }
-        false
+        None
     }
 }
+
+/// The quad that blocked the last blocked segment of a run of coherent
+/// segments (one pair's rays), tried first on the next: Haines and
+/// Greenberg's shadow cache. Starts empty.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LastBlocker(Option<u32>);
 
 /// Appends the subtree over `items` (whose first item is `items_at` in the
 /// final item order) to `nodes`, depth first, and returns its index.

@@ -2,7 +2,7 @@
 //! coefficients and the counts, with the node functions and the parameter
 //! sub-boxes the rules work on.
 
-use super::super::bvh::Bvh;
+use super::super::bvh::{Bvh, LastBlocker};
 use super::super::geom::QuadGeom;
 use crate::basis::{Basis, MAX_M};
 use crate::hierarchy::{Domain, NodeKey, Square};
@@ -106,6 +106,8 @@ pub(super) struct Ctx<'a> {
     pub(super) k: Vec<f64>,
     pub(super) evals: u64,
     pub(super) rays: u64,
+    /// The quad that blocked the pair's last blocked sample ray.
+    pub(super) last_blocker: LastBlocker,
 }
 
 /// The quads that may block segments between a pair (none: all visible).

@@ -120,7 +120,12 @@ impl Ctx<'_> {
                         for (k, y) in ks.iter_mut().zip(yr) {
                             if *k != 0.0 {
                                 self.rays += 1;
-                                if o.bvh.segment_blocked_among(x, *y, o.blockers) {
+                                if o.bvh.segment_blocked_among_cached(
+                                    x,
+                                    *y,
+                                    o.blockers,
+                                    &mut self.last_blocker,
+                                ) {
                                     *k = 0.0;
                                 }
                             }
