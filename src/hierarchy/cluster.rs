@@ -304,6 +304,21 @@ pub(super) struct ClusterCache {
     pub(super) rays: u64,
 }
 
+impl ClusterCache {
+    /// Bytes of its tables by capacity (info, coefficient tables,
+    /// brightness) — a profiling aid (WAVRAD_TRACE).
+    pub(super) fn bytes(&self) -> [usize; 3] {
+        fn table<K, V>(m: &HashMap<K, V>) -> usize {
+            m.capacity() * (std::mem::size_of::<(K, V)>() + 1)
+        }
+        [
+            table(&self.info),
+            table(&self.coeffs),
+            table(&self.brightness),
+        ]
+    }
+}
+
 /// The outcome of one pass's cluster phase.
 #[derive(Debug, Default)]
 pub(super) struct Phase {

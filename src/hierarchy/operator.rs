@@ -87,6 +87,18 @@ pub struct HierarchicalOperator<D> {
 }
 
 impl<D: Domain> HierarchicalOperator<D> {
+    /// Bytes of the surfaces' link ends and coefficients (by capacity) — a
+    /// profiling aid (WAVRAD_TRACE).
+    pub fn bytes(&self) -> usize {
+        self.links
+            .iter()
+            .map(|l| {
+                l.ends.capacity() * std::mem::size_of::<(u32, u32)>()
+                    + l.k.capacity() * std::mem::size_of::<f64>()
+            })
+            .sum()
+    }
+
     pub fn new(basis: &Basis, surfaces: usize, links: &[Vec<Link>]) -> Self {
         Self::new_clustered(basis, surfaces, links, None)
     }
@@ -140,6 +152,16 @@ impl<D: Domain> HierarchicalOperator<D> {
                 part.links.k.extend_from_slice(&l.k);
             }
             op.clusters = Some(part);
+        }
+        // Sized exactly (grown by doubling, the blocks' tail was up to
+        // half again their size).
+        let mut per_surface = vec![0usize; surfaces];
+        for l in links.iter().flatten() {
+            per_surface[l.recv.surface()] += 1;
+        }
+        for (to, count) in op.links.iter_mut().zip(per_surface) {
+            to.ends.reserve_exact(count);
+            to.k.reserve_exact(count * op.n * op.n);
         }
         for l in links.iter().flatten() {
             let r = op.tree.id(l.recv).expect("link endpoints are in the tree");

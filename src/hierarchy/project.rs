@@ -100,6 +100,38 @@ pub(super) struct SurfaceCache {
 }
 
 impl SurfaceCache {
+    /// Entries of each cache: (oracle measures, coefficients, brightness,
+    /// kept samples, last links) — a profiling aid (WAVRAD_TRACE).
+    pub(super) fn sizes(&self) -> [usize; 5] {
+        [
+            self.info.len(),
+            self.coeffs.len(),
+            self.brightness.len(),
+            self.samples.len(),
+            self.last_links.as_ref().map_or(0, |(l, _)| l.len()),
+        ]
+    }
+
+    /// Bytes of each cache's table by capacity (entry and control byte),
+    /// and of the coefficient blocks it holds — a profiling aid.
+    pub(super) fn bytes(&self) -> [usize; 5] {
+        fn table<K, V>(m: &HashMap<K, V>) -> usize {
+            m.capacity() * (std::mem::size_of::<(K, V)>() + 1)
+        }
+        [
+            table(&self.info),
+            table(&self.coeffs),
+            table(&self.brightness),
+            self.coeffs
+                .values()
+                .filter_map(|(_, k)| k.as_ref().map(|k| 16 + 8 * k.len()))
+                .sum(),
+            self.last_links
+                .as_ref()
+                .map_or(0, |(l, _)| l.capacity() * std::mem::size_of::<Link>()),
+        ]
+    }
+
     /// Drops this pass's brightness and the last links: a budgeted pass
     /// reads its own brightness, and its links are not an unbudgeted
     /// pass's to reuse.
@@ -610,7 +642,9 @@ pub(super) fn links_of<W: World + ?Sized>(
         .iter()
         .map(|(key, _)| cache.samples.remove(key))
         .collect();
-    cache.samples.clear();
+    // Dropped, not cleared: a cleared table keeps its capacity (about
+    // 130 bytes per linked pair of the surface, for the rest of the run).
+    cache.samples = HashMap::default();
     let rule = ctx.rule;
     let computed: Vec<_> = todo
         .par_iter()

@@ -152,6 +152,10 @@ pub fn project_kernel_observed<W: World>(
     let mut counters = Counters::default();
     let mut previous: Option<Vec<Solution<W::Domain>>> = None;
     let mut previous_keys: Option<Digest> = None;
+    // The links of the pass before the last: with clusters, passes may
+    // alternate between two sets of links (a 10 000-quad floor did from its
+    // fourth pass to the eighth, the last); the run stops at the repeat.
+    let mut keys_two_back: Option<Digest> = None;
     let mut result = None;
     let mut budget_cut = false;
     let mut passes = Passes::default();
@@ -199,6 +203,21 @@ pub fn project_kernel_observed<W: World>(
             .as_ref()
             .map(|cl| cluster_phase(&ctx, cl, &mut cluster_cache, observer, pass));
         let seeds = phase.as_ref().map(|p| &p.seeds[..]);
+        if trace {
+            let b = cluster_cache.bytes();
+            let seed_bytes: usize = seeds.map_or(0, |s| {
+                s.iter()
+                    .map(|v| v.capacity() * std::mem::size_of::<(NodeKey, NodeKey)>())
+                    .sum()
+            });
+            eprintln!(
+                "wavrad trace: cluster cache MB: info {:.0} coeffs {:.0} brightness {:.0}; seeds {:.0} MB",
+                b[0] as f64 / 1e6,
+                b[1] as f64 / 1e6,
+                b[2] as f64 / 1e6,
+                seed_bytes as f64 / 1e6
+            );
+        }
         let made = passes.next(&ctx, &mut caches, observer, params.max_links, seeds);
         budget_cut = made.budget_cut;
         // The cluster phase's links and seeds, to tell whether it changed.
@@ -306,6 +325,37 @@ pub fn project_kernel_observed<W: World>(
         }
         counters.solve_seconds += t1.elapsed().as_secs_f64();
         if trace {
+            let mut sizes = [0usize; 5];
+            let mut bytes = [0usize; 5];
+            for c in &caches {
+                for (s, v) in sizes.iter_mut().zip(c.sizes()) {
+                    *s += v;
+                }
+                for (s, v) in bytes.iter_mut().zip(c.bytes()) {
+                    *s += v;
+                }
+            }
+            eprintln!(
+                "wavrad trace: cache MB: info {:.0} coeffs {:.0} brightness {:.0} blocks {:.0} \
+                 last links {:.0}; operator MB {:.0}",
+                bytes[0] as f64 / 1e6,
+                bytes[1] as f64 / 1e6,
+                bytes[2] as f64 / 1e6,
+                bytes[3] as f64 / 1e6,
+                bytes[4] as f64 / 1e6,
+                op.bytes() as f64 / 1e6,
+            );
+            eprintln!(
+                "wavrad trace: caches: info {} coeffs {} brightness {} samples {} last links {}; \
+                 resident {:.2} GB (peak {:.2} GB)",
+                sizes[0],
+                sizes[1],
+                sizes[2],
+                sizes[3],
+                sizes[4],
+                crate::io::resident_bytes().unwrap_or(0) as f64 / 1e9,
+                crate::io::peak_resident_bytes().unwrap_or(0) as f64 / 1e9,
+            );
             eprintln!(
                 "wavrad trace: pass {}: {} links ({} from or to clusters), refine {:.2} s, \
                  solve {:.2} s ({} iterations so far)",
@@ -318,7 +368,10 @@ pub fn project_kernel_observed<W: World>(
             );
         }
         counters.residual = residual;
-        let unchanged = previous_keys == Some(keys);
+        // Without clusters the passes run as they always have (their results
+        // are kept bit for bit).
+        let cycled = clusters.is_some() && keys_two_back == Some(keys);
+        let unchanged = previous_keys == Some(keys) || cycled;
         counters.links = keys.0 as u64;
         counters.leaves = op.leaves.iter().map(|l| l.len() as u64).sum();
         result = Some((
@@ -330,6 +383,7 @@ pub fn project_kernel_observed<W: World>(
             converged,
         ));
         previous = Some(solutions);
+        keys_two_back = previous_keys;
         previous_keys = Some(keys);
         if unchanged {
             break;
