@@ -54,7 +54,9 @@ pub fn potential_blockers(
     src_surface: usize,
     src_poly: &[V3; 4],
 ) -> Vec<usize> {
-    let hull: Vec<V3> = recv_poly.iter().chain(src_poly.iter()).copied().collect();
+    let mut hull = [[0.0; 3]; 8];
+    hull[..4].copy_from_slice(recv_poly);
+    hull[4..].copy_from_slice(src_poly);
     let hb = Aabb::of(&hull);
     let scale = (0..3)
         .map(|k| hb.hi[k] - hb.lo[k])
@@ -70,7 +72,7 @@ pub fn potential_blockers(
         if i == recv_surface || i == src_surface {
             continue;
         }
-        let side: Vec<f64> = hull.iter().map(|&p| q.height(p)).collect();
+        let side = hull.map(|p| q.height(p));
         if side.iter().all(|&h| h >= -tol) || side.iter().all(|&h| h <= tol) {
             continue;
         }

@@ -26,6 +26,12 @@ struct Node {
 /// depth is ceil(log2(quads / 2)) < 32 for u32-many quads.
 const STACK: usize = 64;
 
+/// The longest candidate list a segment is tested against one by one
+/// (box, then quad) rather than through the hierarchy with the list as a
+/// filter. On the office at its defaults, 128 took 12 % less CPU time than
+/// 32 (medians of four interleaved runs, 9.6 s against 10.9 s).
+const LINEAR_CANDIDATES: usize = 128;
+
 /// The BVH of a list of quads.
 #[derive(Debug, Clone)]
 pub struct Bvh {
@@ -94,8 +100,8 @@ impl Bvh {
     }
 
     /// True when the segment x→y crosses one of the quads `candidates`
-    /// (ascending): tested one by one when the list is short, else through
-    /// the hierarchy.
+    /// (ascending): tested one by one when the list is short (up to
+    /// [`LINEAR_CANDIDATES`]), else through the hierarchy.
     pub fn segment_blocked_among(&self, x: V3, y: V3, candidates: &[usize]) -> bool {
         self.segment_blocked_among_cached(x, y, candidates, &mut LastBlocker::default())
     }
@@ -118,7 +124,7 @@ impl Bvh {
                 return true;
             }
         }
-        let hit = if candidates.len() <= 32 {
+        let hit = if candidates.len() <= LINEAR_CANDIDATES {
             candidates
                 .iter()
                 .copied()
