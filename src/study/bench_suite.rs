@@ -416,8 +416,8 @@ fn office_cases(
         links,
         repeats: 1,
         seconds: s_all,
-        target: "< 30 s on 2 cores".into(),
-        met: verdict(s_all < 30.0),
+        target: "< 6 s on 2 threads".into(),
+        met: verdict(s_all < 6.0),
         command: bench_cmd.clone(),
         ..BenchRow::default()
     });
