@@ -177,6 +177,12 @@ pub fn point_polygon(p: V3, poly: &[V3]) -> f64 {
     point_polygon_normal(p, poly, normal_or_zero(poly))
 }
 
+/// [`polygon_normal`] of a polygon with 3 or more vertices, else zero: the
+/// normal [`point_polygon`] uses.
+pub fn polygon_normal_or_zero(poly: &[V3]) -> V3 {
+    normal_or_zero(poly)
+}
+
 /// [`polygon_normal`] of a polygon with 3 or more vertices, else zero.
 fn normal_or_zero(poly: &[V3]) -> V3 {
     if poly.len() >= 3 {
@@ -186,8 +192,9 @@ fn normal_or_zero(poly: &[V3]) -> V3 {
     }
 }
 
-/// [`point_polygon`] with the polygon's [`polygon_normal`] given.
-fn point_polygon_normal(p: V3, poly: &[V3], normal: V3) -> f64 {
+/// [`point_polygon`] with the polygon's normal ([`polygon_normal_or_zero`])
+/// given.
+pub fn point_polygon_normal(p: V3, poly: &[V3], normal: V3) -> f64 {
     let n = poly.len();
     if n == 0 {
         return f64::INFINITY;

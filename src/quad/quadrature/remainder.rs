@@ -9,7 +9,9 @@
 //! and the order in which they are combined, are those of computing them
 //! per outer point.
 
-use super::super::geom::{point_polygon, polygon_diameter, QuadGeom, V3};
+use super::super::geom::{
+    point_polygon_normal, polygon_diameter, polygon_normal_or_zero, QuadGeom, V3,
+};
 use super::super::kernel::g_kernel;
 use super::ctx::{axis_functions, tensor_functions, Ctx, SubBox};
 use super::rules::gauss_rule;
@@ -24,6 +26,8 @@ const NONE: usize = usize::MAX;
 struct Cell {
     cell: SubBox,
     poly: [V3; 4],
+    /// The polygon's normal (for [`point_polygon_normal`], computed once).
+    normal: V3,
     diam: f64,
     /// Index of the first of the four children in [`Cells::cells`].
     children: usize,
@@ -68,6 +72,7 @@ impl Cells {
         self.cells.push(Cell {
             cell,
             poly,
+            normal: polygon_normal_or_zero(&poly),
             diam: polygon_diameter(&poly),
             children: NONE,
             samples: NONE,
@@ -90,11 +95,13 @@ impl Ctx<'_> {
         depth: usize,
         h: &mut [f64],
     ) {
-        let (diam, dc) = {
-            let c = &cells.cells[ci];
-            (c.diam, point_polygon(x, &c.poly))
-        };
-        if depth < rule.depth && dc < 0.5 * diam && diam > 2.0 * dx && diam > rule.cell_min * qdiam
+        // The distance last: the cheap tests settle most leaves.
+        let c = &cells.cells[ci];
+        let diam = c.diam;
+        if depth < rule.depth
+            && diam > 2.0 * dx
+            && diam > rule.cell_min * qdiam
+            && point_polygon_normal(x, &c.poly, c.normal) < 0.5 * diam
         {
             if cells.cells[ci].children == NONE {
                 cells.cells[ci].children = cells.cells.len();

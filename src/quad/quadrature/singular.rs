@@ -27,7 +27,7 @@
 //! transport (the contour form), down to about 2e3 evaluations per pair.
 //!
 //! [`Basis::polynomial_degree`]: crate::basis::Basis::polynomial_degree
-use super::super::geom::{point_polygon, polygon_diameter, V3};
+use super::super::geom::{point_polygon_normal, polygon_diameter, polygon_normal_or_zero, V3};
 use super::super::kernel::{clip_to_front, lambert};
 use super::contour::contour_area_form_factor;
 use super::ctx::{axis_functions, node_functions, tensor_functions, Ctx, SubBox};
@@ -79,6 +79,7 @@ impl Ctx<'_> {
         let mut phs = [0.0; MAX_M * MAX_M];
         let (phr, h, phs) = (&mut phr[..n], &mut h[..n], &mut phs[..n]);
         let qdiam = polygon_diameter(qp);
+        let qnormal = polygon_normal_or_zero(qp);
         let mut cells = Cells::new(self.sq, q);
         for (&(s, ws), fu) in ru.iter().zip(fu.chunks_exact(m)) {
             for (&(t, wt), fv) in rv.iter().zip(fv.chunks_exact(m)) {
@@ -101,7 +102,7 @@ impl Ctx<'_> {
                 h.iter_mut()
                     .zip(phs.iter())
                     .for_each(|(hb, fb)| *hb = f * fb);
-                let dx = point_polygon(x, qp);
+                let dx = point_polygon_normal(x, qp, qnormal);
                 cells.bound(self.sq);
                 self.remainder(&rule, &mut cells, x, 0, phs, [dx, qdiam], 0, h);
                 self.accumulate(w, phr, h);
