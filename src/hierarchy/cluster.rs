@@ -308,13 +308,11 @@ impl ClusterCache {
     /// Bytes of its tables by capacity (info, coefficient tables,
     /// brightness) — a profiling aid (WAVRAD_TRACE).
     pub(super) fn bytes(&self) -> [usize; 3] {
-        fn table<K, V>(m: &HashMap<K, V>) -> usize {
-            m.capacity() * (std::mem::size_of::<(K, V)>() + 1)
-        }
+        use super::project::table_bytes;
         [
-            table(&self.info),
-            table(&self.coeffs),
-            table(&self.brightness),
+            table_bytes(&self.info),
+            table_bytes(&self.coeffs),
+            table_bytes(&self.brightness),
         ]
     }
 }

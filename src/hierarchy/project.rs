@@ -71,6 +71,12 @@ struct PairInfo {
 /// computed to, and ρ_p times them (None: all zero, no link).
 type CachedCoefficients = (f64, Option<Arc<[f64]>>);
 
+/// A hash table's bytes by its capacity: an entry and a control byte a
+/// slot (a profiling aid, WAVRAD_TRACE).
+pub(super) fn table_bytes<K, V>(m: &HashMap<K, V>) -> usize {
+    m.capacity() * (std::mem::size_of::<(K, V)>() + 1)
+}
+
 /// Per-receiver-surface caches, kept across refinement passes (but
 /// `brightness`, which depends on the previous solution, per pass).
 #[derive(Debug, Default)]
@@ -115,13 +121,10 @@ impl SurfaceCache {
     /// Bytes of each cache's table by capacity (entry and control byte),
     /// and of the coefficient blocks it holds — a profiling aid.
     pub(super) fn bytes(&self) -> [usize; 5] {
-        fn table<K, V>(m: &HashMap<K, V>) -> usize {
-            m.capacity() * (std::mem::size_of::<(K, V)>() + 1)
-        }
         [
-            table(&self.info),
-            table(&self.coeffs),
-            table(&self.brightness),
+            table_bytes(&self.info),
+            table_bytes(&self.coeffs),
+            table_bytes(&self.brightness),
             self.coeffs
                 .values()
                 .filter_map(|(_, k)| k.as_ref().map(|k| 16 + 8 * k.len()))

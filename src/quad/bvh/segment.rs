@@ -71,8 +71,29 @@ impl Bvh {
     /// overlaps `b` (grown by `tol`).
     pub fn overlapping(&self, b: &Aabb, tol: f64, out: &mut Vec<usize>) {
         let start = out.len();
+        self.traverse(
+            |bounds| bounds.overlaps(b, tol),
+            |leaf| {
+                out.extend(
+                    leaf.iter()
+                        .map(|&i| i as usize)
+                        .filter(|&i| self.boxes[i].overlaps(b, tol)),
+                );
+                None::<()>
+            },
+        );
+        out[start..].sort_unstable();
+    }
+
+    /// Depth first over the nodes whose bounds `enters` accepts, left child
+    /// first, calling `leaf` on each leaf's quads until it returns a value.
+    fn traverse<T>(
+        &self,
+        enters: impl Fn(&Aabb) -> bool,
+        mut leaf: impl FnMut(&[u32]) -> Option<T>,
+    ) -> Option<T> {
         if self.nodes.is_empty() {
-            return;
+            return None;
         }
         let mut stack = [0u32; STACK];
         let mut top = 1usize;
@@ -80,23 +101,20 @@ impl Bvh {
             top -= 1;
             let at = stack[top];
             let n = &self.nodes[at as usize];
-            if !n.bounds.overlaps(b, tol) {
+            if !enters(&n.bounds) {
                 continue;
             }
             if n.count > 0 {
-                out.extend(
-                    self.leaf(n)
-                        .iter()
-                        .map(|&i| i as usize)
-                        .filter(|&i| self.boxes[i].overlaps(b, tol)),
-                );
+                if let Some(found) = leaf(self.leaf(n)) {
+                    return Some(found);
+                }
             } else {
                 stack[top] = n.right;
                 stack[top + 1] = at + 1;
                 top += 2;
             }
         }
-        out[start..].sort_unstable();
+        None
     }
 
     /// True when the segment x→y crosses one of the quads `candidates`
@@ -200,35 +218,16 @@ impl Bvh {
         exclude: [usize; 2],
         only: Option<&[usize]>,
     ) -> Option<usize> {
-        if self.nodes.is_empty() {
-            return None;
-        }
-        let mut stack = [0u32; STACK];
-        let mut top = 1usize;
-        while top > 0 {
-            top -= 1;
-            let at = stack[top];
-            let n = &self.nodes[at as usize];
-            if !slab(&n.bounds, x, inv) {
-                continue;
-            }
-            if n.count > 0 {
-                for &i in self.leaf(n) {
-                    let i = i as usize;
-                    if exclude.contains(&i) || only.is_some_and(|o| o.binary_search(&i).is_err()) {
-                        continue;
-                    }
-                    if segment_hits_quad(&self.quads[i], x, d) {
-                        return Some(i);
-                    }
-                }
-            } else {
-                stack[top] = n.right;
-                stack[top + 1] = at + 1;
-                top += 2;
-            }
-        }
-        None
+        self.traverse(
+            |bounds| slab(bounds, x, inv),
+            |leaf| {
+                leaf.iter().map(|&i| i as usize).find(|&i| {
+                    !exclude.contains(&i)
+                        && only.is_none_or(|o| o.binary_search(&i).is_ok())
+                        && segment_hits_quad(&self.quads[i], x, d)
+                })
+            },
+        )
     }
 }
 
