@@ -122,6 +122,60 @@ pub(super) fn channel_emission<W: World + ?Sized>(world: &W, c: usize) -> Vec<f6
         .collect()
 }
 
+/// WAVRAD_TRACE: the cluster phase's cache and the seeds it gave the pass.
+fn trace_cluster_memory(cache: &ClusterCache, seeds: Option<&[Vec<(NodeKey, NodeKey)>]>) {
+    let b = cache.bytes();
+    let seed_bytes: usize = seeds.map_or(0, |s| {
+        s.iter()
+            .map(|v| v.capacity() * std::mem::size_of::<(NodeKey, NodeKey)>())
+            .sum()
+    });
+    eprintln!(
+        "wavrad trace: cluster cache MB: info {:.0} coeffs {:.0} brightness {:.0}; seeds {:.0} MB",
+        b[0] as f64 / 1e6,
+        b[1] as f64 / 1e6,
+        b[2] as f64 / 1e6,
+        seed_bytes as f64 / 1e6
+    );
+}
+
+/// WAVRAD_TRACE: the receivers' caches (bytes and entries), the
+/// operator's links and the resident memory after a pass's solve.
+fn trace_memory<D: Domain>(caches: &[SurfaceCache], op: &HierarchicalOperator<D>) {
+    let mut sizes = [0usize; 5];
+    let mut bytes = [0usize; 5];
+    for c in caches {
+        for (s, v) in sizes.iter_mut().zip(c.sizes()) {
+            *s += v;
+        }
+        for (s, v) in bytes.iter_mut().zip(c.bytes()) {
+            *s += v;
+        }
+    }
+    let mb = |b: usize| b as f64 / 1e6;
+    eprintln!(
+        "wavrad trace: cache MB: info {:.0} coeffs {:.0} brightness {:.0} blocks {:.0} \
+         last links {:.0}; operator MB {:.0}",
+        mb(bytes[0]),
+        mb(bytes[1]),
+        mb(bytes[2]),
+        mb(bytes[3]),
+        mb(bytes[4]),
+        mb(op.bytes()),
+    );
+    eprintln!(
+        "wavrad trace: caches: info {} coeffs {} brightness {} samples {} last links {}; \
+         resident {:.2} GB (peak {:.2} GB)",
+        sizes[0],
+        sizes[1],
+        sizes[2],
+        sizes[3],
+        sizes[4],
+        crate::io::resident_bytes().unwrap_or(0) as f64 / 1e9,
+        crate::io::peak_resident_bytes().unwrap_or(0) as f64 / 1e9,
+    );
+}
+
 /// Top-down projection with brightness refinement, then a final solve.
 ///
 /// The links carry the largest-channel reflectance; each colour channel
@@ -204,19 +258,7 @@ pub fn project_kernel_observed<W: World>(
             .map(|cl| cluster_phase(&ctx, cl, &mut cluster_cache, observer, pass));
         let seeds = phase.as_ref().map(|p| &p.seeds[..]);
         if trace {
-            let b = cluster_cache.bytes();
-            let seed_bytes: usize = seeds.map_or(0, |s| {
-                s.iter()
-                    .map(|v| v.capacity() * std::mem::size_of::<(NodeKey, NodeKey)>())
-                    .sum()
-            });
-            eprintln!(
-                "wavrad trace: cluster cache MB: info {:.0} coeffs {:.0} brightness {:.0}; seeds {:.0} MB",
-                b[0] as f64 / 1e6,
-                b[1] as f64 / 1e6,
-                b[2] as f64 / 1e6,
-                seed_bytes as f64 / 1e6
-            );
+            trace_cluster_memory(&cluster_cache, seeds);
         }
         let made = passes.next(&ctx, &mut caches, observer, params.max_links, seeds);
         budget_cut = made.budget_cut;
@@ -325,37 +367,7 @@ pub fn project_kernel_observed<W: World>(
         }
         counters.solve_seconds += t1.elapsed().as_secs_f64();
         if trace {
-            let mut sizes = [0usize; 5];
-            let mut bytes = [0usize; 5];
-            for c in &caches {
-                for (s, v) in sizes.iter_mut().zip(c.sizes()) {
-                    *s += v;
-                }
-                for (s, v) in bytes.iter_mut().zip(c.bytes()) {
-                    *s += v;
-                }
-            }
-            eprintln!(
-                "wavrad trace: cache MB: info {:.0} coeffs {:.0} brightness {:.0} blocks {:.0} \
-                 last links {:.0}; operator MB {:.0}",
-                bytes[0] as f64 / 1e6,
-                bytes[1] as f64 / 1e6,
-                bytes[2] as f64 / 1e6,
-                bytes[3] as f64 / 1e6,
-                bytes[4] as f64 / 1e6,
-                op.bytes() as f64 / 1e6,
-            );
-            eprintln!(
-                "wavrad trace: caches: info {} coeffs {} brightness {} samples {} last links {}; \
-                 resident {:.2} GB (peak {:.2} GB)",
-                sizes[0],
-                sizes[1],
-                sizes[2],
-                sizes[3],
-                sizes[4],
-                crate::io::resident_bytes().unwrap_or(0) as f64 / 1e9,
-                crate::io::peak_resident_bytes().unwrap_or(0) as f64 / 1e9,
-            );
+            trace_memory(&caches, &op);
             eprintln!(
                 "wavrad trace: pass {}: {} links ({} from or to clusters), refine {:.2} s, \
                  solve {:.2} s ({} iterations so far)",

@@ -91,7 +91,7 @@ impl QuadWorld {
             let d = sub(y, x);
             if dot(nx, d) > 0.0
                 && dot(ny, d) < 0.0
-                && !self.bvh.segment_blocked_cached(x, y, [sx, sy], &mut last)
+                && !self.bvh.segment_blocked(x, y, [sx, sy], &mut last)
             {
                 clear += 1;
             }

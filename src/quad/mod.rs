@@ -169,7 +169,8 @@ impl QuadWorld {
 
     /// Is the segment x→y blocked by a quad other than the two given ones?
     pub fn segment_blocked(&self, x: V3, y: V3, exclude: [usize; 2]) -> bool {
-        self.bvh.segment_blocked(x, y, exclude, None)
+        self.bvh
+            .segment_blocked(x, y, exclude, &mut bvh::LastBlocker::default())
     }
 }
 

@@ -129,7 +129,7 @@ pub fn estimate(
         ];
         let x = quads[rs].point(u);
         let y = quads[ss].point(v);
-        if !bvh.segment_blocked_among_cached(x, y, blockers, &mut last) {
+        if !bvh.segment_blocked_among(x, y, blockers, &mut last) {
             clear += 1;
         }
     }

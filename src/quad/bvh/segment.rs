@@ -117,86 +117,75 @@ impl Bvh {
         None
     }
 
-    /// True when the segment x→y crosses one of the quads `candidates`
-    /// (ascending): tested one by one when the list is short (up to
-    /// [`LINEAR_CANDIDATES`]), else through the hierarchy.
-    pub fn segment_blocked_among(&self, x: V3, y: V3, candidates: &[usize]) -> bool {
-        self.segment_blocked_among_cached(x, y, candidates, &mut LastBlocker::default())
-    }
-
-    /// [`Bvh::segment_blocked_among`], trying `last` first and keeping in
-    /// it the quad that blocks the segment (a shadow cache: the rays of one
-    /// pair are coherent, and one occluder often blocks many of them). The
-    /// answer is the same with any `last` from the same `candidates`.
-    pub fn segment_blocked_among_cached(
+    /// True when the segment x→y (ends excluded by a relative ε) crosses
+    /// one of the quads `candidates` (ascending): tested one by one when the
+    /// list is short (up to [`LINEAR_CANDIDATES`]), else through the
+    /// hierarchy. `last` is a shadow cache for one pair's rays: tried first,
+    /// it keeps the quad that blocks the segment (the rays of a pair are
+    /// coherent, and one occluder often blocks many of them). The answer is
+    /// the same with any `last` from the same `candidates`.
+    pub fn segment_blocked_among(
         &self,
         x: V3,
         y: V3,
         candidates: &[usize],
         last: &mut LastBlocker,
     ) -> bool {
-        let d = sub(y, x);
-        let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
-        if let Some(i) = last.0 {
-            if self.blocks(i as usize, x, d, inv) {
-                return true;
-            }
-        }
-        let hit = if candidates.len() <= LINEAR_CANDIDATES {
-            candidates
-                .iter()
-                .copied()
-                .find(|&i| self.blocks(i, x, d, inv))
-        } else {
-            self.first_blocker(x, d, inv, [usize::MAX; 2], Some(candidates))
-        };
-        if let Some(i) = hit {
-            last.0 = Some(i as u32);
-        }
-        hit.is_some()
-    }
-
-    /// True when the segment x→y (ends excluded by a relative ε) crosses
-    /// one of the quads `candidates` (tested one by one: for short lists).
-    pub fn segment_blocked_by(&self, x: V3, y: V3, candidates: &[usize]) -> bool {
-        let d = sub(y, x);
-        let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
-        candidates.iter().any(|&i| self.blocks(i, x, d, inv))
+        self.blocked_with_hint(
+            x,
+            y,
+            |_| true,
+            last,
+            |d, inv| {
+                if candidates.len() <= LINEAR_CANDIDATES {
+                    candidates
+                        .iter()
+                        .copied()
+                        .find(|&i| self.blocks(i, x, d, inv))
+                } else {
+                    self.first_blocker(x, d, inv, [usize::MAX; 2], Some(candidates))
+                }
+            },
+        )
     }
 
     /// True when the segment x→y (ends excluded by a relative ε) crosses a
-    /// quad not in `exclude` (and, with `only`, in that ascending list).
+    /// quad not in `exclude`, with the shadow cache `last` (see
+    /// [`Bvh::segment_blocked_among`]).
     pub fn segment_blocked(
-        &self,
-        x: V3,
-        y: V3,
-        exclude: [usize; 2],
-        only: Option<&[usize]>,
-    ) -> bool {
-        let d = sub(y, x);
-        let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
-        self.first_blocker(x, d, inv, exclude, only).is_some()
-    }
-
-    /// [`Bvh::segment_blocked`] without `only`, trying `last` first and
-    /// keeping in it the quad that blocks the segment (see
-    /// [`Bvh::segment_blocked_among_cached`]).
-    pub fn segment_blocked_cached(
         &self,
         x: V3,
         y: V3,
         exclude: [usize; 2],
         last: &mut LastBlocker,
     ) -> bool {
+        self.blocked_with_hint(
+            x,
+            y,
+            |i| !exclude.contains(&i),
+            last,
+            |d, inv| self.first_blocker(x, d, inv, exclude, None),
+        )
+    }
+
+    /// Whether the segment x→y is blocked: by `last` if it may (`usable`)
+    /// and does, else by what `search(d, 1/d)` finds, which `last` keeps.
+    fn blocked_with_hint(
+        &self,
+        x: V3,
+        y: V3,
+        usable: impl Fn(usize) -> bool,
+        last: &mut LastBlocker,
+        search: impl FnOnce(V3, V3) -> Option<usize>,
+    ) -> bool {
         let d = sub(y, x);
         let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
-        if let Some(i) = last.0 {
-            let i = i as usize;
-            if !exclude.contains(&i) && self.blocks(i, x, d, inv) {
+        if let Some(i) = last.0.map(|i| i as usize) {
+            if usable(i) && self.blocks(i, x, d, inv) {
                 return true;
             }
         }
-        let hit = self.first_blocker(x, d, inv, exclude, None);
+        let hit = search(d, inv);
         if let Some(i) = hit {
             last.0 = Some(i as u32);
         }

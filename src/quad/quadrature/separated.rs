@@ -120,7 +120,7 @@ impl Ctx<'_> {
                         for (k, y) in ks.iter_mut().zip(yr) {
                             if *k != 0.0 {
                                 self.rays += 1;
-                                if o.bvh.segment_blocked_among_cached(
+                                if o.bvh.segment_blocked_among(
                                     x,
                                     *y,
                                     o.blockers,
