@@ -11,6 +11,8 @@
 
 use rayon::prelude::*;
 
+use std::sync::Arc;
+
 use super::params::Observer;
 use super::project::{
     child_pairs, decide, links_of, refine_pass, Ctx, Decision, Link, SurfaceCache,
@@ -57,7 +59,7 @@ fn refine_pass_budgeted<W: World + ?Sized>(
     caches: &mut [SurfaceCache],
     max_links: usize,
     seeds: Option<&[Vec<(NodeKey, NodeKey)>]>,
-) -> (Vec<Vec<Link>>, bool) {
+) -> (Vec<Arc<Vec<Link>>>, bool) {
     let world = ctx.world;
     let mut linked: Vec<Vec<(NodeKey, NodeKey)>> = vec![Vec::new(); caches.len()];
     let mut heap = std::collections::BinaryHeap::new();
@@ -134,7 +136,7 @@ fn refine_pass_budgeted<W: World + ?Sized>(
         .enumerate()
         .map(|(ps, (cache, pairs))| {
             pairs.sort();
-            links_of(ctx, cache, ps, pairs)
+            Arc::new(links_of(ctx, cache, ps, pairs))
         })
         .collect();
     (links, cut)
@@ -142,8 +144,9 @@ fn refine_pass_budgeted<W: World + ?Sized>(
 
 /// The links of one pass, as [`Passes::next`] made them.
 pub(super) struct PassLinks {
-    /// Per receiver surface, sorted by (receiver, source).
-    pub links: Vec<Vec<Link>>,
+    /// Per receiver surface, sorted by (receiver, source), shared with
+    /// the surface's cache (which reuses them in the next pass).
+    pub links: Vec<Arc<Vec<Link>>>,
     /// Every surface's links are the last pass's (an unbudgeted pass only).
     pub reused: bool,
     /// The cap cut refinement short.

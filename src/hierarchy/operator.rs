@@ -1,5 +1,7 @@
 //! The link hierarchy as an operator: pull → gather → push (§6.1, §7.2).
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 
 use super::cluster::{Child, Clusters};
@@ -12,12 +14,73 @@ use super::tree::{ChildBlocks, Tree};
 use super::World;
 use crate::basis::Basis;
 
-/// The links of one receiver surface as tree ids, their n×n coefficient
-/// blocks stored one after another.
+/// The links of one receiver surface: their ends as tree ids, and where
+/// their n×n coefficients are. The blocks are read where refinement
+/// stored them ([`super::link`]): mostly one chunk per surface, in the
+/// order of the links.
 #[derive(Debug, Clone, Default)]
 struct SurfaceLinks {
     ends: Vec<(u32, u32)>,
-    k: Vec<f64>,
+    /// Per link, its chunk (an index into `chunks`) and its block's start.
+    at: Vec<(u32, u32)>,
+    chunks: Vec<Arc<[f64]>>,
+    /// n².
+    len: usize,
+    /// The blocks lie one after another in the one chunk, from `at[0]`
+    /// (then `at` holds that entry alone).
+    contiguous: bool,
+}
+
+impl SurfaceLinks {
+    fn new(ends: Vec<(u32, u32)>, links: &[Link]) -> SurfaceLinks {
+        let mut chunks: Vec<Arc<[f64]>> = Vec::new();
+        let at: Vec<(u32, u32)> = links
+            .iter()
+            .map(|l| {
+                let (chunk, start) = l.k.place();
+                let i = match chunks.iter().rposition(|c| Arc::ptr_eq(c, chunk)) {
+                    Some(i) => i,
+                    None => {
+                        chunks.push(chunk.clone());
+                        chunks.len() - 1
+                    }
+                };
+                (i as u32, start as u32)
+            })
+            .collect();
+        let len = links.first().map_or(0, |l| l.k.len());
+        // One chunk with the blocks one after another in the links' order
+        // (refinement lays them out so): the spans are not needed.
+        let contiguous = chunks.len() == 1
+            && at
+                .iter()
+                .enumerate()
+                .all(|(i, &(_, start))| start as usize == at[0].1 as usize + i * len);
+        SurfaceLinks {
+            ends,
+            at: if contiguous { at[..1].to_vec() } else { at },
+            chunks,
+            len,
+            contiguous,
+        }
+    }
+
+    /// `f(receiver, source, coefficients)` for every link, in order.
+    #[inline]
+    fn for_each(&self, mut f: impl FnMut(u32, u32, &[f64])) {
+        if self.contiguous {
+            let start = self.at[0].1 as usize;
+            let blocks = &self.chunks[0][start..start + self.ends.len() * self.len];
+            for (&(r, s), k) in self.ends.iter().zip(blocks.chunks_exact(self.len)) {
+                f(r, s, k);
+            }
+        } else {
+            for (&(r, s), &(c, start)) in self.ends.iter().zip(&self.at) {
+                let start = start as usize;
+                f(r, s, &self.chunks[c as usize][start..start + self.len]);
+            }
+        }
+    }
 }
 
 /// Gather of one link: `g_r += K b_s` (K row-major n×n).
@@ -87,19 +150,19 @@ pub struct HierarchicalOperator<D> {
 }
 
 impl<D: Domain> HierarchicalOperator<D> {
-    /// Bytes of the surfaces' link ends and coefficients (by capacity) — a
-    /// profiling aid (WAVRAD_TRACE).
+    /// Bytes of the surfaces' link ends (by capacity; the links are
+    /// refinement's) — a profiling aid (WAVRAD_TRACE).
     pub fn bytes(&self) -> usize {
         self.links
             .iter()
             .map(|l| {
-                l.ends.capacity() * std::mem::size_of::<(u32, u32)>()
-                    + l.k.capacity() * std::mem::size_of::<f64>()
+                (l.ends.capacity() + l.at.capacity()) * std::mem::size_of::<(u32, u32)>()
+                    + l.chunks.capacity() * std::mem::size_of::<Arc<[f64]>>()
             })
             .sum()
     }
 
-    pub fn new(basis: &Basis, surfaces: usize, links: &[Vec<Link>]) -> Self {
+    pub fn new(basis: &Basis, surfaces: usize, links: &[Arc<Vec<Link>>]) -> Self {
         Self::new_clustered(basis, surfaces, links, None)
     }
 
@@ -109,12 +172,12 @@ impl<D: Domain> HierarchicalOperator<D> {
     pub fn new_clustered(
         basis: &Basis,
         surfaces: usize,
-        links: &[Vec<Link>],
+        links: &[Arc<Vec<Link>>],
         clusters: Option<ClusterInput<'_>>,
     ) -> Self {
         let keys = links
             .iter()
-            .flatten()
+            .flat_map(|l| l.iter())
             .chain(clusters.iter().flat_map(|c| c.links))
             .flat_map(|l| [l.recv, l.src].into_iter());
         let mut op = Self::without_links(basis, surfaces, keys);
@@ -142,35 +205,26 @@ impl<D: Domain> HierarchicalOperator<D> {
                 rho: input.rho.to_vec(),
                 links: SurfaceLinks::default(),
             };
-            for l in input.links {
-                let r = op
-                    .tree
-                    .id(l.recv)
-                    .expect("cluster receivers are in the tree");
-                let s = op.tree.id(l.src).expect("link sources are in the tree");
-                part.links.ends.push((r, s));
-                part.links.k.extend_from_slice(&l.k);
-            }
+            part.links = SurfaceLinks::new(op.ends(input.links), input.links);
             op.clusters = Some(part);
         }
-        // Sized exactly (grown by doubling, the blocks' tail was up to
-        // half again their size).
-        let mut per_surface = vec![0usize; surfaces];
-        for l in links.iter().flatten() {
-            per_surface[l.recv.surface()] += 1;
-        }
-        for (to, count) in op.links.iter_mut().zip(per_surface) {
-            to.ends.reserve_exact(count);
-            to.k.reserve_exact(count * op.n * op.n);
-        }
-        for l in links.iter().flatten() {
-            let r = op.tree.id(l.recv).expect("link endpoints are in the tree");
-            let s = op.tree.id(l.src).expect("link endpoints are in the tree");
-            let to = &mut op.links[l.recv.surface()];
-            to.ends.push((r, s));
-            to.k.extend_from_slice(&l.k);
+        for (s, list) in links.iter().enumerate() {
+            debug_assert!(list.iter().all(|l| l.recv.surface() == s));
+            op.links[s] = SurfaceLinks::new(op.ends(list), list);
         }
         op
+    }
+
+    /// The tree ids of the links' ends.
+    fn ends(&self, links: &[Link]) -> Vec<(u32, u32)> {
+        links
+            .iter()
+            .map(|l| {
+                let r = self.tree.id(l.recv).expect("link endpoints are in the tree");
+                let s = self.tree.id(l.src).expect("link endpoints are in the tree");
+                (r, s)
+            })
+            .collect()
     }
 
     /// The tree of the link endpoints `keys`, its leaves and node order,
@@ -201,6 +255,16 @@ impl<D: Domain> HierarchicalOperator<D> {
             order,
             clusters: None,
         }
+    }
+
+    /// Receiver surfaces whose blocks are one run in one chunk, and all
+    /// with links — a profiling aid (WAVRAD_TRACE).
+    pub fn contiguous_surfaces(&self) -> (usize, usize) {
+        let with = self.links.iter().filter(|l| !l.ends.is_empty());
+        (
+            with.clone().filter(|l| l.contiguous).count(),
+            with.count(),
+        )
     }
 
     pub fn link_count(&self) -> usize {
@@ -255,10 +319,10 @@ impl<D: Domain> HierarchicalOperator<D> {
         };
         let n = self.n;
         let mut acc = vec![0.0; cl.count];
-        for (&(r, src), k) in cl.links.ends.iter().zip(cl.links.k.chunks_exact(n * n)) {
+        cl.links.for_each(|r, src, k| {
             let bs = &b[src as usize * n..(src as usize + 1) * n];
             acc[(r - cl.first) as usize] += k[..n].iter().zip(bs).map(|(x, y)| x * y).sum::<f64>();
-        }
+        });
         // Parents have the larger indices: accumulate from the root down.
         for c in (0..cl.count).rev() {
             if let Some(p) = self.cluster_above(cl, cl.first + c as u32) {
@@ -337,11 +401,10 @@ impl<D: Domain> HierarchicalOperator<D> {
     /// Gather over the links of receiver surface `s` into `g` (node-indexed).
     fn gather(&self, s: usize, b: &[f64], g: &mut [f64]) {
         let n = self.n;
-        let links = &self.links[s];
-        for (&(r, src), k) in links.ends.iter().zip(links.k.chunks_exact(n * n)) {
+        self.links[s].for_each(|r, src, k| {
             let bs = &b[src as usize * n..(src as usize + 1) * n];
             gather_link(k, bs, &mut g[r as usize * n..(r as usize + 1) * n]);
-        }
+        });
     }
 
     /// Push within surface `s`: `g_c += P_cᵀ g_parent` from the root down.

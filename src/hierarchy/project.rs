@@ -36,15 +36,8 @@ use super::solution::Solution;
 use super::{Domain, NodeKey, Visibility, World};
 use crate::basis::Basis;
 
-/// A link: receiver, source and its n×n φφ coefficients (ρ_p included).
-/// The coefficients are shared, not copied, by the pass that made them,
-/// the next pass that reuses them and the result.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Link {
-    pub recv: NodeKey,
-    pub src: NodeKey,
-    pub k: Arc<[f64]>,
-}
+pub use super::link::{Block, Link};
+use super::link::ChunkBuilder;
 
 /// What the oracle measured of a pair, kept for its link: the kernel at
 /// the tensor nodes of both, the transfer oracle's closed-form transfer at
@@ -69,7 +62,7 @@ struct PairInfo {
 
 /// A pair's cached link coefficients: the quadrature tolerance they were
 /// computed to, and ρ_p times them (None: all zero, no link).
-type CachedCoefficients = (f64, Option<Arc<[f64]>>);
+type CachedCoefficients = (f64, Option<Block>);
 
 /// A hash table's bytes by its capacity: an entry and a control byte a
 /// slot (a profiling aid, WAVRAD_TRACE).
@@ -97,7 +90,7 @@ pub(super) struct SurfaceCache {
     samples: HashMap<(NodeKey, NodeKey), PairSamples>,
     /// The links (and linked pairs) of the last unbudgeted pass, kept to
     /// be reused as they are when no brightness it read has changed.
-    last_links: Option<(Vec<Link>, usize)>,
+    last_links: Option<(Arc<Vec<Link>>, usize)>,
     /// The seeds the clusters gave the last unbudgeted pass (None without
     /// clusters): its links are reused only for the same seeds.
     last_seeds: Option<(usize, u64)>,
@@ -127,12 +120,47 @@ impl SurfaceCache {
             table_bytes(&self.brightness),
             self.coeffs
                 .values()
-                .filter_map(|(_, k)| k.as_ref().map(|k| 16 + 8 * k.len()))
+                .filter_map(|(_, k)| k.as_ref().map(|k| 8 * k.len()))
                 .sum(),
             self.last_links
                 .as_ref()
                 .map_or(0, |(l, _)| l.capacity() * std::mem::size_of::<Link>()),
         ]
+    }
+
+    /// Lays every cached block of this surface out in one new chunk, those
+    /// of the `linked` pairs (sorted) first and in their order. Blocks replaced or
+    /// computed since the last compaction each had a chunk, or shared
+    /// one with blocks no longer cached; their chunks are freed as their
+    /// last holders (the last pass's links) go.
+    fn compact_blocks(&mut self, linked: &[(NodeKey, NodeKey)]) {
+        let mut rest: Vec<(NodeKey, NodeKey)> = self
+            .coeffs
+            .iter()
+            .filter(|(_, (_, k))| k.is_some())
+            .map(|(&key, _)| key)
+            .collect();
+        rest.sort_unstable();
+        // The linked pairs' blocks first, in their order (the operator then
+        // reads them as one run), then the other cached blocks.
+        let has_block = |key: &(NodeKey, NodeKey)| rest.binary_search(key).is_ok();
+        let mut keys: Vec<(NodeKey, NodeKey)> =
+            linked.iter().copied().filter(has_block).collect();
+        rest.retain(|key| keys.binary_search(key).is_err());
+        keys.extend(rest);
+        fn block(c: &CachedCoefficients) -> &[f64] {
+            c.1.as_ref().map_or(&[][..], |k| &k[..])
+        }
+        let total = keys.iter().map(|key| block(&self.coeffs[key]).len()).sum();
+        let mut chunk = ChunkBuilder::with_capacity(total, keys.len());
+        for key in &keys {
+            chunk.push(block(&self.coeffs[key]));
+        }
+        for (key, k) in keys.iter().zip(chunk.finish()) {
+            if let Some(entry) = self.coeffs.get_mut(key) {
+                entry.1 = Some(k);
+            }
+        }
     }
 
     /// Drops this pass's brightness and the last links: a budgeted pass
@@ -294,9 +322,9 @@ fn push_link(cache: &SurfaceCache, p: NodeKey, q: NodeKey, out: &mut Vec<Link>) 
 
 /// A link's coefficients, ρ_p times the world's, or None when they are all
 /// zero (no link is made).
-pub(super) fn link_block(coefficients: &[f64], rho: f64) -> Option<Arc<[f64]>> {
-    let k: Arc<[f64]> = coefficients.iter().map(|x| x * rho).collect();
-    k.iter().any(|&x| x != 0.0).then_some(k)
+pub(super) fn link_block(coefficients: &[f64], rho: f64) -> Option<Block> {
+    let k: Vec<f64> = coefficients.iter().map(|x| x * rho).collect();
+    k.iter().any(|&x| x != 0.0).then(|| Block::new(&k))
 }
 
 /// max|B_q| (and its variation) of this pass, cached.
@@ -689,6 +717,9 @@ pub(super) fn links_of<W: World + ?Sized>(
             cache.from_constant.remove(&key);
         }
     }
+    if !todo.is_empty() {
+        cache.compact_blocks(linked);
+    }
     let mut links = Vec::with_capacity(linked.len());
     for &(p, q) in linked {
         push_link(cache, p, q, &mut links);
@@ -722,20 +753,20 @@ pub(super) fn refine_pass<W: World + ?Sized>(
     observer: &dyn Observer,
     cap: Option<usize>,
     seeds: Option<&[Vec<(NodeKey, NodeKey)>]>,
-) -> Option<(Vec<Vec<Link>>, bool)> {
+) -> Option<(Vec<Arc<Vec<Link>>>, bool)> {
     let world = ctx.world;
     let total = std::sync::atomic::AtomicUsize::new(0);
     let over = |t: usize| cap.is_some_and(|c| t > c);
-    let passes: Vec<(Vec<Link>, bool)> = caches
+    let passes: Vec<(Arc<Vec<Link>>, bool)> = caches
         .par_iter_mut()
         .enumerate()
         .map(|(p, cache)| {
             if world.reflectance(p) == 0.0 {
                 cache.brightness.clear();
-                return (Vec::new(), true);
+                return (Arc::default(), true);
             }
             if over(total.load(std::sync::atomic::Ordering::Relaxed)) {
-                return (Vec::new(), false);
+                return (Arc::default(), false);
             }
             let seeds = seeds.map(|s| &s[p][..]);
             let unchanged = cache.last_links.is_some()
@@ -749,6 +780,7 @@ pub(super) fn refine_pass<W: World + ?Sized>(
                 _ => {
                     cache.brightness.clear();
                     let (links, n) = project_surface(ctx, cache, p, seeds);
+                    let links = Arc::new(links);
                     cache.last_links = Some((links.clone(), n));
                     cache.last_seeds = seeds.map(seeds_digest);
                     (links, n)

@@ -9,6 +9,7 @@
 //! ([`super::budget`]). Each pass's links make one
 //! [`HierarchicalOperator`], which every colour channel solves.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -42,6 +43,19 @@ pub struct HierarchicalSolve<D> {
 /// The reference counts in front of an `Arc`'s data.
 const ARC_HEADER_BYTES: usize = 2 * size_of::<usize>();
 
+/// What the links' chunks hold beyond their blocks: a header each, and
+/// the blocks no link uses (counted once per chunk).
+fn chunks_bytes(links: &[Link]) -> u64 {
+    let mut seen = rustc_hash::FxHashMap::<*const f64, (usize, usize)>::default();
+    for l in links {
+        let e = seen.entry(l.k.chunk_id()).or_insert((l.k.chunk_len(), 0));
+        e.1 += l.k.len();
+    }
+    seen.values()
+        .map(|&(chunk, used)| (ARC_HEADER_BYTES + 8 * (chunk - used)) as u64)
+        .sum()
+}
+
 /// Bytes held by a solve's nodes and links (stats.json).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub struct MemoryUse {
@@ -68,8 +82,9 @@ impl<D: Domain> HierarchicalSolve<D> {
         let link_bytes = self
             .links
             .iter()
-            .map(|l| (size_of::<Link>() + ARC_HEADER_BYTES + 8 * l.k.len()) as u64)
-            .sum();
+            .map(|l| (size_of::<Link>() + 8 * l.k.len()) as u64)
+            .sum::<u64>()
+            + chunks_bytes(&self.links);
         MemoryUse {
             node_bytes,
             link_bytes,
@@ -155,13 +170,14 @@ fn trace_memory<D: Domain>(caches: &[SurfaceCache], op: &HierarchicalOperator<D>
     let mb = |b: usize| b as f64 / 1e6;
     eprintln!(
         "wavrad trace: cache MB: info {:.0} coeffs {:.0} brightness {:.0} blocks {:.0} \
-         last links {:.0}; operator MB {:.0}",
+         last links {:.0}; operator MB {:.0} (surfaces read as one run: {:?})",
         mb(bytes[0]),
         mb(bytes[1]),
         mb(bytes[2]),
         mb(bytes[3]),
         mb(bytes[4]),
         mb(op.bytes()),
+        op.contiguous_surfaces(),
     );
     eprintln!(
         "wavrad trace: caches: info {} coeffs {} brightness {} samples {} last links {}; \
@@ -174,6 +190,21 @@ fn trace_memory<D: Domain>(caches: &[SurfaceCache], op: &HierarchicalOperator<D>
         crate::io::resident_bytes().unwrap_or(0) as f64 / 1e9,
         crate::io::peak_resident_bytes().unwrap_or(0) as f64 / 1e9,
     );
+}
+
+/// The kernel evaluations and rays counted by caches that are gone.
+#[derive(Default)]
+struct WorkTotals {
+    kernel_evaluations: u64,
+    rays: u64,
+}
+
+impl WorkTotals {
+    fn add_caches(&mut self, caches: &[SurfaceCache], cluster_cache: &ClusterCache) {
+        self.kernel_evaluations += caches.iter().map(|c| c.kernel_evaluations).sum::<u64>()
+            + cluster_cache.kernel_evaluations;
+        self.rays += caches.iter().map(|c| c.rays).sum::<u64>() + cluster_cache.rays;
+    }
 }
 
 /// Top-down projection with brightness refinement, then a final solve.
@@ -238,12 +269,17 @@ pub fn project_kernel_observed<W: World>(
         None => 0.0,
     };
     let mut cluster_cache = ClusterCache::default();
+    let mut totals = WorkTotals::default();
     // Per-pass phase times on stderr (a profiling aid: WAVRAD_TRACE=1).
     let trace = std::env::var_os("WAVRAD_TRACE").is_some();
     let mut previous_phase: Option<Digest> = None;
     for pass in 0..params.max_passes.max(1) {
         let t0 = Instant::now();
         observer.pass_started(pass, surfaces);
+        // The last pass's links go before this pass makes its own (their
+        // coefficients are shared with the caches): where this pass reuses
+        // them all, its links are the same.
+        let last_converged = result.take().map(|(_, _, converged)| converged);
         let ctx = Ctx {
             world,
             basis,
@@ -274,26 +310,28 @@ pub fn project_kernel_observed<W: World>(
         });
         let phase_same = phase_keys == previous_phase;
         previous_phase = phase_keys;
-        if made.reused && phase_same && result.is_some() {
-            // The last pass's links, and so its solution.
-            counters.refine_seconds += t0.elapsed().as_secs_f64();
-            break;
-        }
         let mut links = made.links;
         let mut cluster_links = Vec::new();
         if let Some(phase) = phase {
             for (mine, extra) in links.iter_mut().zip(phase.surface_links) {
                 if !extra.is_empty() {
+                    let mine = Arc::make_mut(mine);
                     mine.extend(extra);
                     mine.sort_by_key(|l| (l.recv, l.src));
                 }
             }
             cluster_links = phase.cluster_links;
         }
+        if let (true, true, Some(converged)) = (made.reused, phase_same, last_converged) {
+            // The last pass's links, and so its solution.
+            result = Some((links, cluster_links, converged));
+            counters.refine_seconds += t0.elapsed().as_secs_f64();
+            break;
+        }
         let with_clusters = if trace {
             links
                 .iter()
-                .flatten()
+                .flat_map(|l| l.iter())
                 .chain(&cluster_links)
                 .filter(|l| l.recv.is_cluster() || l.src.is_cluster())
                 .count()
@@ -303,10 +341,21 @@ pub fn project_kernel_observed<W: World>(
         let keys = digest(
             links
                 .iter()
-                .flatten()
+                .flat_map(|l| l.iter())
                 .chain(&cluster_links)
                 .map(|l| (l.recv, l.src)),
         );
+        // Without clusters the passes run as they always have (their results
+        // are kept bit for bit).
+        let cycled = clusters.is_some() && keys_two_back == Some(keys);
+        let unchanged = previous_keys == Some(keys) || cycled;
+        if unchanged {
+            // This pass is the last: the caches are of no more use, and
+            // freeing them before the operator is built keeps the peak down.
+            totals.add_caches(&caches, &cluster_cache);
+            caches = Vec::new();
+            cluster_cache = ClusterCache::default();
+        }
         let op = HierarchicalOperator::<W::Domain>::new_clustered(
             basis,
             surfaces,
@@ -380,20 +429,9 @@ pub fn project_kernel_observed<W: World>(
             );
         }
         counters.residual = residual;
-        // Without clusters the passes run as they always have (their results
-        // are kept bit for bit).
-        let cycled = clusters.is_some() && keys_two_back == Some(keys);
-        let unchanged = previous_keys == Some(keys) || cycled;
         counters.links = keys.0 as u64;
         counters.leaves = op.leaves.iter().map(|l| l.len() as u64).sum();
-        result = Some((
-            links
-                .into_iter()
-                .flatten()
-                .chain(cluster_links)
-                .collect::<Vec<_>>(),
-            converged,
-        ));
+        result = Some((links, cluster_links, converged));
         previous = Some(solutions);
         keys_two_back = previous_keys;
         previous_keys = Some(keys);
@@ -401,10 +439,19 @@ pub fn project_kernel_observed<W: World>(
             break;
         }
     }
-    counters.kernel_evaluations =
-        caches.iter().map(|c| c.kernel_evaluations).sum::<u64>() + cluster_cache.kernel_evaluations;
-    counters.visibility_rays = caches.iter().map(|c| c.rays).sum::<u64>() + cluster_cache.rays;
-    let (links, converged) = result.expect("at least one pass");
+    totals.add_caches(&caches, &cluster_cache);
+    drop(caches);
+    drop(cluster_cache);
+    counters.kernel_evaluations = totals.kernel_evaluations;
+    counters.visibility_rays = totals.rays;
+    let (per_surface, cluster_links, converged) = result.expect("at least one pass");
+    // One exact allocation, each surface's links freed as they are moved.
+    let mut links =
+        Vec::with_capacity(per_surface.iter().map(|l| l.len()).sum::<usize>() + cluster_links.len());
+    for surface in per_surface {
+        links.extend(Arc::unwrap_or_clone(surface));
+    }
+    links.extend(cluster_links);
     let channels = previous.expect("at least one pass");
     HierarchicalSolve {
         solution: channels[0].clone(),

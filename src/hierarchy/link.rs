@@ -1,0 +1,129 @@
+//! Links and the storage of their coefficients.
+//!
+//! A link's n×n coefficients are a [`Block`]: a view of a shared chunk of
+//! f64s. The blocks a receiver surface's refinement computes are laid out
+//! in one chunk per surface, in the order of its pairs, and every holder of
+//! a link (the refinement cache, the pass's links, the operator that
+//! gathers through them and the result) shares that chunk. The
+//! coefficients are stored once, with no allocation per link, and the
+//! operator reads each surface's blocks in order from one place.
+
+use std::ops::Deref;
+use std::sync::Arc;
+
+use super::NodeKey;
+
+/// A link: receiver, source and its n×n φφ coefficients (ρ_p included).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Link {
+    pub recv: NodeKey,
+    pub src: NodeKey,
+    pub k: Block,
+}
+
+/// A block of coefficients: `len` values from `start` in a shared chunk.
+#[derive(Clone)]
+pub struct Block {
+    chunk: Arc<[f64]>,
+    start: u32,
+    len: u32,
+}
+
+impl Block {
+    /// A block in a chunk of its own.
+    pub fn new(values: &[f64]) -> Block {
+        let len = u32::try_from(values.len()).expect("a block fits in u32 values");
+        Block {
+            chunk: Arc::from(values),
+            start: 0,
+            len,
+        }
+    }
+
+    /// The f64s of the chunk this block is a view of (shared with others).
+    pub fn chunk_len(&self) -> usize {
+        self.chunk.len()
+    }
+
+    /// The chunk and where in it the block starts.
+    pub(super) fn place(&self) -> (&Arc<[f64]>, usize) {
+        (&self.chunk, self.start as usize)
+    }
+
+    /// The chunk's address: the blocks of one chunk give the same one.
+    pub fn chunk_id(&self) -> *const f64 {
+        self.chunk.as_ptr()
+    }
+}
+
+impl Deref for Block {
+    type Target = [f64];
+    #[inline]
+    fn deref(&self) -> &[f64] {
+        &self.chunk[self.start as usize..(self.start + self.len) as usize]
+    }
+}
+
+impl PartialEq for Block {
+    fn eq(&self, other: &Block) -> bool {
+        **self == **other
+    }
+}
+
+impl std::fmt::Debug for Block {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.iter()).finish()
+    }
+}
+
+/// Lays blocks out one after another in one new chunk: `push` each, then
+/// `finish` gives them back as views of it, in the order pushed.
+#[derive(Default)]
+pub(super) struct ChunkBuilder {
+    values: Vec<f64>,
+    spans: Vec<(u32, u32)>,
+}
+
+impl ChunkBuilder {
+    pub(super) fn with_capacity(values: usize, blocks: usize) -> ChunkBuilder {
+        ChunkBuilder {
+            values: Vec::with_capacity(values),
+            spans: Vec::with_capacity(blocks),
+        }
+    }
+
+    pub(super) fn push(&mut self, block: &[f64]) {
+        let start = u32::try_from(self.values.len()).expect("a chunk fits in u32 values");
+        self.values.extend_from_slice(block);
+        self.spans.push((start, block.len() as u32));
+    }
+
+    /// The blocks pushed, as views of one chunk.
+    pub(super) fn finish(self) -> impl Iterator<Item = Block> {
+        let chunk: Arc<[f64]> = Arc::from(self.values);
+        self.spans.into_iter().map(move |(start, len)| Block {
+            chunk: chunk.clone(),
+            start,
+            len,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn blocks_of_one_chunk_read_back_what_was_pushed() {
+        let mut b = ChunkBuilder::with_capacity(5, 2);
+        b.push(&[1.0, 2.0]);
+        b.push(&[3.0, 4.0, 5.0]);
+        let blocks: Vec<Block> = b.finish().collect();
+        assert_eq!(&blocks[0][..], &[1.0, 2.0]);
+        assert_eq!(&blocks[1][..], &[3.0, 4.0, 5.0]);
+        assert_eq!(blocks[0].chunk_id(), blocks[1].chunk_id());
+        assert_eq!(blocks[1].chunk_len(), 5);
+        assert_eq!(blocks[0], Block::new(&[1.0, 2.0]));
+        assert_ne!(blocks[0], blocks[1]);
+    }
+}
