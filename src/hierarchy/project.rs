@@ -62,7 +62,45 @@ struct PairInfo {
 
 /// A pair's cached link coefficients: the quadrature tolerance they were
 /// computed to, and ρ_p times them (None: all zero, no link).
-type CachedCoefficients = (f64, Option<Block>);
+#[derive(Debug, Clone)]
+struct CachedCoefficients {
+    tolerance: f64,
+    block: Option<Block>,
+    /// They took the transfer oracle's samples on the strength of a
+    /// constant source: a pass whose source varies recomputes them.
+    from_constant: bool,
+}
+
+/// What a receiver surface's cache keeps of a pair: the oracle's measures
+/// (once it has been asked) and the link's coefficients (once linked).
+#[derive(Debug, Clone, Default)]
+struct PairEntry {
+    info: Option<CachedInfo>,
+    coeffs: Option<CachedCoefficients>,
+}
+
+/// A pair (p, q) of a receiver surface's cache, packed in 128 bits: p's
+/// level and index (p is on the cache's surface), q's surface, level and
+/// index. Indices are below 2^40 (flatland's 40 levels; a quad's 4^12),
+/// levels below 256. Packed keys order as the pairs do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+struct PairKey(u128);
+
+impl PairKey {
+    const INDEX_BITS: u32 = 40;
+
+    #[inline]
+    fn new(p: NodeKey, q: NodeKey) -> PairKey {
+        debug_assert!(!p.is_cluster() && !q.is_cluster());
+        debug_assert!(p.index < 1 << Self::INDEX_BITS && q.index < 1 << Self::INDEX_BITS);
+        let node = |level: u8, index: u64| ((level as u128) << Self::INDEX_BITS) | index as u128;
+        PairKey(
+            node(p.level, p.index) << 80
+                | (q.tree.raw() as u128) << 48
+                | node(q.level, q.index),
+        )
+    }
+}
 
 /// A hash table's bytes by its capacity: an entry and a control byte a
 /// slot (a profiling aid, WAVRAD_TRACE).
@@ -74,16 +112,10 @@ pub(super) fn table_bytes<K, V>(m: &HashMap<K, V>) -> usize {
 /// `brightness`, which depends on the previous solution, per pass).
 #[derive(Debug, Default)]
 pub(super) struct SurfaceCache {
-    info: HashMap<(NodeKey, NodeKey), CachedInfo>,
-    /// Link coefficients and the quadrature tolerance they were computed to.
-    /// ρ_p times the world's coefficients, shared with the links made from
-    /// them (None: all zero, no link).
-    coeffs: HashMap<(NodeKey, NodeKey), CachedCoefficients>,
-    /// The cached coefficients that took the transfer oracle's samples on
-    /// the strength of a constant source: a pass whose source varies
-    /// recomputes them (kept apart so that the cache of the full matrix is
-    /// no larger).
-    from_constant: rustc_hash::FxHashSet<(NodeKey, NodeKey)>,
+    /// Per pair the oracle has seen: its measures and, once linked, the
+    /// link's coefficients (ρ_p times the world's, shared with the links
+    /// made from them) and the quadrature tolerance they were computed to.
+    pairs: HashMap<PairKey, PairEntry>,
     brightness: HashMap<NodeKey, Brightness>,
     /// The kernel oracle's samples of the pairs this pass linked, for
     /// [`World::link_coefficients_sampled`] (dropped once used).
@@ -99,66 +131,87 @@ pub(super) struct SurfaceCache {
 }
 
 impl SurfaceCache {
-    /// Entries of each cache: (oracle measures, coefficients, brightness,
-    /// kept samples, last links) — a profiling aid (WAVRAD_TRACE).
+    /// Entries of each cache: (pairs with oracle measures, pairs with
+    /// coefficients, brightness, kept samples, last links) — a profiling
+    /// aid (WAVRAD_TRACE).
     pub(super) fn sizes(&self) -> [usize; 5] {
         [
-            self.info.len(),
-            self.coeffs.len(),
+            self.pairs.values().filter(|e| e.info.is_some()).count(),
+            self.pairs.values().filter(|e| e.coeffs.is_some()).count(),
             self.brightness.len(),
             self.samples.len(),
             self.last_links.as_ref().map_or(0, |(l, _)| l.len()),
         ]
     }
 
-    /// Bytes of each cache's table by capacity (entry and control byte),
-    /// and of the coefficient blocks it holds — a profiling aid.
-    pub(super) fn bytes(&self) -> [usize; 5] {
+    /// Bytes by capacity (entry and control byte) of the pairs' table and
+    /// the brightness table, of the coefficient blocks the cache holds and
+    /// of the last links — a profiling aid.
+    pub(super) fn bytes(&self) -> [usize; 4] {
         [
-            table_bytes(&self.info),
-            table_bytes(&self.coeffs),
+            table_bytes(&self.pairs),
             table_bytes(&self.brightness),
-            self.coeffs
-                .values()
-                .filter_map(|(_, k)| k.as_ref().map(|k| 8 * k.len()))
-                .sum(),
+            self.blocks().map(|k| 8 * k.len()).sum(),
             self.last_links
                 .as_ref()
                 .map_or(0, |(l, _)| l.capacity() * std::mem::size_of::<Link>()),
         ]
     }
 
+    /// The cached blocks.
+    fn blocks(&self) -> impl Iterator<Item = &Block> {
+        self.pairs
+            .values()
+            .filter_map(|e| e.coeffs.as_ref().and_then(|c| c.block.as_ref()))
+    }
+
+    fn info(&self, p: NodeKey, q: NodeKey) -> Option<CachedInfo> {
+        self.pairs.get(&PairKey::new(p, q)).and_then(|e| e.info)
+    }
+
+    fn coefficients(&self, p: NodeKey, q: NodeKey) -> Option<&CachedCoefficients> {
+        self.pairs
+            .get(&PairKey::new(p, q))
+            .and_then(|e| e.coeffs.as_ref())
+    }
+
     /// Lays every cached block of this surface out in one new chunk, those
-    /// of the `linked` pairs (sorted) first and in their order. Blocks replaced or
-    /// computed since the last compaction each had a chunk, or shared
-    /// one with blocks no longer cached; their chunks are freed as their
-    /// last holders (the last pass's links) go.
+    /// of the `linked` pairs (sorted) first and in their order. Blocks
+    /// replaced or computed since the last compaction each had a chunk, or
+    /// shared one with blocks no longer cached; their chunks are freed as
+    /// their last holders (the last pass's links) go.
     fn compact_blocks(&mut self, linked: &[(NodeKey, NodeKey)]) {
-        let mut rest: Vec<(NodeKey, NodeKey)> = self
-            .coeffs
+        let mut rest: Vec<PairKey> = self
+            .pairs
             .iter()
-            .filter(|(_, (_, k))| k.is_some())
+            .filter(|(_, e)| e.coeffs.as_ref().is_some_and(|c| c.block.is_some()))
             .map(|(&key, _)| key)
             .collect();
         rest.sort_unstable();
         // The linked pairs' blocks first, in their order (the operator then
         // reads them as one run), then the other cached blocks.
-        let has_block = |key: &(NodeKey, NodeKey)| rest.binary_search(key).is_ok();
-        let mut keys: Vec<(NodeKey, NodeKey)> =
-            linked.iter().copied().filter(has_block).collect();
+        let mut keys: Vec<PairKey> = linked
+            .iter()
+            .map(|&(p, q)| PairKey::new(p, q))
+            .filter(|key| rest.binary_search(key).is_ok())
+            .collect();
         rest.retain(|key| keys.binary_search(key).is_err());
         keys.extend(rest);
-        fn block(c: &CachedCoefficients) -> &[f64] {
-            c.1.as_ref().map_or(&[][..], |k| &k[..])
-        }
-        let total = keys.iter().map(|key| block(&self.coeffs[key]).len()).sum();
+        let block = |key: &PairKey| -> &[f64] {
+            self.pairs[key]
+                .coeffs
+                .as_ref()
+                .and_then(|c| c.block.as_deref())
+                .unwrap_or(&[])
+        };
+        let total = keys.iter().map(|key| block(key).len()).sum();
         let mut chunk = ChunkBuilder::with_capacity(total, keys.len());
         for key in &keys {
-            chunk.push(block(&self.coeffs[key]));
+            chunk.push(block(key));
         }
         for (key, k) in keys.iter().zip(chunk.finish()) {
-            if let Some(entry) = self.coeffs.get_mut(key) {
-                entry.1 = Some(k);
+            if let Some(c) = self.pairs.get_mut(key).and_then(|e| e.coeffs.as_mut()) {
+                c.block = Some(k);
             }
         }
     }
@@ -298,12 +351,8 @@ fn coefficients_needed<W: World + ?Sized>(
 ) -> Option<f64> {
     let tolerance = link_tolerance(ctx, cache, q, rho);
     let constant = brightness(ctx, cache, q).variation == 0.0;
-    match cache.coeffs.get(&(p, q)) {
-        Some(&(used, _))
-            if used <= tolerance && (constant || !cache.from_constant.contains(&(p, q))) =>
-        {
-            None
-        }
+    match cache.coefficients(p, q) {
+        Some(c) if c.tolerance <= tolerance && (constant || !c.from_constant) => None,
         _ => Some(0.5 * tolerance),
     }
 }
@@ -311,7 +360,10 @@ fn coefficients_needed<W: World + ?Sized>(
 /// Appends the link (p, q) with its cached coefficients (ρ_p included,
 /// shared), unless they are all zero.
 fn push_link(cache: &SurfaceCache, p: NodeKey, q: NodeKey, out: &mut Vec<Link>) {
-    if let Some(k) = &cache.coeffs[&(p, q)].1 {
+    let cached = cache
+        .coefficients(p, q)
+        .expect("a linked pair's coefficients are cached");
+    if let Some(k) = &cached.block {
         out.push(Link {
             recv: p,
             src: q,
@@ -444,7 +496,7 @@ fn store_info(cache: &mut SurfaceCache, p: NodeKey, q: NodeKey, info: PairInfo) 
         near_singular: info.near_singular,
         closed_form: info.closed_form,
     };
-    cache.info.insert((p, q), kept);
+    cache.pairs.entry(PairKey::new(p, q)).or_default().info = Some(kept);
     kept
 }
 
@@ -476,8 +528,8 @@ pub(super) fn decide<W: World + ?Sized>(
         return Decision::Link;
     }
     let rho = world.reflectance(p.surface());
-    let info = match cache.info.get(&(p, q)) {
-        Some(&info) => info,
+    let info = match cache.info(p, q) {
+        Some(info) => info,
         None => {
             let info = pair_info(ctx, p, q);
             store_info(cache, p, q, info)
@@ -613,7 +665,7 @@ pub(super) fn linked_pairs<W: World + ?Sized>(
             .iter()
             .copied()
             .filter(|&(p, q)| {
-                (ctx.splittable(p) || ctx.splittable(q)) && !cache.info.contains_key(&(p, q))
+                (ctx.splittable(p) || ctx.splittable(q)) && cache.info(p, q).is_none()
             })
             .collect();
         let infos: Vec<(PairInfo, Option<PairSamples>)> = missing
@@ -710,12 +762,12 @@ pub(super) fn links_of<W: World + ?Sized>(
     for ((&(key, t), c), from_constant) in todo.iter().zip(computed).zip(from_constant) {
         cache.kernel_evaluations += c.kernel_evaluations;
         cache.rays += c.rays;
-        cache.coeffs.insert(key, (t, link_block(&c.k, rho)));
-        if from_constant {
-            cache.from_constant.insert(key);
-        } else {
-            cache.from_constant.remove(&key);
-        }
+        cache.pairs.entry(PairKey::new(key.0, key.1)).or_default().coeffs =
+            Some(CachedCoefficients {
+                tolerance: t,
+                block: link_block(&c.k, rho),
+                from_constant,
+            });
     }
     if !todo.is_empty() {
         cache.compact_blocks(linked);

@@ -158,7 +158,7 @@ fn trace_cluster_memory(cache: &ClusterCache, seeds: Option<&[Vec<(NodeKey, Node
 /// operator's links and the resident memory after a pass's solve.
 fn trace_memory<D: Domain>(caches: &[SurfaceCache], op: &HierarchicalOperator<D>) {
     let mut sizes = [0usize; 5];
-    let mut bytes = [0usize; 5];
+    let mut bytes = [0usize; 4];
     for c in caches {
         for (s, v) in sizes.iter_mut().zip(c.sizes()) {
             *s += v;
@@ -169,13 +169,12 @@ fn trace_memory<D: Domain>(caches: &[SurfaceCache], op: &HierarchicalOperator<D>
     }
     let mb = |b: usize| b as f64 / 1e6;
     eprintln!(
-        "wavrad trace: cache MB: info {:.0} coeffs {:.0} brightness {:.0} blocks {:.0} \
-         last links {:.0}; operator MB {:.0} (surfaces read as one run: {:?})",
+        "wavrad trace: cache MB: pairs {:.0} brightness {:.0} blocks {:.0} last links {:.0}; \
+         operator MB {:.0} (surfaces read as one run: {:?})",
         mb(bytes[0]),
         mb(bytes[1]),
         mb(bytes[2]),
         mb(bytes[3]),
-        mb(bytes[4]),
         mb(op.bytes()),
         op.contiguous_surfaces(),
     );
