@@ -50,6 +50,17 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
 }
 
 fn write_atomic_inner(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_streamed(path, |w| w.write_all(bytes))
+}
+
+/// Writes `path` through `write` into a temporary sibling, renamed over
+/// `path` once `write` succeeds (and removed if it fails): a file too large
+/// to hold in memory first, with the same all-or-nothing outcome as
+/// [`write_atomic`].
+pub fn write_streamed(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> io::Result<()> {
     if let Some(parent) = path.parent() {
         if !parent.as_os_str().is_empty() {
             fs::create_dir_all(parent)?;
@@ -57,10 +68,9 @@ fn write_atomic_inner(path: &Path, bytes: &[u8]) -> io::Result<()> {
     }
     let tmp = temp_sibling(path)?;
     let result = (|| {
-        let mut file = fs::File::create(&tmp)?;
-        file.write_all(bytes)?;
-        file.flush()?;
-        drop(file);
+        let mut file = io::BufWriter::new(fs::File::create(&tmp)?);
+        write(&mut file)?;
+        drop(file.into_inner().map_err(|e| e.into_error())?);
         fs::rename(&tmp, path)
     })();
     if result.is_err() {
@@ -152,14 +162,40 @@ where
     R: IntoIterator<Item = F>,
     F: AsRef<str>,
 {
-    let mut w = csv::WriterBuilder::new()
-        .flexible(true)
-        .terminator(csv::Terminator::Any(b'\n'))
-        .from_writer(Vec::new());
+    // Streamed to the temporary file: samples.csv of a 100 000-quad floor
+    // is about 1 GB.
+    let rows = rows.into_iter();
+    let written = write_streamed(path, |out| {
+        let mut w = csv::WriterBuilder::new()
+            .flexible(true)
+            .terminator(csv::Terminator::Any(b'\n'))
+            .from_writer(out);
+        write_csv_rows(&mut w, path, header, rows)?;
+        w.flush()
+    });
+    written.map_err(|e| match e.kind() {
+        io::ErrorKind::InvalidData => e,
+        _ => io::Error::new(e.kind(), format!("cannot write {}: {e}", path.display())),
+    })
+}
+
+/// The CSV records of [`write_csv_atomic`], refusing a non-finite field.
+fn write_csv_rows<W, I, R, F>(
+    w: &mut csv::Writer<W>,
+    path: &Path,
+    header: Option<&[&str]>,
+    rows: I,
+) -> io::Result<()>
+where
+    W: Write,
+    I: Iterator<Item = R>,
+    R: IntoIterator<Item = F>,
+    F: AsRef<str>,
+{
     if let Some(h) = header {
         w.write_record(h).map_err(io::Error::other)?;
     }
-    for (r, row) in rows.into_iter().enumerate() {
+    for (r, row) in rows.enumerate() {
         for (c, field) in row.into_iter().enumerate() {
             let field = field.as_ref();
             if matches!(field, "NaN" | "inf" | "-inf") {
@@ -181,10 +217,7 @@ where
         w.write_record(std::iter::empty::<&[u8]>())
             .map_err(io::Error::other)?;
     }
-    let bytes = w
-        .into_inner()
-        .map_err(|e| io::Error::other(e.to_string()))?;
-    write_atomic(path, &bytes)
+    Ok(())
 }
 
 /// Writes a dense matrix as a bare CSV (no header), one matrix row per line,

@@ -294,11 +294,25 @@ struct PairGeometry {
     gap: f64,
 }
 
+/// A pair of the cluster phase, packed: both ends are clusters or surface
+/// roots (the phase never splits a surface), so their trees name them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct TreePair(u64);
+
+impl TreePair {
+    #[inline]
+    fn new(p: NodeKey, q: NodeKey) -> TreePair {
+        debug_assert!(p.is_cluster() || (p.level, p.index) == (0, 0));
+        debug_assert!(q.is_cluster() || (q.level, q.index) == (0, 0));
+        TreePair((p.tree.raw() as u64) << 32 | q.tree.raw() as u64)
+    }
+}
+
 /// The caches of the pairs with a cluster end, kept across passes.
 #[derive(Debug, Default)]
 pub(super) struct ClusterCache {
-    info: HashMap<(NodeKey, NodeKey), PairGeometry>,
-    coeffs: HashMap<(NodeKey, NodeKey), Vec<f64>>,
+    info: HashMap<TreePair, PairGeometry>,
+    coeffs: HashMap<TreePair, Vec<f64>>,
     brightness: HashMap<NodeKey, f64>,
     pub(super) kernel_evaluations: u64,
     pub(super) rays: u64,
@@ -431,7 +445,7 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
             frontier
                 .iter()
                 .copied()
-                .filter(|&(p, q)| p != q && !cache.info.contains_key(&(p, q)))
+                .filter(|&(p, q)| p != q && !cache.info.contains_key(&TreePair::new(p, q)))
                 .collect()
         } else {
             Vec::new()
@@ -463,7 +477,7 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
             .collect();
         for (&pair, (info, vis)) in missing.iter().zip(infos) {
             cache.rays += vis.rays;
-            cache.info.insert(pair, info);
+            cache.info.insert(TreePair::new(pair.0, pair.1), info);
         }
         // Source brightness of the surface-node ends, in parallel.
         let mut nodes: Vec<NodeKey> = frontier
@@ -503,7 +517,7 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
             }
             let eps = ctx.params.eps;
             if eps > 0.0 {
-                let info = cache.info[&(p, q)];
+                let info = cache.info[&TreePair::new(p, q)];
                 if info.fraction == 0.0 {
                     continue;
                 }
@@ -547,22 +561,22 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
     let todo: Vec<(NodeKey, NodeKey)> = linked
         .iter()
         .copied()
-        .filter(|pair| !cache.coeffs.contains_key(pair))
+        .filter(|&(p, q)| !cache.coeffs.contains_key(&TreePair::new(p, q)))
         .collect();
     let computed: Vec<PairCoefficients> = todo
         .par_iter()
         .map(|&(p, q)| {
-            let fraction = cache.info[&(p, q)].fraction;
+            let fraction = cache.info[&TreePair::new(p, q)].fraction;
             world.cluster_coefficients(ctx.basis, &clusters.end(p), &clusters.end(q), fraction)
         })
         .collect();
     for (pair, c) in todo.into_iter().zip(computed) {
         cache.kernel_evaluations += c.kernel_evaluations;
         cache.rays += c.rays;
-        cache.coeffs.insert(pair, c.k);
+        cache.coeffs.insert(TreePair::new(pair.0, pair.1), c.k);
     }
     for (p, q) in linked {
-        let k = &cache.coeffs[&(p, q)];
+        let k = &cache.coeffs[&TreePair::new(p, q)];
         match p.tree.as_surface() {
             Some(s) => {
                 if let Some(k) = link_block(k, world.reflectance(s)) {
