@@ -58,7 +58,7 @@ fn refine_pass_budgeted<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     caches: &mut [SurfaceCache],
     max_links: usize,
-    seeds: Option<&[Vec<(NodeKey, NodeKey)>]>,
+    seeds: Option<&[Vec<u32>]>,
 ) -> (Vec<Arc<Vec<Link>>>, bool) {
     let world = ctx.world;
     let mut linked: Vec<Vec<(NodeKey, NodeKey)>> = vec![Vec::new(); caches.len()];
@@ -92,7 +92,8 @@ fn refine_pass_budgeted<W: World + ?Sized>(
         }
         match seeds {
             Some(seeds) => {
-                for &(a, b) in &seeds[p] {
+                for &q in &seeds[p] {
+                    let (a, b) = (NodeKey::root(p), NodeKey::root(q as usize));
                     consider(a, b, caches, &mut linked, &mut heap);
                 }
             }
@@ -172,7 +173,7 @@ impl Passes {
         caches: &mut [SurfaceCache],
         observer: &dyn Observer,
         max_links: Option<usize>,
-        seeds: Option<&[Vec<(NodeKey, NodeKey)>]>,
+        seeds: Option<&[Vec<u32>]>,
     ) -> PassLinks {
         if !self.queue_only {
             if let Some((links, reused)) = refine_pass(ctx, caches, observer, max_links, seeds) {

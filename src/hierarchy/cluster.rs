@@ -338,9 +338,9 @@ pub(super) struct Phase {
     pub(super) cluster_links: Vec<Link>,
     /// Per receiver surface: its links from clusters (ρ_p included).
     pub(super) surface_links: Vec<Vec<Link>>,
-    /// Per receiver surface: the surface-node pairs the per-surface
-    /// traversal starts from, sorted.
-    pub(super) seeds: Vec<Vec<(NodeKey, NodeKey)>>,
+    /// Per receiver surface: the root pairs the per-surface traversal
+    /// starts from, as their source surfaces (sorted; 4 bytes a seed).
+    pub(super) seeds: Vec<Vec<u32>>,
 }
 
 /// What the phase reads of the pass: per cluster the power bound
@@ -499,7 +499,7 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
                     (false, false) => {
                         let (sa, sb) = (a.surface(), b.surface());
                         if sa != sb && world.can_interact(sa, sb) {
-                            phase.seeds[sa].push((a, b));
+                            phase.seeds[sa].push(sb as u32);
                         }
                     }
                     _ => next.push((a, b)),

@@ -635,7 +635,7 @@ fn project_surface<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     cache: &mut SurfaceCache,
     ps: usize,
-    seeds: Option<&[(NodeKey, NodeKey)]>,
+    seeds: Option<&[u32]>,
 ) -> (Vec<Link>, usize) {
     let linked = linked_pairs(ctx, cache, ps, seeds);
     (links_of(ctx, cache, ps, &linked), linked.len())
@@ -649,11 +649,14 @@ pub(super) fn linked_pairs<W: World + ?Sized>(
     ctx: &Ctx<'_, W>,
     cache: &mut SurfaceCache,
     ps: usize,
-    seeds: Option<&[(NodeKey, NodeKey)]>,
+    seeds: Option<&[u32]>,
 ) -> Vec<(NodeKey, NodeKey)> {
     let world = ctx.world;
     let mut frontier: Vec<(NodeKey, NodeKey)> = match seeds {
-        Some(seeds) => seeds.to_vec(),
+        Some(seeds) => seeds
+            .iter()
+            .map(|&q| (NodeKey::root(ps), NodeKey::root(q as usize)))
+            .collect(),
         None => (0..world.surface_count())
             .filter(|&q| q != ps && world.can_interact(ps, q))
             .map(|q| (NodeKey::root(ps), NodeKey::root(q)))
@@ -780,7 +783,7 @@ pub(super) fn links_of<W: World + ?Sized>(
 }
 
 /// The count and a hash of a receiver's seeds (kept instead of the seeds).
-fn seeds_digest(seeds: &[(NodeKey, NodeKey)]) -> (usize, u64) {
+fn seeds_digest(seeds: &[u32]) -> (usize, u64) {
     use std::hash::{Hash, Hasher};
     let mut h = rustc_hash::FxHasher::default();
     seeds.hash(&mut h);
@@ -804,7 +807,7 @@ pub(super) fn refine_pass<W: World + ?Sized>(
     caches: &mut [SurfaceCache],
     observer: &dyn Observer,
     cap: Option<usize>,
-    seeds: Option<&[Vec<(NodeKey, NodeKey)>]>,
+    seeds: Option<&[Vec<u32>]>,
 ) -> Option<(Vec<Arc<Vec<Link>>>, bool)> {
     let world = ctx.world;
     let total = std::sync::atomic::AtomicUsize::new(0);

@@ -138,11 +138,11 @@ pub(super) fn channel_emission<W: World + ?Sized>(world: &W, c: usize) -> Vec<f6
 }
 
 /// WAVRAD_TRACE: the cluster phase's cache and the seeds it gave the pass.
-fn trace_cluster_memory(cache: &ClusterCache, seeds: Option<&[Vec<(NodeKey, NodeKey)>]>) {
+fn trace_cluster_memory(cache: &ClusterCache, seeds: Option<&[Vec<u32>]>) {
     let b = cache.bytes();
     let seed_bytes: usize = seeds.map_or(0, |s| {
         s.iter()
-            .map(|v| v.capacity() * std::mem::size_of::<(NodeKey, NodeKey)>())
+            .map(|v| v.capacity() * std::mem::size_of::<u32>())
             .sum()
     });
     eprintln!(
@@ -304,7 +304,11 @@ pub fn project_kernel_observed<W: World>(
                     .iter()
                     .chain(p.surface_links.iter().flatten())
                     .map(|l| (l.recv, l.src))
-                    .chain(p.seeds.iter().flatten().copied()),
+                    .chain(p.seeds.iter().enumerate().flat_map(|(s, sources)| {
+                        sources
+                            .iter()
+                            .map(move |&q| (NodeKey::root(s), NodeKey::root(q as usize)))
+                    })),
             )
         });
         let phase_same = phase_keys == previous_phase;
