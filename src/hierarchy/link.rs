@@ -45,6 +45,16 @@ impl Block {
         self.chunk.len()
     }
 
+    /// The `len` values from `start` of `chunk`.
+    pub(super) fn in_chunk(chunk: &Arc<[f64]>, start: usize, len: usize) -> Block {
+        assert!(start + len <= chunk.len(), "a block lies within its chunk");
+        Block {
+            chunk: chunk.clone(),
+            start: start as u32,
+            len: len as u32,
+        }
+    }
+
     /// The chunk and where in it the block starts.
     pub(super) fn place(&self) -> (&Arc<[f64]>, usize) {
         (&self.chunk, self.start as usize)
@@ -76,54 +86,27 @@ impl std::fmt::Debug for Block {
     }
 }
 
-/// Lays blocks out one after another in one new chunk: `push` each, then
-/// `finish` gives them back as views of it, in the order pushed.
-#[derive(Default)]
-pub(super) struct ChunkBuilder {
-    values: Vec<f64>,
-    spans: Vec<(u32, u32)>,
-}
-
-impl ChunkBuilder {
-    pub(super) fn with_capacity(values: usize, blocks: usize) -> ChunkBuilder {
-        ChunkBuilder {
-            values: Vec::with_capacity(values),
-            spans: Vec::with_capacity(blocks),
-        }
-    }
-
-    pub(super) fn push(&mut self, block: &[f64]) {
-        let start = u32::try_from(self.values.len()).expect("a chunk fits in u32 values");
-        self.values.extend_from_slice(block);
-        self.spans.push((start, block.len() as u32));
-    }
-
-    /// The blocks pushed, as views of one chunk.
-    pub(super) fn finish(self) -> impl Iterator<Item = Block> {
-        let chunk: Arc<[f64]> = Arc::from(self.values);
-        self.spans.into_iter().map(move |(start, len)| Block {
-            chunk: chunk.clone(),
-            start,
-            len,
-        })
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn blocks_of_one_chunk_read_back_what_was_pushed() {
-        let mut b = ChunkBuilder::with_capacity(5, 2);
-        b.push(&[1.0, 2.0]);
-        b.push(&[3.0, 4.0, 5.0]);
-        let blocks: Vec<Block> = b.finish().collect();
-        assert_eq!(&blocks[0][..], &[1.0, 2.0]);
-        assert_eq!(&blocks[1][..], &[3.0, 4.0, 5.0]);
-        assert_eq!(blocks[0].chunk_id(), blocks[1].chunk_id());
-        assert_eq!(blocks[1].chunk_len(), 5);
-        assert_eq!(blocks[0], Block::new(&[1.0, 2.0]));
-        assert_ne!(blocks[0], blocks[1]);
+    fn blocks_of_one_chunk_read_back_their_values() {
+        let chunk: Arc<[f64]> = Arc::from(vec![1.0, 2.0, 3.0, 4.0, 5.0]);
+        let a = Block::in_chunk(&chunk, 0, 2);
+        let b = Block::in_chunk(&chunk, 2, 3);
+        assert_eq!(&a[..], &[1.0, 2.0]);
+        assert_eq!(&b[..], &[3.0, 4.0, 5.0]);
+        assert_eq!(a.chunk_id(), b.chunk_id());
+        assert_eq!(b.chunk_len(), 5);
+        assert_eq!(a, Block::new(&[1.0, 2.0]));
+        assert_ne!(a, b);
+    }
+
+    #[test]
+    #[should_panic(expected = "within its chunk")]
+    fn a_block_past_its_chunk_is_refused() {
+        let chunk: Arc<[f64]> = Arc::from(vec![1.0, 2.0]);
+        let _ = Block::in_chunk(&chunk, 1, 2);
     }
 }

@@ -220,7 +220,10 @@ impl<D: Domain> HierarchicalOperator<D> {
         links
             .iter()
             .map(|l| {
-                let r = self.tree.id(l.recv).expect("link endpoints are in the tree");
+                let r = self
+                    .tree
+                    .id(l.recv)
+                    .expect("link endpoints are in the tree");
                 let s = self.tree.id(l.src).expect("link endpoints are in the tree");
                 (r, s)
             })
@@ -261,10 +264,7 @@ impl<D: Domain> HierarchicalOperator<D> {
     /// with links — a profiling aid (WAVRAD_TRACE).
     pub fn contiguous_surfaces(&self) -> (usize, usize) {
         let with = self.links.iter().filter(|l| !l.ends.is_empty());
-        (
-            with.clone().filter(|l| l.contiguous).count(),
-            with.count(),
-        )
+        (with.clone().filter(|l| l.contiguous).count(), with.count())
     }
 
     pub fn link_count(&self) -> usize {

@@ -37,7 +37,6 @@ use super::{Domain, NodeKey, Visibility, World};
 use crate::basis::Basis;
 
 pub use super::link::{Block, Link};
-use super::link::ChunkBuilder;
 
 /// What the oracle measured of a pair, kept for its link: the kernel at
 /// the tensor nodes of both, the transfer oracle's closed-form transfer at
@@ -61,19 +60,33 @@ struct PairInfo {
 }
 
 /// A pair's cached link coefficients: the quadrature tolerance they were
-/// computed to, and ρ_p times them (None: all zero, no link).
-#[derive(Debug, Clone)]
+/// computed to, and where ρ_p times them lie in the surface's chunk
+/// ([`SurfaceCache::chunk`]; `NO_BLOCK`: all zero, no link).
+#[derive(Debug, Clone, Copy)]
 struct CachedCoefficients {
     tolerance: f64,
-    block: Option<Block>,
+    start: u32,
     /// They took the transfer oracle's samples on the strength of a
     /// constant source: a pass whose source varies recomputes them.
     from_constant: bool,
 }
 
+/// Coefficients just computed for a pair, to be cached.
+struct Computed {
+    pair: (NodeKey, NodeKey),
+    tolerance: f64,
+    /// ρ_p times the world's coefficients (None: all zero).
+    values: Option<Vec<f64>>,
+    /// They came from a constant source ([`CachedCoefficients::from_constant`]).
+    from_constant: bool,
+}
+
+/// [`CachedCoefficients::start`] of coefficients that are all zero.
+const NO_BLOCK: u32 = u32::MAX;
+
 /// What a receiver surface's cache keeps of a pair: the oracle's measures
 /// (once it has been asked) and the link's coefficients (once linked).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Copy, Default)]
 struct PairEntry {
     info: Option<CachedInfo>,
     coeffs: Option<CachedCoefficients>,
@@ -95,9 +108,7 @@ impl PairKey {
         debug_assert!(p.index < 1 << Self::INDEX_BITS && q.index < 1 << Self::INDEX_BITS);
         let node = |level: u8, index: u64| ((level as u128) << Self::INDEX_BITS) | index as u128;
         PairKey(
-            node(p.level, p.index) << 80
-                | (q.tree.raw() as u128) << 48
-                | node(q.level, q.index),
+            node(p.level, p.index) << 80 | (q.tree.raw() as u128) << 48 | node(q.level, q.index),
         )
     }
 }
@@ -110,13 +121,28 @@ pub(super) fn table_bytes<K, V>(m: &HashMap<K, V>) -> usize {
 
 /// Per-receiver-surface caches, kept across refinement passes (but
 /// `brightness`, which depends on the previous solution, per pass).
+///
+/// The pairs the oracle has seen are kept in two parts: those of earlier
+/// passes sorted in a vector of exactly their size, and those this pass
+/// added in a hash table, merged into the vector when the surface's pass
+/// ends ([`SurfaceCache::settle`]). A table holds each entry in ~1.5 of its
+/// slots (it grows by doubling); the vector in one.
 #[derive(Debug, Default)]
 pub(super) struct SurfaceCache {
-    /// Per pair the oracle has seen: its measures and, once linked, the
-    /// link's coefficients (ρ_p times the world's, shared with the links
-    /// made from them) and the quadrature tolerance they were computed to.
-    pairs: HashMap<PairKey, PairEntry>,
+    /// Per pair seen in an earlier pass (sorted): its measures and, once
+    /// linked, the link's coefficients (ρ_p times the world's) and the
+    /// quadrature tolerance they were computed to.
+    settled: Vec<(PairKey, PairEntry)>,
+    /// The pairs this pass added.
+    fresh: HashMap<PairKey, PairEntry>,
+    /// Every cached block of this surface, one after another: the links
+    /// made from them share it ([`Block`]).
+    chunk: Option<Arc<[f64]>>,
+    /// This pass's brightness of the source nodes read so far.
     brightness: HashMap<NodeKey, Brightness>,
+    /// The brightness the last unbudgeted pass read (what its links depend
+    /// on), sorted.
+    brightness_read: Vec<(NodeKey, Brightness)>,
     /// The kernel oracle's samples of the pairs this pass linked, for
     /// [`World::link_coefficients_sampled`] (dropped once used).
     samples: HashMap<(NodeKey, NodeKey), PairSamples>,
@@ -131,87 +157,157 @@ pub(super) struct SurfaceCache {
 }
 
 impl SurfaceCache {
+    /// Every pair entry.
+    fn entries(&self) -> impl Iterator<Item = (&PairKey, &PairEntry)> {
+        self.settled
+            .iter()
+            .map(|(k, e)| (k, e))
+            .chain(self.fresh.iter())
+    }
+
     /// Entries of each cache: (pairs with oracle measures, pairs with
     /// coefficients, brightness, kept samples, last links) — a profiling
     /// aid (WAVRAD_TRACE).
     pub(super) fn sizes(&self) -> [usize; 5] {
         [
-            self.pairs.values().filter(|e| e.info.is_some()).count(),
-            self.pairs.values().filter(|e| e.coeffs.is_some()).count(),
-            self.brightness.len(),
+            self.entries().filter(|(_, e)| e.info.is_some()).count(),
+            self.entries().filter(|(_, e)| e.coeffs.is_some()).count(),
+            self.brightness.len() + self.brightness_read.len(),
             self.samples.len(),
             self.last_links.as_ref().map_or(0, |(l, _)| l.len()),
         ]
     }
 
-    /// Bytes by capacity (entry and control byte) of the pairs' table and
-    /// the brightness table, of the coefficient blocks the cache holds and
-    /// of the last links — a profiling aid.
+    /// Bytes by capacity of the pairs (vector and table), the brightness
+    /// (table and vector), the coefficient chunk and the last links — a
+    /// profiling aid.
     pub(super) fn bytes(&self) -> [usize; 4] {
+        use std::mem::size_of;
         [
-            table_bytes(&self.pairs),
-            table_bytes(&self.brightness),
-            self.blocks().map(|k| 8 * k.len()).sum(),
+            self.settled.capacity() * size_of::<(PairKey, PairEntry)>() + table_bytes(&self.fresh),
+            table_bytes(&self.brightness)
+                + self.brightness_read.capacity() * size_of::<(NodeKey, Brightness)>(),
+            self.chunk.as_ref().map_or(0, |c| 8 * c.len()),
             self.last_links
                 .as_ref()
-                .map_or(0, |(l, _)| l.capacity() * std::mem::size_of::<Link>()),
+                .map_or(0, |(l, _)| l.capacity() * size_of::<Link>()),
         ]
     }
 
-    /// The cached blocks.
-    fn blocks(&self) -> impl Iterator<Item = &Block> {
-        self.pairs
-            .values()
-            .filter_map(|e| e.coeffs.as_ref().and_then(|c| c.block.as_ref()))
+    fn entry(&self, key: PairKey) -> Option<&PairEntry> {
+        match self.settled.binary_search_by_key(&key, |&(k, _)| k) {
+            Ok(i) => Some(&self.settled[i].1),
+            Err(_) => self.fresh.get(&key),
+        }
+    }
+
+    fn entry_mut(&mut self, key: PairKey) -> &mut PairEntry {
+        match self.settled.binary_search_by_key(&key, |&(k, _)| k) {
+            Ok(i) => &mut self.settled[i].1,
+            Err(_) => self.fresh.entry(key).or_default(),
+        }
     }
 
     fn info(&self, p: NodeKey, q: NodeKey) -> Option<CachedInfo> {
-        self.pairs.get(&PairKey::new(p, q)).and_then(|e| e.info)
+        self.entry(PairKey::new(p, q)).and_then(|e| e.info)
     }
 
-    fn coefficients(&self, p: NodeKey, q: NodeKey) -> Option<&CachedCoefficients> {
-        self.pairs
-            .get(&PairKey::new(p, q))
-            .and_then(|e| e.coeffs.as_ref())
+    fn coefficients(&self, p: NodeKey, q: NodeKey) -> Option<CachedCoefficients> {
+        self.entry(PairKey::new(p, q)).and_then(|e| e.coeffs)
     }
 
-    /// Lays every cached block of this surface out in one new chunk, those
-    /// of the `linked` pairs (sorted) first and in their order. Blocks
-    /// replaced or computed since the last compaction each had a chunk, or
-    /// shared one with blocks no longer cached; their chunks are freed as
-    /// their last holders (the last pass's links) go.
-    fn compact_blocks(&mut self, linked: &[(NodeKey, NodeKey)]) {
-        let mut rest: Vec<PairKey> = self
-            .pairs
-            .iter()
-            .filter(|(_, e)| e.coeffs.as_ref().is_some_and(|c| c.block.is_some()))
-            .map(|(&key, _)| key)
-            .collect();
-        rest.sort_unstable();
-        // The linked pairs' blocks first, in their order (the operator then
-        // reads them as one run), then the other cached blocks.
-        let mut keys: Vec<PairKey> = linked
-            .iter()
-            .map(|&(p, q)| PairKey::new(p, q))
-            .filter(|key| rest.binary_search(key).is_ok())
-            .collect();
-        rest.retain(|key| keys.binary_search(key).is_err());
-        keys.extend(rest);
-        let block = |key: &PairKey| -> &[f64] {
-            self.pairs[key]
-                .coeffs
-                .as_ref()
-                .and_then(|c| c.block.as_deref())
-                .unwrap_or(&[])
-        };
-        let total = keys.iter().map(|key| block(key).len()).sum();
-        let mut chunk = ChunkBuilder::with_capacity(total, keys.len());
-        for key in &keys {
-            chunk.push(block(key));
+    /// Merges this pass's pairs into the sorted vector.
+    fn settle(&mut self) {
+        if self.fresh.is_empty() {
+            return;
         }
-        for (key, k) in keys.iter().zip(chunk.finish()) {
-            if let Some(c) = self.pairs.get_mut(key).and_then(|e| e.coeffs.as_mut()) {
-                c.block = Some(k);
+        let mut fresh: Vec<(PairKey, PairEntry)> =
+            std::mem::take(&mut self.fresh).into_iter().collect();
+        fresh.sort_unstable_by_key(|&(k, _)| k);
+        let old = std::mem::take(&mut self.settled);
+        let mut merged = Vec::with_capacity(old.len() + fresh.len());
+        let (mut a, mut b) = (old.into_iter().peekable(), fresh.into_iter().peekable());
+        loop {
+            let take_a = match (a.peek(), b.peek()) {
+                (Some(x), Some(y)) => x.0 < y.0,
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
+                (None, None) => break,
+            };
+            merged.extend(if take_a { a.next() } else { b.next() });
+        }
+        self.settled = merged;
+    }
+
+    /// Stores the coefficients just computed, `computed` (sorted by pair),
+    /// and lays
+    /// every cached block of this surface out in one new chunk: those of
+    /// the `linked` pairs (sorted) first and in their order, so that the
+    /// operator reads a surface's links as one run. The old chunk is freed
+    /// as its last holders (the last pass's links) go.
+    fn store_coefficients(
+        &mut self,
+        linked: &[(NodeKey, NodeKey)],
+        computed: Vec<Computed>,
+        len: usize,
+    ) {
+        /// The start of a block not in the chunk yet.
+        const PENDING: u32 = NO_BLOCK - 1;
+        if computed.is_empty() {
+            return;
+        }
+        let mut staged: Vec<(PairKey, Vec<f64>)> = Vec::with_capacity(computed.len());
+        for Computed {
+            pair: (p, q),
+            tolerance,
+            values,
+            from_constant,
+        } in computed
+        {
+            let key = PairKey::new(p, q);
+            self.entry_mut(key).coeffs = Some(CachedCoefficients {
+                tolerance,
+                start: if values.is_some() { PENDING } else { NO_BLOCK },
+                from_constant,
+            });
+            staged.extend(values.map(|v| (key, v)));
+        }
+        let mut rest: Vec<(PairKey, u32)> = self
+            .entries()
+            .filter_map(|(&key, e)| {
+                e.coeffs
+                    .and_then(|c| (c.start != NO_BLOCK).then_some((key, c.start)))
+            })
+            .collect();
+        rest.sort_unstable_by_key(|&(k, _)| k);
+        let find = |list: &[(PairKey, u32)], key: PairKey| {
+            list.binary_search_by_key(&key, |&(k, _)| k).ok()
+        };
+        let mut order: Vec<(PairKey, u32)> = linked
+            .iter()
+            .filter_map(|&(p, q)| find(&rest, PairKey::new(p, q)).map(|i| rest[i]))
+            .collect();
+        rest.retain(|&(key, _)| find(&order, key).is_none());
+        order.extend(rest);
+        let mut values: Vec<f64> = Vec::with_capacity(order.len() * len);
+        let mut starts: Vec<u32> = Vec::with_capacity(order.len());
+        for &(key, start) in &order {
+            starts.push(u32::try_from(values.len()).expect("a chunk fits in u32 values"));
+            if start == PENDING {
+                let i = staged
+                    .binary_search_by_key(&key, |(k, _)| *k)
+                    .expect("a pending block is staged");
+                values.extend_from_slice(&staged[i].1);
+            } else {
+                let chunk = self.chunk.as_ref().expect("a cached block has a chunk");
+                values.extend_from_slice(&chunk[start as usize..start as usize + len]);
+            }
+        }
+        drop(staged);
+        self.chunk = Some(Arc::from(values));
+        for (&(key, _), start) in order.iter().zip(starts) {
+            if let Some(c) = self.entry_mut(key).coeffs.as_mut() {
+                c.start = start;
             }
         }
     }
@@ -221,6 +317,7 @@ impl SurfaceCache {
     /// pass's to reuse.
     pub(super) fn start_budgeted_pass(&mut self) {
         self.brightness.clear();
+        self.brightness_read = Vec::new();
         self.last_links = None;
     }
 }
@@ -359,24 +456,30 @@ fn coefficients_needed<W: World + ?Sized>(
 
 /// Appends the link (p, q) with its cached coefficients (ρ_p included,
 /// shared), unless they are all zero.
-fn push_link(cache: &SurfaceCache, p: NodeKey, q: NodeKey, out: &mut Vec<Link>) {
+fn push_link(cache: &SurfaceCache, p: NodeKey, q: NodeKey, len: usize, out: &mut Vec<Link>) {
     let cached = cache
         .coefficients(p, q)
         .expect("a linked pair's coefficients are cached");
-    if let Some(k) = &cached.block {
+    if cached.start != NO_BLOCK {
+        let chunk = cache.chunk.as_ref().expect("a cached block has a chunk");
         out.push(Link {
             recv: p,
             src: q,
-            k: k.clone(),
+            k: Block::in_chunk(chunk, cached.start as usize, len),
         });
     }
 }
 
 /// A link's coefficients, ρ_p times the world's, or None when they are all
 /// zero (no link is made).
-pub(super) fn link_block(coefficients: &[f64], rho: f64) -> Option<Block> {
+pub(super) fn link_values(coefficients: &[f64], rho: f64) -> Option<Vec<f64>> {
     let k: Vec<f64> = coefficients.iter().map(|x| x * rho).collect();
-    k.iter().any(|&x| x != 0.0).then(|| Block::new(&k))
+    k.iter().any(|&x| x != 0.0).then_some(k)
+}
+
+/// [`link_values`] as a block of its own.
+pub(super) fn link_block(coefficients: &[f64], rho: f64) -> Option<Block> {
+    link_values(coefficients, rho).map(|k| Block::new(&k))
 }
 
 /// max|B_q| (and its variation) of this pass, cached.
@@ -496,7 +599,7 @@ fn store_info(cache: &mut SurfaceCache, p: NodeKey, q: NodeKey, info: PairInfo) 
         near_singular: info.near_singular,
         closed_form: info.closed_form,
     };
-    cache.pairs.entry(PairKey::new(p, q)).or_default().info = Some(kept);
+    cache.entry_mut(PairKey::new(p, q)).info = Some(kept);
     kept
 }
 
@@ -762,23 +865,24 @@ pub(super) fn links_of<W: World + ?Sized>(
         .map(|(g, &c)| c && g.as_ref().is_some_and(|g| g.transfer.is_some()))
         .collect();
     drop(samples);
+    let mut stored = Vec::with_capacity(todo.len());
     for ((&(key, t), c), from_constant) in todo.iter().zip(computed).zip(from_constant) {
         cache.kernel_evaluations += c.kernel_evaluations;
         cache.rays += c.rays;
-        cache.pairs.entry(PairKey::new(key.0, key.1)).or_default().coeffs =
-            Some(CachedCoefficients {
-                tolerance: t,
-                block: link_block(&c.k, rho),
-                from_constant,
-            });
+        stored.push(Computed {
+            pair: key,
+            tolerance: t,
+            values: link_values(&c.k, rho),
+            from_constant,
+        });
     }
-    if !todo.is_empty() {
-        cache.compact_blocks(linked);
-    }
+    let n = W::Domain::coeffs(ctx.basis);
+    cache.store_coefficients(linked, stored, n * n);
     let mut links = Vec::with_capacity(linked.len());
     for &(p, q) in linked {
-        push_link(cache, p, q, &mut links);
+        push_link(cache, p, q, n * n, &mut links);
     }
+    cache.settle();
     links
 }
 
@@ -827,14 +931,19 @@ pub(super) fn refine_pass<W: World + ?Sized>(
             let unchanged = cache.last_links.is_some()
                 && cache.last_seeds == seeds.map(seeds_digest)
                 && cache
-                    .brightness
+                    .brightness_read
                     .par_iter()
-                    .all(|(&q, &b)| ctx.brightness(q).same_bits(b));
+                    .all(|&(q, b)| ctx.brightness(q).same_bits(b));
             let (links, pairs) = match (unchanged, &cache.last_links) {
                 (true, Some((links, n))) => (links.clone(), *n),
                 _ => {
                     cache.brightness.clear();
                     let (links, n) = project_surface(ctx, cache, p, seeds);
+                    // What the links depend on, kept exactly sized.
+                    let mut read: Vec<(NodeKey, Brightness)> =
+                        std::mem::take(&mut cache.brightness).into_iter().collect();
+                    read.sort_unstable_by_key(|&(q, _)| q);
+                    cache.brightness_read = read;
                     let links = Arc::new(links);
                     cache.last_links = Some((links.clone(), n));
                     cache.last_seeds = seeds.map(seeds_digest);

@@ -449,8 +449,9 @@ pub fn project_kernel_observed<W: World>(
     counters.visibility_rays = totals.rays;
     let (per_surface, cluster_links, converged) = result.expect("at least one pass");
     // One exact allocation, each surface's links freed as they are moved.
-    let mut links =
-        Vec::with_capacity(per_surface.iter().map(|l| l.len()).sum::<usize>() + cluster_links.len());
+    let mut links = Vec::with_capacity(
+        per_surface.iter().map(|l| l.len()).sum::<usize>() + cluster_links.len(),
+    );
     for surface in per_surface {
         links.extend(Arc::unwrap_or_clone(surface));
     }

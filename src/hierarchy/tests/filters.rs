@@ -50,7 +50,7 @@ fn pull_and_push<D: Domain>(basis: &Basis) {
     let root = NodeKey::root(0);
     let children: Vec<NodeKey> = D::children(root).collect();
     // One surface subdivided once: leaves are the children, surface-major.
-    let op = HierarchicalOperator::<D>::new(basis, 1, &[vec![]]);
+    let op = HierarchicalOperator::<D>::new(basis, 1, &[Default::default()]);
     assert_eq!(op.len(), n, "no link: the root is the one leaf");
     let keys = children.iter().copied();
     let op = HierarchicalOperator::<D>::without_links(basis, 1, keys);
