@@ -243,6 +243,20 @@ pub fn human_bytes(b: u128) -> String {
     format!("{x:.1} {}", UNITS[u])
 }
 
+/// Gives the memory the allocator holds free back to the system (glibc's
+/// `malloc_trim`; nothing elsewhere). Refinement frees its caches, hundreds
+/// of megabytes on large scenes, in pieces the allocator keeps: without
+/// this, the outputs' large buffers come on top of them in the resident
+/// memory.
+pub fn release_free_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns free pages of the allocator's own
+    // heaps to the system; it touches no memory in use.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
 /// Peak resident memory of this process in bytes (Linux `VmHWM`), if known.
 pub fn peak_resident_bytes() -> Option<u64> {
     status_bytes("VmHWM:")

@@ -26,28 +26,41 @@ pub fn memory_budget() -> u128 {
 
 pub use crate::io::human_bytes;
 
-/// Copies of a link's bookkeeping refinement holds at once, on average:
-/// the caches' entries, the last pass's links kept for reuse, the pass's
-/// links, the operator's copy and the result (measured: about four; the
-/// passes compare digests of their keys, not the keys).
-pub const LINK_COPIES: u128 = 4;
+/// Bytes a link holds while refinement runs beyond its coefficients (which
+/// are stored once, in its receiver's chunk): its record in the pass's
+/// links (56 bytes, shared with the cache's last links), its pair's entry
+/// in the receiver's cache (72 bytes, and the entries of the pairs above
+/// it) and the tables' spare room (measured: 210–250 bytes a link).
+pub const LINK_OVERHEAD_BYTES: u128 = 250;
 
-/// Copies of a link's coefficients, with room for the allocator: the
-/// cache, the links and the result share one (an `Arc`), the operator
-/// keeps its own, the oracle's samples of a pair are kept until its link is
-/// made (measured: 1.4–2.2 copies of M⁴ doubles).
-pub const COEFFICIENT_COPIES: u128 = 3;
+/// Bytes a link of the receiver being refined holds for a moment beyond
+/// the rest, besides [`RECEIVER_COEFFICIENT_HALVES`] halves of a copy of its coefficients:
+/// its entry in the table of the pass's new pairs, before it is merged into
+/// the sorted ones.
+pub const RECEIVER_OVERHEAD_BYTES: u128 = 288;
 
-/// Bytes of bookkeeping per copy of a link, on average: its two node keys
-/// and the vector header (56 bytes), the hash entries of the caches and
-/// their spare capacity.
-pub const LINK_OVERHEAD_BYTES: u128 = 96;
+/// Copies of its coefficients a link of the receiver being refined holds
+/// for a moment, in halves: the values computed and staged before they are
+/// laid out in the receiver's chunk, and the world's results not yet
+/// consumed (measured: up to 1.2 copies, perpendicular M4).
+pub const RECEIVER_COEFFICIENT_HALVES: u128 = 3;
+
+/// What refinement holds whatever its links: rules, tables of the basis,
+/// per-thread buffers (measured on the smallest full matrices).
+pub const FIXED_BYTES: u128 = 160 << 10;
 
 /// Bytes one link of `coefficients` doubles (M^(2D): M⁴ in 3D, M² in
-/// flatland) takes while refinement runs. tests/full_matrix_bytes.rs
-/// measures the heap of full-matrix solves against it.
+/// flatland) takes while refinement runs, for every link.
+/// tests/full_matrix_bytes.rs measures the heap of full-matrix solves
+/// against [`full_matrix_bytes`].
 pub fn link_bytes(coefficients: usize) -> u128 {
-    COEFFICIENT_COPIES * coefficients as u128 * 8 + LINK_COPIES * LINK_OVERHEAD_BYTES
+    coefficients as u128 * 8 + LINK_OVERHEAD_BYTES
+}
+
+/// Bytes a link of the receiver being refined takes for a moment on top of
+/// [`link_bytes`].
+pub fn receiver_link_bytes(coefficients: usize) -> u128 {
+    coefficients as u128 * 4 * RECEIVER_COEFFICIENT_HALVES + RECEIVER_OVERHEAD_BYTES
 }
 
 /// Surface pairs the full matrix (eps = 0) links: every receiver that
@@ -78,13 +91,23 @@ pub fn full_matrix_pairs_up_to<W: World + ?Sized>(world: &W, limit: u128) -> u12
 /// Bytes refinement holds for the full matrix of `world` with the stored
 /// links: `node_pairs` links (4^L × 4^L in 3D, 2^L × 2^L in flatland) per
 /// linked surface pair ([`full_matrix_pairs`]), each of [`link_bytes`] with
-/// `coefficients` doubles.
+/// `coefficients` doubles, and the moment's extra of the receiver being
+/// refined ([`receiver_bytes`]).
 pub fn full_matrix_bytes<W: World + ?Sized>(
     world: &W,
     node_pairs: u128,
     coefficients: usize,
 ) -> u128 {
     full_matrix_pairs(world) * node_pairs * link_bytes(coefficients)
+        + receiver_bytes(world, node_pairs, coefficients)
+}
+
+/// What the receiver being refined holds for a moment beyond
+/// [`link_bytes`] a link, at most: its links with every other surface
+/// ([`receiver_link_bytes`] each), and [`FIXED_BYTES`].
+pub fn receiver_bytes<W: World + ?Sized>(world: &W, node_pairs: u128, coefficients: usize) -> u128 {
+    let others = world.surface_count().saturating_sub(1) as u128;
+    others * node_pairs * receiver_link_bytes(coefficients) + FIXED_BYTES
 }
 
 /// The cap on the links of a top-down solve, and where it came from.

@@ -2,9 +2,10 @@
 //! allocator records the peak heap of stored full-matrix solves, which
 //! `quad::full_matrix_bytes` and `pipeline::full_matrix_bytes` (the bound
 //! behind the memory caps of `wavrad solve`, `render` and `flatland solve`)
-//! must predict to within a factor of 1.6 either way. The streamed full
-//! matrix of a one-bounce scene stores no coefficients: its peak stays under
-//! 0.6 of the bound (it moves with the threads' scheduling).
+//! must bound from above, by at most a factor of 2 (measured: 1.2–1.7, the
+//! loosest on the smallest solves, where the fixed part weighs most). The
+//! streamed full matrix of a one-bounce scene stores no coefficients: its
+//! peak stays under the bound (it moves with the threads' scheduling).
 //!
 //! The tests run one after another (a lock), so that each peak is its own.
 
@@ -85,18 +86,22 @@ fn quad_full_matrix_bytes_is_the_measured_peak() {
             hs.links.len()
         );
         assert!(
-            (1.0 / 1.6..=1.6).contains(&ratio),
+            (1.0..=2.0).contains(&ratio),
             "{scene} {basis} L{level}: bound {bound} against a peak of {peak}"
         );
-        // The bound counts every linked pair at the finest level.
+        // The bound counts every linked pair at the finest level, and the
+        // receiver being refined once more.
         let m4 = (b.m() as u128).pow(4);
+        let node_pairs = 1u128 << (4 * level as u32);
         assert_eq!(
             bound,
             hs.links.len() as u128 * wavrad::pipeline::link_bytes(m4 as usize)
+                + wavrad::pipeline::receiver_bytes(&world, node_pairs, m4 as usize)
         );
         // One copy of the coefficients (a formula the bound replaces) falls
-        // short of the peak: the operator keeps its own copy, and the cache,
-        // the links and the result share one.
+        // short of the peak: the links' records and the caches' entries come
+        // on top, and the receiver being refined holds a second copy of its
+        // coefficients for a moment.
         // The surfaces² formula (printed) is 0.02–1.1 of the peak: no bound.
         let surfaces = world.scene.quads.len() as u128;
         let squared = surfaces.pow(2) << (4 * level as u32);
@@ -104,7 +109,7 @@ fn quad_full_matrix_bytes_is_the_measured_peak() {
             "  surfaces² formula / peak {:.2}",
             (squared * m4 * 8) as f64 / peak as f64
         );
-        // Since the links share their coefficients, the bound is above the peak.
+        // The bound is above the peak (it is what refuses runs up front).
         assert!(bound > peak, "{scene} {basis}: bound {bound}, peak {peak}");
         assert!(hs.links.len() as u128 * m4 * 8 < peak, "{scene} {basis}");
         drop(hs);
@@ -115,9 +120,10 @@ fn quad_full_matrix_bytes_is_the_measured_peak() {
             eprintln!("  streamed: peak {streamed} B");
             assert!(hs.links.is_empty());
             // Without the coefficients it stays below the stored solve's bound
-            // (perpendicular M4 is the closest: 0.74 of it, and 0.89 of the
-            // stored peak; the streamed peak moves with the threads'
-            // scheduling, so the stored peak is too near to assert against).
+            // (perpendicular M4 is the closest: 0.77 of it, and 0.97 of the
+            // stored peak, where the fixed part is most of both; the streamed
+            // peak moves with the threads' scheduling, so the stored peak is
+            // too near to assert against).
             assert!(
                 streamed < bound,
                 "{scene} {basis}: streamed {streamed}, bound {bound}"
@@ -152,7 +158,7 @@ fn flatland_full_matrix_bytes_is_the_measured_peak() {
             r.links.len()
         );
         assert!(
-            (1.0 / 1.6..=1.6).contains(&ratio),
+            (1.0..=2.0).contains(&ratio),
             "{file} {basis} L{level}: bound {bound} against a peak of {peak}"
         );
     }

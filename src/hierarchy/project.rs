@@ -289,22 +289,25 @@ impl SurfaceCache {
             .collect();
         rest.retain(|&(key, _)| find(&order, key).is_none());
         order.extend(rest);
-        let mut values: Vec<f64> = Vec::with_capacity(order.len() * len);
+        // Written in place (a TrustedLen iterator allocates the Arc at its
+        // size): no second copy of the surface's blocks.
+        let mut chunk: Arc<[f64]> = std::iter::repeat_n(0.0, order.len() * len).collect();
+        let slots = Arc::get_mut(&mut chunk).expect("a new chunk is not shared");
         let mut starts: Vec<u32> = Vec::with_capacity(order.len());
-        for &(key, start) in &order {
-            starts.push(u32::try_from(values.len()).expect("a chunk fits in u32 values"));
+        for (&(key, start), to) in order.iter().zip(slots.chunks_exact_mut(len.max(1))) {
+            starts.push(u32::try_from(starts.len() * len).expect("a chunk fits in u32 values"));
             if start == PENDING {
                 let i = staged
                     .binary_search_by_key(&key, |(k, _)| *k)
                     .expect("a pending block is staged");
-                values.extend_from_slice(&staged[i].1);
+                to.copy_from_slice(&staged[i].1);
             } else {
-                let chunk = self.chunk.as_ref().expect("a cached block has a chunk");
-                values.extend_from_slice(&chunk[start as usize..start as usize + len]);
+                let old = self.chunk.as_ref().expect("a cached block has a chunk");
+                to.copy_from_slice(&old[start as usize..start as usize + len]);
             }
         }
         drop(staged);
-        self.chunk = Some(Arc::from(values));
+        self.chunk = Some(chunk);
         for (&(key, _), start) in order.iter().zip(starts) {
             if let Some(c) = self.entry_mut(key).coeffs.as_mut() {
                 c.start = start;

@@ -358,6 +358,7 @@ pub fn project_kernel_observed<W: World>(
             totals.add_caches(&caches, &cluster_cache);
             caches = Vec::new();
             cluster_cache = ClusterCache::default();
+            crate::io::release_free_memory();
         }
         let op = HierarchicalOperator::<W::Domain>::new_clustered(
             basis,
@@ -445,6 +446,7 @@ pub fn project_kernel_observed<W: World>(
     totals.add_caches(&caches, &cluster_cache);
     drop(caches);
     drop(cluster_cache);
+    crate::io::release_free_memory();
     counters.kernel_evaluations = totals.kernel_evaluations;
     counters.visibility_rays = totals.rays;
     let (per_surface, cluster_links, converged) = result.expect("at least one pass");

@@ -226,8 +226,13 @@ pub fn link_cap(
     }
     // Per linked surface pair; the pairs are counted only as far as the
     // budget needs (a scene of 10⁵ surfaces has 10¹⁰ pairs).
-    let per_pair = (1u128 << (4 * level as u32)) * link_bytes(basis.m().pow(4));
-    if pipeline::full_matrix_pairs_up_to(world, budget / per_pair) * per_pair <= budget {
+    let node_pairs = 1u128 << (4 * level as u32);
+    let per_pair = node_pairs * link_bytes(basis.m().pow(4));
+    let receiver = pipeline::receiver_bytes(world, node_pairs, basis.m().pow(4));
+    let room = budget.saturating_sub(receiver);
+    if receiver <= budget
+        && pipeline::full_matrix_pairs_up_to(world, room / per_pair) * per_pair <= room
+    {
         return Ok(LinkCap::Unlimited);
     }
     if eps == 0.0 {
