@@ -437,6 +437,9 @@ pub fn project_kernel_observed<W: World>(
         counters.leaves = op.leaves.iter().map(|l| l.len() as u64).sum();
         result = Some((links, cluster_links, converged));
         previous = Some(solutions);
+        // The pass's transient tables (the oracle's samples, the frontiers)
+        // are free now: back to the system before the next pass grows.
+        crate::io::release_free_memory();
         keys_two_back = previous_keys;
         previous_keys = Some(keys);
         if unchanged {
