@@ -137,6 +137,15 @@ pub(super) fn channel_emission<W: World + ?Sized>(world: &W, c: usize) -> Vec<f6
         .collect()
 }
 
+/// WAVRAD_TRACE: the resident memory and its peak so far, at `when`.
+fn trace_resident(when: &str) {
+    eprintln!(
+        "wavrad trace: resident {:.3} GB (peak {:.3} GB) {when}",
+        crate::io::resident_bytes().unwrap_or(0) as f64 / 1e9,
+        crate::io::peak_resident_bytes().unwrap_or(0) as f64 / 1e9,
+    );
+}
+
 /// WAVRAD_TRACE: the cluster phase's cache and the seeds it gave the pass.
 fn trace_cluster_memory(cache: &ClusterCache, seeds: Option<&[Vec<u32>]>) {
     let b = cache.bytes();
@@ -295,7 +304,13 @@ pub fn project_kernel_observed<W: World>(
         if trace {
             trace_cluster_memory(&cluster_cache, seeds);
         }
+        if trace {
+            trace_resident("after the cluster phase");
+        }
         let made = passes.next(&ctx, &mut caches, observer, params.max_links, seeds);
+        if trace {
+            trace_resident("after the surfaces' refinement");
+        }
         budget_cut = made.budget_cut;
         // The cluster phase's links and seeds, to tell whether it changed.
         let phase_keys: Option<Digest> = phase.as_ref().map(|p| {
@@ -371,6 +386,9 @@ pub fn project_kernel_observed<W: World>(
                 rho: &rho_max,
             }),
         );
+        if trace {
+            trace_resident("after the operator");
+        }
         counters.refine_seconds += t0.elapsed().as_secs_f64();
         counters.refine_passes += 1;
         let t1 = Instant::now();
