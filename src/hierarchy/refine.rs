@@ -303,8 +303,6 @@ pub fn project_kernel_observed<W: World>(
         let seeds = phase.as_ref().map(|p| &p.seeds[..]);
         if trace {
             trace_cluster_memory(&cluster_cache, seeds);
-        }
-        if trace {
             trace_resident("after the cluster phase");
         }
         let made = passes.next(&ctx, &mut caches, observer, params.max_links, seeds);
