@@ -240,11 +240,10 @@ impl SurfaceCache {
     }
 
     /// Stores the coefficients just computed, `computed` (sorted by pair),
-    /// and lays
-    /// every cached block of this surface out in one new chunk: those of
-    /// the `linked` pairs (sorted) first and in their order, so that the
-    /// operator reads a surface's links as one run. The old chunk is freed
-    /// as its last holders (the last pass's links) go.
+    /// and lays every cached block of this surface out in one new chunk:
+    /// those of the `linked` pairs (sorted) first and in their order, so
+    /// that the operator reads a surface's links as one run. The old chunk
+    /// is freed as its last holders (the last pass's links) go.
     fn store_coefficients(
         &mut self,
         linked: &[(NodeKey, NodeKey)],
