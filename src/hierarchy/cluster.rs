@@ -29,6 +29,7 @@ use rayon::prelude::*;
 use rustc_hash::FxHashMap as HashMap;
 
 use super::project::{link_block, Ctx, Link};
+use super::settled::Settled;
 use super::{Domain, NodeKey, PairCoefficients, Visibility, World};
 
 /// The most surfaces under a bottom cluster.
@@ -296,7 +297,7 @@ struct PairGeometry {
 
 /// A pair of the cluster phase, packed: both ends are clusters or surface
 /// roots (the phase never splits a surface), so their trees name them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 struct TreePair(u64);
 
 impl TreePair {
@@ -311,7 +312,8 @@ impl TreePair {
 /// The caches of the pairs with a cluster end, kept across passes.
 #[derive(Debug, Default)]
 pub(super) struct ClusterCache {
-    info: HashMap<TreePair, PairGeometry>,
+    /// Kept as a sorted vector between passes ([`Settled`]).
+    info: Settled<TreePair, PairGeometry>,
     coeffs: HashMap<TreePair, Vec<f64>>,
     brightness: HashMap<NodeKey, f64>,
     pub(super) kernel_evaluations: u64,
@@ -324,7 +326,7 @@ impl ClusterCache {
     pub(super) fn bytes(&self) -> [usize; 3] {
         use super::project::table_bytes;
         [
-            table_bytes(&self.info),
+            self.info.bytes(),
             table_bytes(&self.coeffs),
             table_bytes(&self.brightness),
         ]
@@ -517,7 +519,10 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
             }
             let eps = ctx.params.eps;
             if eps > 0.0 {
-                let info = cache.info[&TreePair::new(p, q)];
+                let info = *cache
+                    .info
+                    .get(&TreePair::new(p, q))
+                    .expect("the geometry of the frontier's pairs is cached");
                 if info.fraction == 0.0 {
                     continue;
                 }
@@ -553,6 +558,7 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
         }
         frontier = next;
     }
+    cache.info.settle();
     linked.sort_unstable();
     for seeds in &mut phase.seeds {
         seeds.sort_unstable();
@@ -566,7 +572,11 @@ pub(super) fn cluster_phase<W: World + ?Sized>(
     let computed: Vec<PairCoefficients> = todo
         .par_iter()
         .map(|&(p, q)| {
-            let fraction = cache.info[&TreePair::new(p, q)].fraction;
+            let fraction = cache
+                .info
+                .get(&TreePair::new(p, q))
+                .expect("a linked pair's geometry is cached")
+                .fraction;
             world.cluster_coefficients(ctx.basis, &clusters.end(p), &clusters.end(q), fraction)
         })
         .collect();

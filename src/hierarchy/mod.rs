@@ -59,6 +59,7 @@ pub mod oracle;
 pub mod params;
 pub mod project;
 pub mod refine;
+mod settled;
 pub mod solution;
 pub mod solve;
 pub mod stream;

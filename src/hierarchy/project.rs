@@ -32,6 +32,7 @@ use super::oracle::{
     OracleSamples,
 };
 use super::params::{Observer, Oracle, RefineParams, Split};
+use super::settled::Settled;
 use super::solution::Solution;
 use super::{Domain, NodeKey, Visibility, World};
 use crate::basis::Basis;
@@ -122,19 +123,14 @@ pub(super) fn table_bytes<K, V>(m: &HashMap<K, V>) -> usize {
 /// Per-receiver-surface caches, kept across refinement passes (but
 /// `brightness`, which depends on the previous solution, per pass).
 ///
-/// The pairs the oracle has seen are kept in two parts: those of earlier
-/// passes sorted in a vector of exactly their size, and those this pass
-/// added in a hash table, merged into the vector when the surface's pass
-/// ends ([`SurfaceCache::settle`]). A table holds each entry in ~1.5 of its
-/// slots (it grows by doubling); the vector in one.
+/// The pairs of earlier passes lie in a sorted vector ([`Settled`]); a
+/// pass's new ones are merged into it when the surface's pass ends.
 #[derive(Debug, Default)]
 pub(super) struct SurfaceCache {
-    /// Per pair seen in an earlier pass (sorted): its measures and, once
-    /// linked, the link's coefficients (ρ_p times the world's) and the
-    /// quadrature tolerance they were computed to.
-    settled: Vec<(PairKey, PairEntry)>,
-    /// The pairs this pass added.
-    fresh: HashMap<PairKey, PairEntry>,
+    /// Per pair the oracle has seen: its measures and, once linked, the
+    /// link's coefficients (ρ_p times the world's) and the quadrature
+    /// tolerance they were computed to.
+    pairs: Settled<PairKey, PairEntry>,
     /// Every cached block of this surface, one after another: the links
     /// made from them share it ([`Block`]).
     chunk: Option<Arc<[f64]>>,
@@ -157,21 +153,16 @@ pub(super) struct SurfaceCache {
 }
 
 impl SurfaceCache {
-    /// Every pair entry.
-    fn entries(&self) -> impl Iterator<Item = (&PairKey, &PairEntry)> {
-        self.settled
-            .iter()
-            .map(|(k, e)| (k, e))
-            .chain(self.fresh.iter())
-    }
-
     /// Entries of each cache: (pairs with oracle measures, pairs with
     /// coefficients, brightness, kept samples, last links) — a profiling
     /// aid (WAVRAD_TRACE).
     pub(super) fn sizes(&self) -> [usize; 5] {
         [
-            self.entries().filter(|(_, e)| e.info.is_some()).count(),
-            self.entries().filter(|(_, e)| e.coeffs.is_some()).count(),
+            self.pairs.iter().filter(|(_, e)| e.info.is_some()).count(),
+            self.pairs
+                .iter()
+                .filter(|(_, e)| e.coeffs.is_some())
+                .count(),
             self.brightness.len() + self.brightness_read.len(),
             self.samples.len(),
             self.last_links.as_ref().map_or(0, |(l, _)| l.len()),
@@ -184,7 +175,7 @@ impl SurfaceCache {
     pub(super) fn bytes(&self) -> [usize; 4] {
         use std::mem::size_of;
         [
-            self.settled.capacity() * size_of::<(PairKey, PairEntry)>() + table_bytes(&self.fresh),
+            self.pairs.bytes(),
             table_bytes(&self.brightness)
                 + self.brightness_read.capacity() * size_of::<(NodeKey, Brightness)>(),
             self.chunk.as_ref().map_or(0, |c| 8 * c.len()),
@@ -194,49 +185,16 @@ impl SurfaceCache {
         ]
     }
 
-    fn entry(&self, key: PairKey) -> Option<&PairEntry> {
-        match self.settled.binary_search_by_key(&key, |&(k, _)| k) {
-            Ok(i) => Some(&self.settled[i].1),
-            Err(_) => self.fresh.get(&key),
-        }
-    }
-
     fn entry_mut(&mut self, key: PairKey) -> &mut PairEntry {
-        match self.settled.binary_search_by_key(&key, |&(k, _)| k) {
-            Ok(i) => &mut self.settled[i].1,
-            Err(_) => self.fresh.entry(key).or_default(),
-        }
+        self.pairs.get_or_default(key)
     }
 
     fn info(&self, p: NodeKey, q: NodeKey) -> Option<CachedInfo> {
-        self.entry(PairKey::new(p, q)).and_then(|e| e.info)
+        self.pairs.get(&PairKey::new(p, q)).and_then(|e| e.info)
     }
 
     fn coefficients(&self, p: NodeKey, q: NodeKey) -> Option<CachedCoefficients> {
-        self.entry(PairKey::new(p, q)).and_then(|e| e.coeffs)
-    }
-
-    /// Merges this pass's pairs into the sorted vector.
-    fn settle(&mut self) {
-        if self.fresh.is_empty() {
-            return;
-        }
-        let mut fresh: Vec<(PairKey, PairEntry)> =
-            std::mem::take(&mut self.fresh).into_iter().collect();
-        fresh.sort_unstable_by_key(|&(k, _)| k);
-        let old = std::mem::take(&mut self.settled);
-        let mut merged = Vec::with_capacity(old.len() + fresh.len());
-        let (mut a, mut b) = (old.into_iter().peekable(), fresh.into_iter().peekable());
-        loop {
-            let take_a = match (a.peek(), b.peek()) {
-                (Some(x), Some(y)) => x.0 < y.0,
-                (Some(_), None) => true,
-                (None, Some(_)) => false,
-                (None, None) => break,
-            };
-            merged.extend(if take_a { a.next() } else { b.next() });
-        }
-        self.settled = merged;
+        self.pairs.get(&PairKey::new(p, q)).and_then(|e| e.coeffs)
     }
 
     /// Stores the coefficients just computed, `computed` (sorted by pair),
@@ -272,7 +230,8 @@ impl SurfaceCache {
             staged.extend(values.map(|v| (key, v)));
         }
         let mut rest: Vec<(PairKey, u32)> = self
-            .entries()
+            .pairs
+            .iter()
             .filter_map(|(&key, e)| {
                 e.coeffs
                     .and_then(|c| (c.start != NO_BLOCK).then_some((key, c.start)))
@@ -884,7 +843,7 @@ pub(super) fn links_of<W: World + ?Sized>(
     for &(p, q) in linked {
         push_link(cache, p, q, n * n, &mut links);
     }
-    cache.settle();
+    cache.pairs.settle();
     links
 }
 
