@@ -45,12 +45,8 @@ fn temp_sibling(path: &Path) -> io::Result<PathBuf> {
 ///
 /// The error names `path` (a full disk says which file it could not write).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    write_atomic_inner(path, bytes)
-        .map_err(|e| io::Error::new(e.kind(), format!("cannot write {}: {e}", path.display())))
-}
-
-fn write_atomic_inner(path: &Path, bytes: &[u8]) -> io::Result<()> {
     write_streamed(path, |w| w.write_all(bytes))
+        .map_err(|e| io::Error::new(e.kind(), format!("cannot write {}: {e}", path.display())))
 }
 
 /// Writes `path` through `write` into a temporary sibling, renamed over

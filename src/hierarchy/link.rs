@@ -40,11 +40,6 @@ impl Block {
         }
     }
 
-    /// The f64s of the chunk this block is a view of (shared with others).
-    pub fn chunk_len(&self) -> usize {
-        self.chunk.len()
-    }
-
     /// The `len` values from `start` of `chunk`.
     pub(super) fn in_chunk(chunk: &Arc<[f64]>, start: usize, len: usize) -> Block {
         assert!(start + len <= chunk.len(), "a block lies within its chunk");
@@ -58,11 +53,6 @@ impl Block {
     /// The chunk and where in it the block starts.
     pub(super) fn place(&self) -> (&Arc<[f64]>, usize) {
         (&self.chunk, self.start as usize)
-    }
-
-    /// The chunk's address: the blocks of one chunk give the same one.
-    pub fn chunk_id(&self) -> *const f64 {
-        self.chunk.as_ptr()
     }
 }
 
@@ -97,8 +87,8 @@ mod tests {
         let b = Block::in_chunk(&chunk, 2, 3);
         assert_eq!(&a[..], &[1.0, 2.0]);
         assert_eq!(&b[..], &[3.0, 4.0, 5.0]);
-        assert_eq!(a.chunk_id(), b.chunk_id());
-        assert_eq!(b.chunk_len(), 5);
+        assert!(Arc::ptr_eq(a.place().0, b.place().0));
+        assert_eq!((b.place().0.len(), b.place().1), (5, 2));
         assert_eq!(a, Block::new(&[1.0, 2.0]));
         assert_ne!(a, b);
     }

@@ -48,7 +48,8 @@ const ARC_HEADER_BYTES: usize = 2 * size_of::<usize>();
 fn chunks_bytes(links: &[Link]) -> u64 {
     let mut seen = rustc_hash::FxHashMap::<*const f64, (usize, usize)>::default();
     for l in links {
-        let e = seen.entry(l.k.chunk_id()).or_insert((l.k.chunk_len(), 0));
+        let chunk = l.k.place().0;
+        let e = seen.entry(chunk.as_ptr()).or_insert((chunk.len(), 0));
         e.1 += l.k.len();
     }
     seen.values()
