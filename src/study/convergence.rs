@@ -11,8 +11,9 @@
 //! falls as links grow). Fewer than two points: no slope.
 //!
 //! **Budget.** eps = 0 at level 5 with M3/M4 is the full matrix of
-//! 4⁵·4⁵ = 1 M links of M⁴ coefficients each (2 GiB for M4, and the stored
-//! refinement holds it five times over: [`crate::quad::full_matrix_bytes`]).
+//! 4⁵·4⁵ = 1 M links of M⁴ coefficients each (2 GiB for M4, which the stored
+//! refinement holds once, with 250 bytes of bookkeeping a link and the
+//! receiver being refined once more: [`crate::quad::full_matrix_bytes`]).
 //! Where the configuration is one bounce (`parallel`, `perpendicular`: the
 //! emitter does not reflect), the full matrix is gathered link by link and
 //! never stored ([`crate::hierarchy::stream`]), with the same solution and
