@@ -195,7 +195,11 @@ proptest! {
 fn the_unmutated_scenes_load() {
     assert!(wavrad::flatland::Scene::from_json_str(FLAT, "room.json").is_ok());
     assert!(wavrad::quad::Scene::parse(&cube_json(), "cube.json").is_ok());
-    let dir = scratch();
+    // A directory of its own: obj_never_panics rewrites scratch()'s
+    // cube_room.mtl on every case, and a read between its truncation and
+    // its write saw an empty file (seen once in a CI run).
+    let dir = scratch().join("unmutated");
+    std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("cube_room.mtl"), MTL).unwrap();
     assert!(obj::parse(OBJ, "cube_room.obj", &dir).is_ok());
 }
